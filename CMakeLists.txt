@@ -1,0 +1,42 @@
+# hrad: header-only hierarchical radiosity. See README.md and ../shared/DESIGN.md.
+cmake_minimum_required(VERSION 3.21)
+# The version lives in one place, include/hrad/core/version.hpp (fmt's habit).
+file(STRINGS include/hrad/core/version.hpp _hrad_version_lines REGEX "#define HRAD_VERSION_(MAJOR|MINOR|PATCH) ")
+foreach(_part MAJOR MINOR PATCH)
+  string(REGEX REPLACE ".*HRAD_VERSION_${_part} ([0-9]+).*" "\\1" _v_${_part} "${_hrad_version_lines}")
+endforeach()
+project(hrad VERSION ${_v_MAJOR}.${_v_MINOR}.${_v_PATCH} LANGUAGES CXX
+        DESCRIPTION "Header-only hierarchical radiosity on OpenMesh surfaces with Embree visibility")
+
+# Tests, examples and benchmarks are on only when hrad is the top-level project (fmt's habit), so a
+# game engine that add_subdirectory()s hrad builds nothing of ours.
+set(HRAD_TOP_LEVEL ${PROJECT_IS_TOP_LEVEL})
+option(HRAD_BUILD_TESTS "Build the tests" ${HRAD_TOP_LEVEL})
+option(HRAD_BUILD_EXAMPLES "Build the examples" ${HRAD_TOP_LEVEL})
+option(HRAD_BUILD_BENCHMARKS "Build the benchmarks" ${HRAD_TOP_LEVEL})
+option(HRAD_INSTALL "Generate the install target" ${HRAD_TOP_LEVEL})
+# Each optional part can be left out; the core needs GLM alone.
+option(HRAD_WITH_OPENMESH "hrad::openmesh (scene surfaces on OpenMesh)" ON)
+option(HRAD_WITH_EMBREE "hrad::embree (visibility on Embree 3)" ON)
+option(HRAD_WITH_IO "hrad::io (glTF, EXR, PNG)" ON)
+
+list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
+include(hradTargets)
+
+if(HRAD_INSTALL)
+  include(hradInstall)
+endif()
+
+if(HRAD_BUILD_TESTS OR HRAD_BUILD_EXAMPLES OR HRAD_BUILD_BENCHMARKS)
+  include(hradWarnings)
+endif()
+if(HRAD_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(HRAD_BUILD_EXAMPLES)
+  add_subdirectory(examples)
+endif()
+if(HRAD_BUILD_BENCHMARKS)
+  add_subdirectory(benchmarks)
+endif()

@@ -1,0 +1,91 @@
+// A scene: surfaces held as OpenMesh meshes, their materials and cameras (DESIGN.md, "The data
+// flow"). A Scene is immutable once built; SceneBuilder (scene_builder.hpp) is the only way to make
+// one, whether from a glTF file, the built-in Cornell box or a user's own arrays.
+#pragma once
+
+#include <cstdint>
+#include <span>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <glm/vec2.hpp>
+
+#include "hrad/core/bounds.hpp"
+#include "hrad/core/camera.hpp"
+#include "hrad/core/input_face.hpp"
+#include "hrad/core/material.hpp"
+#include "hrad/openmesh/mesh.hpp"
+
+namespace hrad {
+
+/// One surface: a mesh of planar quads and triangles, with per-face material indices and, when the
+/// input had them, per-vertex lightmap coordinates (glTF TEXCOORD_1).
+struct Surface {
+  std::string name;
+  Mesh mesh;
+  OpenMesh::FPropHandleT<std::uint32_t> material;  ///< per face: index into Scene::materials()
+  OpenMesh::VPropHandleT<OpenMesh::Vec2f> uv1;     ///< per vertex; valid only when has_uv1
+  bool has_uv1 = false;
+
+  std::uint32_t face_material(Mesh::FaceHandle f) const { return mesh.property(material, f); }
+};
+
+/// What building the scene did to its input, for the user to read (the command line prints it).
+struct SceneReport {
+  std::size_t input_polygons = 0;       ///< polygons given
+  std::size_t quads = 0;                ///< kept as quads
+  std::size_t triangles = 0;            ///< triangles, given or made
+  std::size_t triangulated = 0;         ///< polygons split: >4 sides, non-planar or non-convex quads
+  std::size_t degenerate_dropped = 0;   ///< zero-area or degenerate polygons dropped
+  std::size_t nonmanifold_detached = 0; ///< faces given their own vertices to keep the mesh manifold
+  std::size_t emitting_faces = 0;
+  std::vector<std::string> warnings;    ///< one line each, e.g. "dropped 3 degenerate faces"
+};
+
+class SceneBuilder;
+
+class Scene {
+ public:
+  const std::string& name() const { return name_; }
+  std::span<const Surface> surfaces() const { return surfaces_; }
+  std::span<const Material> materials() const { return materials_; }
+  std::span<const Camera> cameras() const { return cameras_; }
+  /// Every face of every surface, in surface order then mesh face order: the core's view
+  /// (InputFace::surface and ::face lead back to the mesh face).
+  std::span<const InputFace> faces() const { return faces_; }
+  const SceneReport& report() const { return report_; }
+  const Bounds& bounds() const { return bounds_; }
+  /// The diagonal of the bounding box: relative thresholds are fractions of it.
+  float size() const { return bounds_.diagonal(); }
+  bool has_emitter() const { return report_.emitting_faces > 0; }
+  const Material& material_of(const InputFace& f) const { return materials_[f.material]; }
+
+  /// Emitted power Σ A·E per channel, in W (E = π·L_e).
+  glm::dvec3 emitted_power() const {
+    glm::dvec3 p(0.0);
+    for (const InputFace& f : faces_) {
+      const Material& m = materials_[f.material];
+      p += double(f.area) * glm::dvec3(m.emission()) * (m.double_sided ? 2.0 : 1.0);
+    }
+    return p;
+  }
+  /// Total area of the faces, counting each face once.
+  double area() const {
+    double a = 0.0;
+    for (const InputFace& f : faces_) a += f.area;
+    return a;
+  }
+
+ private:
+  friend class SceneBuilder;
+  std::string name_;
+  std::vector<Surface> surfaces_;
+  std::vector<Material> materials_;
+  std::vector<Camera> cameras_;
+  std::vector<InputFace> faces_;
+  SceneReport report_;
+  Bounds bounds_;
+};
+
+}  // namespace hrad

@@ -1,0 +1,324 @@
+// Builds a Scene from a user's own arrays (a lightmapper's meshes), and is what the glTF loader and
+// the built-in Cornell box use too, so every scene passes the same validation.
+#pragma once
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <numbers>
+#include <span>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <glm/geometric.hpp>
+#include <glm/vec2.hpp>
+#include <glm/vec3.hpp>
+
+#include "hrad/core/check.hpp"
+#include "hrad/core/error.hpp"
+#include "hrad/core/polygon.hpp"
+#include "hrad/openmesh/scene.hpp"
+
+namespace hrad {
+
+/// The tolerances of scene building, relative (DESIGN.md: no absolute thresholds).
+struct SceneTolerances {
+  /// A quad stays one quad when no vertex lies further than this times its longer diagonal from
+  /// its mean plane. The Cornell box's red wall (0.8 mm over 0.78 m, about 1e-3) is split;
+  /// float rounding of a planar quad (about 1e-7) is not.
+  double planarity = 1e-5;
+  /// A polygon whose area is below this times its longest edge squared is degenerate and dropped
+  /// (a collinear triangle). A 1:10⁴ sliver (5e-5) is kept.
+  double degenerate_area = 1e-7;
+};
+
+/// One mesh of a user's, as views of their arrays (nothing is copied until add_mesh).
+/// - `indices`: the vertex indices of every face, one face after another;
+/// - `face_sizes`: how many vertices each face has (3, 4 or more); empty means all triangles;
+/// - `materials`: a material index per face, or a single one for the whole mesh;
+/// - `uv1`: optional lightmap coordinates, one per position.
+/// Faces are wound counter-clockwise about the side that emits, reflects and receives.
+struct MeshInput {
+  std::string name;
+  std::span<const glm::vec3> positions;
+  std::span<const std::uint32_t> indices;
+  std::span<const std::uint32_t> face_sizes;
+  std::span<const std::uint32_t> materials;
+  std::span<const glm::vec2> uv1;
+};
+
+/// Makes a Scene. Add materials first, then meshes that refer to them, and cameras; build() checks
+/// what is left (an empty scene) and hands the scene over. Every error is an InputError whose
+/// source is the `source` given here (a file path, or a name for arrays) and whose message names
+/// the mesh, face or material.
+///
+/// Faces: a triangle is kept; a quad is kept as one quad when it is planar (SceneTolerances) and
+/// strictly convex, so that its quadtree is regular; anything else (more sides, a non-planar or
+/// non-convex quad) is split into triangles, a non-planar quad along its shorter diagonal.
+/// Degenerate faces are dropped with a warning that counts them. Faces that would make the
+/// OpenMesh mesh non-manifold get vertices of their own (the geometry is unchanged).
+///
+/// Not thread-safe; one builder per thread.
+class SceneBuilder {
+ public:
+  explicit SceneBuilder(std::string source, SceneTolerances tol = {})
+      : source_(std::move(source)), tol_(tol) {}
+
+  const std::string& source() const { return source_; }
+
+  /// Adds a material after validating it; returns its index.
+  std::uint32_t add_material(const Material& m) {
+    validate(m, source_);
+    scene_.materials_.push_back(m);
+    return static_cast<std::uint32_t>(scene_.materials_.size() - 1);
+  }
+
+  /// Adds a camera; its direction and up are normalised (up made orthogonal to direction).
+  void add_camera(Camera c) {
+    auto bad = [&](const std::string& what) {
+      throw InputError(source_, "camera '" + c.name + "': " + what);
+    };
+    const glm::vec3 vals[] = {c.position, c.direction, c.up};
+    for (const glm::vec3& v : vals)
+      if (!std::isfinite(v.x) || !std::isfinite(v.y) || !std::isfinite(v.z))
+        bad("non-finite position or orientation");
+    if (!(c.yfov > 0.0f && c.yfov < std::numbers::pi_v<float>))
+      bad("vertical field of view " + std::to_string(c.yfov) + " rad is not in (0, pi)");
+    if (!(c.aspect > 0.0f) || !std::isfinite(c.aspect))
+      bad("aspect ratio " + std::to_string(c.aspect) + " is not positive");
+    if (glm::length(c.direction) == 0.0f) bad("zero view direction");
+    c.direction = glm::normalize(c.direction);
+    glm::vec3 up = c.up - glm::dot(c.up, c.direction) * c.direction;
+    if (glm::length(up) < 1e-6f * glm::length(c.up) || glm::length(c.up) == 0.0f)
+      bad("up vector is zero or parallel to the view direction");
+    c.up = glm::normalize(up);
+    scene_.cameras_.push_back(std::move(c));
+  }
+
+  /// Adds one mesh as a Surface; returns its surface index.
+  std::uint32_t add_mesh(const MeshInput& in) {
+    const std::string where = "mesh '" + in.name + "'";
+    auto bad = [&](const std::string& what) { throw InputError(source_, where + ": " + what); };
+
+    // The arrays' shapes first, so nothing below reads out of bounds.
+    const std::size_t nv = in.positions.size();
+    std::size_t nf = 0;
+    if (in.face_sizes.empty()) {
+      if (in.indices.size() % 3 != 0)
+        bad(std::to_string(in.indices.size()) + " indices is not a whole number of triangles");
+      nf = in.indices.size() / 3;
+    } else {
+      std::size_t total = 0;
+      for (std::size_t f = 0; f < in.face_sizes.size(); ++f) {
+        if (in.face_sizes[f] < 3)
+          bad("face " + std::to_string(f) + " has " + std::to_string(in.face_sizes[f]) +
+              " vertices (at least 3 are needed)");
+        total += in.face_sizes[f];
+      }
+      if (total != in.indices.size())
+        bad("face sizes add up to " + std::to_string(total) + " indices but " +
+            std::to_string(in.indices.size()) + " are given");
+      nf = in.face_sizes.size();
+    }
+    if (in.materials.size() != 1 && in.materials.size() != nf)
+      bad(std::to_string(in.materials.size()) + " material indices for " + std::to_string(nf) +
+          " faces (give one per face, or one for the whole mesh)");
+    for (std::uint32_t m : in.materials)
+      if (m >= scene_.materials_.size())
+        bad("material index " + std::to_string(m) + " but the scene has " +
+            std::to_string(scene_.materials_.size()) + " materials");
+    if (!in.uv1.empty() && in.uv1.size() != nv)
+      bad(std::to_string(in.uv1.size()) + " lightmap coordinates for " + std::to_string(nv) +
+          " vertices");
+    for (std::size_t i = 0; i < in.indices.size(); ++i)
+      if (in.indices[i] >= nv)
+        bad("index " + std::to_string(i) + " is " + std::to_string(in.indices[i]) +
+            ", past the vertex count " + std::to_string(nv));
+    for (std::size_t v = 0; v < nv; ++v) {
+      const glm::vec3& p = in.positions[v];
+      if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z))
+        bad("vertex " + std::to_string(v) + " has a non-finite coordinate");
+    }
+    for (std::size_t v = 0; v < in.uv1.size(); ++v)
+      if (!std::isfinite(in.uv1[v].x) || !std::isfinite(in.uv1[v].y))
+        bad("lightmap coordinate " + std::to_string(v) + " is not finite");
+
+    Surface s;
+    s.name = in.name;
+    s.mesh.add_property(s.material, "hrad:material");
+    s.has_uv1 = !in.uv1.empty();
+    if (s.has_uv1) s.mesh.add_property(s.uv1, "hrad:uv1");
+    // Mesh vertices are made on first use, so unused input vertices do not enter the scene.
+    std::vector<Mesh::VertexHandle> vh(nv);
+    auto vertex = [&](std::uint32_t i) {
+      if (!vh[i].is_valid()) vh[i] = new_vertex(s, in, i);
+      return vh[i];
+    };
+
+    std::size_t first = 0;
+    std::vector<std::uint32_t> poly;
+    std::vector<glm::vec3> pts;
+    const std::size_t dropped_before = scene_.report_.degenerate_dropped;
+    for (std::size_t f = 0; f < nf; ++f) {
+      const std::size_t k = in.face_sizes.empty() ? 3 : in.face_sizes[f];
+      const std::uint32_t material = in.materials.size() == 1 ? in.materials[0] : in.materials[f];
+      ++scene_.report_.input_polygons;
+      // Repeated corners (the same index or position twice in a row) carry no area.
+      poly.clear();
+      for (std::size_t j = 0; j < k; ++j) {
+        const std::uint32_t idx = in.indices[first + j];
+        if (poly.empty() || in.positions[poly.back()] != in.positions[idx]) poly.push_back(idx);
+      }
+      while (poly.size() > 1 && in.positions[poly.front()] == in.positions[poly.back()])
+        poly.pop_back();
+      first += k;
+      pts.clear();
+      for (std::uint32_t idx : poly) pts.push_back(in.positions[idx]);
+      if (degenerate(pts)) {
+        ++scene_.report_.degenerate_dropped;
+        continue;
+      }
+      const glm::dvec3 n = newell_normal(std::span<const glm::vec3>(pts));
+      if (pts.size() == 3 || (pts.size() == 4 && keep_quad(pts, n))) {
+        add_face(s, poly, material, vertex);
+        continue;
+      }
+      ++scene_.report_.triangulated;
+      std::vector<std::array<std::uint32_t, 3>> tris;
+      if (pts.size() == 4 && is_strictly_convex(std::span<const glm::vec3>(pts), n)) {
+        // A convex non-planar quad: the shorter diagonal makes the flatter pair of triangles.
+        if (glm::distance(pts[0], pts[2]) <= glm::distance(pts[1], pts[3]))
+          tris = {{0, 1, 2}, {0, 2, 3}};
+        else
+          tris = {{0, 1, 3}, {1, 2, 3}};
+      } else {
+        tris = triangulate_polygon(std::span<const glm::vec3>(pts), n);
+      }
+      for (const auto& t : tris) {
+        const std::vector<glm::vec3> tp = {pts[t[0]], pts[t[1]], pts[t[2]]};
+        if (degenerate(tp)) continue;  // a straight corner of the polygon, not lost area
+        add_face(s, {poly[t[0]], poly[t[1]], poly[t[2]]}, material, vertex);
+      }
+    }
+    const std::size_t dropped = scene_.report_.degenerate_dropped - dropped_before;
+    if (dropped > 0)
+      scene_.report_.warnings.push_back(source_ + ": " + where + ": dropped " +
+                                        std::to_string(dropped) + " degenerate face" +
+                                        (dropped == 1 ? "" : "s") + " (zero area)");
+    scene_.surfaces_.push_back(std::move(s));
+    return static_cast<std::uint32_t>(scene_.surfaces_.size() - 1);
+  }
+
+  /// Finishes the scene: checks it is not empty, reports a scene without emitters, and collects
+  /// the faces and bounds. The builder is spent afterwards.
+  Scene build(std::string name) && {
+    Scene& sc = scene_;
+    sc.name_ = std::move(name);
+    for (std::uint32_t si = 0; si < sc.surfaces_.size(); ++si) {
+      const Surface& s = sc.surfaces_[si];
+      for (Mesh::FaceHandle fh : s.mesh.faces()) {
+        InputFace f;
+        f.vertex_count = 0;
+        for (Mesh::VertexHandle v : s.mesh.fv_range(fh)) {
+          const auto& p = s.mesh.point(v);
+          f.vertex[f.vertex_count++] = glm::vec3(p[0], p[1], p[2]);
+        }
+        const auto& n = s.mesh.normal(fh);
+        f.normal = glm::vec3(n[0], n[1], n[2]);
+        f.area = float(polygon_area(f.vertices()));
+        f.material = s.face_material(fh);
+        f.surface = si;
+        f.face = static_cast<std::uint32_t>(fh.idx());
+        for (const glm::vec3& p : f.vertices()) sc.bounds_.extend(p);
+        if (sc.materials_[f.material].emits()) ++sc.report_.emitting_faces;
+        sc.faces_.push_back(f);
+      }
+    }
+    if (sc.faces_.empty())
+      throw InputError(source_, sc.report_.input_polygons == 0
+                                    ? std::string("the scene has no faces")
+                                    : "the scene has no faces left: all " +
+                                          std::to_string(sc.report_.input_polygons) +
+                                          " were degenerate");
+    if (sc.report_.emitting_faces == 0)
+      sc.report_.warnings.push_back(source_ +
+                                    ": the scene has no emitter (every radiosity will be zero)");
+    return std::move(scene_);
+  }
+
+ private:
+  bool degenerate(const std::vector<glm::vec3>& pts) const {
+    if (pts.size() < 3) return true;
+    const std::span<const glm::vec3> s(pts);
+    const double l = longest_edge(s);
+    return l == 0.0 || !(polygon_area(s) > tol_.degenerate_area * l * l);
+  }
+
+  bool keep_quad(const std::vector<glm::vec3>& q, const glm::dvec3& n) const {
+    const std::span<const glm::vec3> s(q);
+    const double diag = std::max(glm::distance(q[0], q[2]), glm::distance(q[1], q[3]));
+    return planarity_deviation(s) <= tol_.planarity * diag && is_strictly_convex(s, n);
+  }
+
+  static Mesh::VertexHandle new_vertex(Surface& s, const MeshInput& in, std::uint32_t i) {
+    const glm::vec3& p = in.positions[i];
+    Mesh::VertexHandle v = s.mesh.add_vertex(Mesh::Point(p.x, p.y, p.z));
+    if (s.has_uv1) s.mesh.property(s.uv1, v) = OpenMesh::Vec2f(in.uv1[i].x, in.uv1[i].y);
+    return v;
+  }
+
+  template <class VertexOf>
+  void add_face(Surface& s, const std::vector<std::uint32_t>& idx, std::uint32_t material,
+                VertexOf& vertex_of) {
+    std::vector<Mesh::VertexHandle> vs;
+    for (std::uint32_t i : idx) vs.push_back(vertex_of(i));
+    // OpenMesh refuses a face that would make an edge or vertex non-manifold (or that uses a
+    // vertex twice); such a face gets copies of its vertices, which changes no geometry.
+    Mesh::FaceHandle fh = unique(vs) ? add_face_quiet(s.mesh, vs) : Mesh::FaceHandle();
+    if (!fh.is_valid()) {
+      for (std::size_t j = 0; j < vs.size(); ++j) {
+        const auto p = s.mesh.point(vs[j]);
+        Mesh::VertexHandle c = s.mesh.add_vertex(p);
+        if (s.has_uv1) s.mesh.property(s.uv1, c) = s.mesh.property(s.uv1, vs[j]);
+        vs[j] = c;
+      }
+      fh = s.mesh.add_face(vs);
+      ++scene_.report_.nonmanifold_detached;
+    }
+    HRAD_CHECK(fh.is_valid());
+    s.mesh.property(s.material, fh) = material;
+    std::vector<glm::vec3> pts;
+    for (Mesh::VertexHandle v : vs) {
+      const auto& p = s.mesh.point(v);
+      pts.emplace_back(p[0], p[1], p[2]);
+    }
+    const glm::dvec3 n = glm::normalize(newell_normal(std::span<const glm::vec3>(pts)));
+    s.mesh.set_normal(fh, Mesh::Normal(float(n.x), float(n.y), float(n.z)));
+    if (vs.size() == 4) ++scene_.report_.quads; else ++scene_.report_.triangles;
+  }
+
+  static bool unique(const std::vector<Mesh::VertexHandle>& vs) {
+    for (std::size_t a = 0; a < vs.size(); ++a)
+      for (std::size_t b = a + 1; b < vs.size(); ++b)
+        if (vs[a] == vs[b]) return false;
+    return true;
+  }
+
+  // OpenMesh prints "PolyMeshT::add_face: complex edge" to its error log when it refuses a face;
+  // we handle that case ourselves, so its log is silenced for the call.
+  static Mesh::FaceHandle add_face_quiet(Mesh& m, const std::vector<Mesh::VertexHandle>& vs) {
+    const bool was = ::omerr().is_enabled();
+    ::omerr().disable();
+    Mesh::FaceHandle fh = m.add_face(vs);
+    if (was) ::omerr().enable();
+    return fh;
+  }
+
+  std::string source_;
+  SceneTolerances tol_;
+  Scene scene_;
+};
+
+}  // namespace hrad

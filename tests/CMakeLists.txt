@@ -1,0 +1,35 @@
+# Tests mirror include/hrad/: tests/core for hrad/core, tests/embree for hrad/embree, and so on.
+find_package(Catch2 2 REQUIRED)
+include(Catch)
+
+add_library(hrad_catch_main STATIC catch_main.cpp)
+target_link_libraries(hrad_catch_main PUBLIC Catch2::Catch2)
+target_compile_features(hrad_catch_main PUBLIC cxx_std_20)
+
+# hrad_add_test(NAME SOURCES a.cpp ... LIBS hrad::core ...): one Catch2 program, each of its test
+# cases a CTest test. Test data lives in tests/data (HRAD_TEST_DATA_DIR) and the tests write their
+# own files under the build tree (HRAD_TEST_OUTPUT_DIR).
+function(hrad_add_test name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE hrad_catch_main hrad_warnings ${ARG_LIBS})
+  target_compile_definitions(${name} PRIVATE
+    HRAD_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
+    HRAD_TEST_OUTPUT_DIR="${CMAKE_CURRENT_BINARY_DIR}/out")
+  file(MAKE_DIRECTORY "${CMAKE_CURRENT_BINARY_DIR}/out")
+  catch_discover_tests(${name} TEST_PREFIX "${name}: " DISCOVERY_TIMEOUT 60)
+endfunction()
+
+add_subdirectory(core)
+add_subdirectory(form_factor)
+if(HRAD_WITH_OPENMESH)
+  add_subdirectory(openmesh)
+endif()
+if(HRAD_WITH_EMBREE)
+  add_subdirectory(embree)
+endif()
+if(HRAD_WITH_IO)
+  add_subdirectory(io)
+endif()
+add_subdirectory(headers)
+add_subdirectory(package)

@@ -1,0 +1,2 @@
+hrad_add_test(test_core SOURCES test_polygon.cpp test_check.cpp test_material.cpp test_input_face.cpp
+              LIBS hrad::core)

@@ -1,0 +1,56 @@
+# Every public header compiles on its own (one translation unit each, nothing included before it),
+# against only the target of its own folder: a core header that needed OpenMesh would fail here.
+# And tests/headers/check_core_includes.cmake proves the core includes nothing but GLM and std.
+set(_hrad_inc "${PROJECT_SOURCE_DIR}/include")
+file(GLOB_RECURSE _headers RELATIVE "${_hrad_inc}" CONFIGURE_DEPENDS "${_hrad_inc}/hrad/*.hpp")
+
+function(_hrad_header_target header out_target)
+  # The folder decides the target: hrad/core, hrad/form_factor -> core, hrad/X -> X; the umbrella
+  # headers hrad/X.hpp -> X, hrad/hrad.hpp -> everything.
+  string(REGEX REPLACE "^hrad/([^/.]+).*" "\\1" part "${header}")
+  if(part STREQUAL "form_factor" OR part STREQUAL "core")
+    set(part core)
+  elseif(part STREQUAL "hrad")
+    set(part all)
+  endif()
+  set(${out_target} ${part} PARENT_SCOPE)
+endfunction()
+
+set(_parts_on core all)
+if(HRAD_WITH_OPENMESH)
+  list(APPEND _parts_on openmesh)
+endif()
+if(HRAD_WITH_EMBREE)
+  list(APPEND _parts_on embree)
+endif()
+if(HRAD_WITH_IO)
+  list(APPEND _parts_on io)
+endif()
+
+foreach(header IN LISTS _headers)
+  _hrad_header_target("${header}" part)
+  if(NOT part IN_LIST _parts_on)
+    continue()
+  endif()
+  string(MAKE_C_IDENTIFIER "${header}" id)
+  set(src "${CMAKE_CURRENT_BINARY_DIR}/${id}.cpp")
+  file(CONFIGURE OUTPUT "${src}" CONTENT "#include \"${header}\"\n#include \"${header}\"  // and twice: include guards\n")
+  list(APPEND _sources_${part} "${src}")
+endforeach()
+
+foreach(part IN LISTS _parts_on)
+  if(NOT _sources_${part})
+    continue()
+  endif()
+  set(target hrad_headers_${part})
+  add_library(${target} OBJECT ${_sources_${part}})
+  if(part STREQUAL "all")
+    target_link_libraries(${target} PRIVATE hrad::hrad hrad_warnings)
+  else()
+    target_link_libraries(${target} PRIVATE hrad::${part} hrad_warnings)
+  endif()
+endforeach()
+
+add_test(NAME "headers: core includes only GLM and the standard library"
+         COMMAND ${CMAKE_COMMAND} -DINCLUDE_DIR=${_hrad_inc}
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/check_core_includes.cmake)

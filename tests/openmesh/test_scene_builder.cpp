@@ -1,0 +1,247 @@
+// SceneBuilder: what stays a quad, what is split, what is dropped, and the errors for bad arrays.
+#include <catch2/catch.hpp>
+
+#include <limits>
+#include <vector>
+
+#include "hrad/openmesh/scene_builder.hpp"
+
+using Catch::Contains;
+using hrad::InputError;
+using hrad::MeshInput;
+using hrad::SceneBuilder;
+
+namespace {
+
+struct Arrays {
+  std::vector<glm::vec3> pos;
+  std::vector<std::uint32_t> idx, sizes, mats{0};
+  std::vector<glm::vec2> uv1;
+  MeshInput input(const char* name = "m") const { return {name, pos, idx, sizes, mats, uv1}; }
+};
+
+hrad::Material grey() { return {"grey", {0.5f, 0.5f, 0.5f}, {}, false}; }
+hrad::Material lamp() { return {"lamp", {0.5f, 0.5f, 0.5f}, {1.f, 1.f, 1.f}, false}; }
+
+hrad::Scene build_one(const Arrays& a, hrad::Material m = lamp()) {
+  SceneBuilder b("test");
+  b.add_material(m);
+  b.add_mesh(a.input());
+  return std::move(b).build("t");
+}
+
+double total_area(const hrad::Scene& s) { return s.area(); }
+
+}  // namespace
+
+TEST_CASE("a planar convex quad stays one quad", "[scene_builder]") {
+  Arrays a;
+  a.pos = {{0, 0, 0}, {2, 0, 0}, {2, 0, -1}, {0, 0, -1}};  // wound about +y
+  a.idx = {0, 1, 2, 3};
+  a.sizes = {4};
+  const hrad::Scene s = build_one(a);
+  REQUIRE(s.faces().size() == 1);
+  const hrad::InputFace& f = s.faces()[0];
+  CHECK(f.vertex_count == 4);
+  CHECK(f.area == Approx(2.0f));
+  CHECK(f.normal.y == Approx(1.0f));
+  CHECK(s.report().quads == 1);
+  CHECK(s.report().triangulated == 0);
+  CHECK(s.surfaces()[0].mesh.n_faces() == 1);
+  CHECK(s.size() == Approx(std::sqrt(5.0f)));
+}
+
+TEST_CASE("non-planar, non-convex quads and polygons are triangulated", "[scene_builder]") {
+  SECTION("non-planar quad: split along the shorter diagonal") {
+    Arrays a;
+    // Diagonal 1-3 is shorter than 0-2; the quad is twisted by 0.01 (far beyond the tolerance).
+    a.pos = {{0, 0, 0}, {1, 0, 0.01f}, {1.5f, 1, 0}, {0, 1, 0.01f}};
+    a.idx = {0, 1, 2, 3};
+    a.sizes = {4};
+    const hrad::Scene s = build_one(a);
+    REQUIRE(s.faces().size() == 2);
+    CHECK(s.report().triangulated == 1);
+    for (const hrad::InputFace& f : s.faces()) {
+      CHECK(f.vertex_count == 3);
+      // Both triangles contain the diagonal 1-3.
+      int on_diagonal = 0;
+      for (const glm::vec3& v : f.vertices()) on_diagonal += (v == a.pos[1] || v == a.pos[3]);
+      CHECK(on_diagonal == 2);
+      CHECK(f.normal.z > 0.99f);
+    }
+  }
+  SECTION("a quad only float-rounding away from planar stays a quad") {
+    Arrays a;
+    a.pos = {{0, 0, 0}, {1, 0, 1e-7f}, {1, 1, 0}, {0, 1, 0}};
+    a.idx = {0, 1, 2, 3};
+    a.sizes = {4};
+    CHECK(build_one(a).faces()[0].vertex_count == 4);
+  }
+  SECTION("a dart (non-convex quad) becomes two triangles of the same area") {
+    Arrays a;
+    a.pos = {{0, 0, 0}, {2, 1, 0}, {0, 2, 0}, {0.5f, 1, 0}};
+    a.idx = {0, 1, 2, 3};
+    a.sizes = {4};
+    const hrad::Scene s = build_one(a);
+    REQUIRE(s.faces().size() == 2);
+    CHECK(total_area(s) == Approx(1.5));  // 2·2/2 - 2·0.5/2
+    for (const hrad::InputFace& f : s.faces()) CHECK(f.normal.z == Approx(1.0f));
+  }
+  SECTION("a pentagon and a hexagon") {
+    Arrays a;
+    a.pos = {{0, 0, 0}, {1, 0, 0}, {1.5f, 1, 0}, {0.5f, 1.5f, 0}, {-0.5f, 1, 0},
+             {3, 0, 0}, {4, 0, 0}, {4, 1, 0}, {3.5f, 1, 0}, {3.5f, 2, 0}, {3, 2, 0}};
+    a.idx = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10};
+    a.sizes = {5, 6};
+    const hrad::Scene s = build_one(a);
+    CHECK(s.faces().size() == 3 + 4);
+    CHECK(s.report().triangulated == 2);
+    CHECK(s.report().input_polygons == 2);
+    // Shoelace areas: pentagon 1.75 (0.5+1.25... computed below), L-hexagon 1.5.
+    const double pentagon = 0.5 * std::abs((0 * 0 - 1 * 0) + (1 * 1 - 1.5 * 0) + (1.5 * 1.5 - 0.5 * 1) +
+                                           (0.5 * 1 - (-0.5) * 1.5) + ((-0.5) * 0 - 0 * 1));
+    CHECK(total_area(s) == Approx(pentagon + 1.5));
+  }
+}
+
+TEST_CASE("degenerate faces are dropped with a warning that counts them", "[scene_builder]") {
+  Arrays a;
+  a.pos = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {2, 0, 0}, {0, 0, 0}};
+  // A good triangle; a collinear one; one with a repeated index; one whose corners coincide.
+  a.idx = {0, 1, 2, 0, 1, 3, 0, 1, 1, 0, 4, 1};
+  const hrad::Scene s = build_one(a);
+  CHECK(s.faces().size() == 1);
+  CHECK(s.report().degenerate_dropped == 3);
+  REQUIRE(s.report().warnings.size() == 1);
+  CHECK_THAT(s.report().warnings[0], Contains("dropped 3 degenerate faces") && Contains("'m'"));
+  SECTION("a 1:10^4 sliver is not degenerate") {
+    Arrays b;
+    b.pos = {{0, 0, 0}, {1, 0, 0}, {0.5f, 1e-4f, 0}};
+    b.idx = {0, 1, 2};
+    CHECK(build_one(b).faces().size() == 1);
+  }
+}
+
+TEST_CASE("bad arrays are input errors naming the source and the mesh", "[scene_builder]") {
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  Arrays a;
+  a.pos = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}};
+  a.idx = {0, 1, 2};
+  SceneBuilder b("my_arrays");
+  b.add_material(grey());
+  auto fails = [&](const Arrays& x, const char* what) {
+    CHECK_THROWS_MATCHES(b.add_mesh(x.input("chair")), InputError,
+                         Catch::Matchers::Predicate<InputError>([&](const InputError& e) {
+                           const std::string m = e.what();
+                           return e.source() == "my_arrays" &&
+                                  m.find("mesh 'chair'") != std::string::npos &&
+                                  m.find(what) != std::string::npos;
+                         }, std::string("an InputError about ") + what));
+  };
+  Arrays x = a;
+  x.pos[1].y = nan;
+  fails(x, "vertex 1 has a non-finite coordinate");
+  x = a;
+  x.idx = {0, 1, 3};
+  fails(x, "past the vertex count 3");
+  x = a;
+  x.idx = {0, 1};
+  fails(x, "not a whole number of triangles");
+  x = a;
+  x.sizes = {4};
+  fails(x, "face sizes add up to 4");
+  x = a;
+  x.sizes = {2, 1};
+  x.idx = {0, 1, 2};
+  fails(x, "at least 3");
+  x = a;
+  x.mats = {1};
+  fails(x, "material index 1 but the scene has 1 materials");
+  x = a;
+  x.mats = {0, 0};
+  fails(x, "2 material indices for 1 faces");
+  x = a;
+  x.uv1 = {{0, 0}};
+  fails(x, "1 lightmap coordinates for 3 vertices");
+  x = a;
+  x.uv1 = {{0, 0}, {nan, 0}, {0, 0}};
+  fails(x, "lightmap coordinate 1 is not finite");
+}
+
+TEST_CASE("bad materials and cameras are input errors", "[scene_builder]") {
+  SceneBuilder b("src");
+  CHECK_THROWS_WITH(b.add_material({"hot", {1.5f, 0, 0}, {}, false}),
+                    Contains("src") && Contains("'hot'") && Contains("outside [0, 1]"));
+  CHECK_THROWS_WITH(b.add_material({"neg", {0, 0, 0}, {-1, 0, 0}, false}),
+                    Contains("non-negative"));
+  hrad::Camera c;
+  c.name = "cam";
+  c.yfov = 0.0f;
+  CHECK_THROWS_WITH(b.add_camera(c), Contains("camera 'cam'") && Contains("field of view"));
+  c.yfov = 1.0f;
+  c.up = c.direction;
+  CHECK_THROWS_WITH(b.add_camera(c), Contains("parallel"));
+  c.up = {0.3f, 1.0f, 0.2f};  // not orthogonal to the direction: made so
+  b.add_camera(c);
+}
+
+TEST_CASE("an empty scene is an error; a scene without emitters is reported", "[scene_builder]") {
+  CHECK_THROWS_WITH(SceneBuilder("nothing").build("x"), Contains("nothing") && Contains("no faces"));
+  Arrays deg;
+  deg.pos = {{0, 0, 0}, {1, 0, 0}, {2, 0, 0}};
+  deg.idx = {0, 1, 2};
+  SceneBuilder b("flat");
+  b.add_material(grey());
+  b.add_mesh(deg.input());
+  CHECK_THROWS_WITH(std::move(b).build("x"), Contains("all 1 were degenerate"));
+
+  Arrays a;
+  a.pos = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}};
+  a.idx = {0, 1, 2};
+  const hrad::Scene dark = build_one(a, grey());
+  CHECK_FALSE(dark.has_emitter());
+  REQUIRE(dark.report().warnings.size() == 1);
+  CHECK_THAT(dark.report().warnings[0], Contains("no emitter"));
+  CHECK(dark.emitted_power() == glm::dvec3(0.0));
+}
+
+TEST_CASE("non-manifold and inconsistently wound faces are all kept", "[scene_builder]") {
+  Arrays a;
+  // Three triangles on one edge (0-1), and a fourth wound against its neighbour.
+  a.pos = {{0, 0, 0}, {1, 0, 0}, {0.5f, 1, 0}, {0.5f, 0, 1}, {0.5f, -1, 0}, {0.5f, 1, 1}};
+  a.idx = {0, 1, 2, 0, 1, 3, 0, 1, 4, 1, 2, 5};
+  const hrad::Scene s = build_one(a);
+  CHECK(s.faces().size() == 4);
+  CHECK(s.report().nonmanifold_detached >= 1);
+  CAPTURE(s.report().nonmanifold_detached);
+  // Each face keeps the winding it was given: the first is counter-clockwise about +z.
+  CHECK(s.faces()[0].normal.z == Approx(1.0f));
+  CHECK(s.faces()[2].normal.z == Approx(-1.0f));
+}
+
+TEST_CASE("lightmap coordinates and materials per face are kept", "[scene_builder]") {
+  Arrays a;
+  a.pos = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}, {2, 0, 0}};
+  a.idx = {0, 1, 2, 3, 1, 4, 2};
+  a.sizes = {4, 3};
+  a.mats = {1, 0};
+  a.uv1 = {{0, 0}, {0.5f, 0}, {0.5f, 0.5f}, {0, 0.5f}, {1, 0}};
+  SceneBuilder b("uv");
+  b.add_material(grey());
+  b.add_material({"two", {0.1f, 0.2f, 0.3f}, {0.f, 0.f, 1.f}, true});
+  b.add_mesh(a.input());
+  const hrad::Scene s = std::move(b).build("uv");
+  const hrad::Surface& surf = s.surfaces()[0];
+  REQUIRE(surf.has_uv1);
+  for (hrad::Mesh::VertexHandle v : surf.mesh.vertices()) {
+    const auto p = surf.mesh.point(v);
+    const auto uv = surf.mesh.property(surf.uv1, v);
+    CHECK(uv[0] == Approx(0.5f * p[0]));
+    CHECK(uv[1] == Approx(0.5f * p[1]));
+  }
+  CHECK(s.faces()[0].material == 1);
+  CHECK(s.faces()[1].material == 0);
+  CHECK(s.report().emitting_faces == 1);
+  // A double-sided emitter emits from both sides: twice A·π·L_e.
+  CHECK(s.emitted_power().z == Approx(2.0 * 1.0 * std::numbers::pi));
+}
