@@ -14,7 +14,7 @@ function(hrad_add_test name)
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE hrad_catch_main hrad_warnings ${ARG_LIBS})
   target_compile_definitions(${name} PRIVATE
-    HRAD_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
+    HRAD_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data"
     HRAD_TEST_OUTPUT_DIR="${CMAKE_CURRENT_BINARY_DIR}/out")
   file(MAKE_DIRECTORY "${CMAKE_CURRENT_BINARY_DIR}/out")
   catch_discover_tests(${name} TEST_PREFIX "${name}: " DISCOVERY_TIMEOUT 60)

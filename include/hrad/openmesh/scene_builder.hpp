@@ -68,6 +68,9 @@ class SceneBuilder {
 
   const std::string& source() const { return source_; }
 
+  /// Adds a line to the scene's report().warnings, prefixed with the source.
+  void add_warning(const std::string& what) { scene_.report_.warnings.push_back(source_ + ": " + what); }
+
   /// Adds a material after validating it; returns its index.
   std::uint32_t add_material(const Material& m) {
     validate(m, source_);
@@ -204,9 +207,8 @@ class SceneBuilder {
     }
     const std::size_t dropped = scene_.report_.degenerate_dropped - dropped_before;
     if (dropped > 0)
-      scene_.report_.warnings.push_back(source_ + ": " + where + ": dropped " +
-                                        std::to_string(dropped) + " degenerate face" +
-                                        (dropped == 1 ? "" : "s") + " (zero area)");
+      add_warning(where + ": dropped " + std::to_string(dropped) + " degenerate face" +
+                  (dropped == 1 ? "" : "s") + " (zero area)");
     scene_.surfaces_.push_back(std::move(s));
     return static_cast<std::uint32_t>(scene_.surfaces_.size() - 1);
   }
@@ -243,8 +245,7 @@ class SceneBuilder {
                                           std::to_string(sc.report_.input_polygons) +
                                           " were degenerate");
     if (sc.report_.emitting_faces == 0)
-      sc.report_.warnings.push_back(source_ +
-                                    ": the scene has no emitter (every radiosity will be zero)");
+      add_warning("the scene has no emitter (every radiosity will be zero)");
     return std::move(scene_);
   }
 
