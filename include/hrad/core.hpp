@@ -8,5 +8,7 @@
 #include "hrad/core/input_face.hpp"
 #include "hrad/core/material.hpp"
 #include "hrad/core/polygon.hpp"
+#include "hrad/core/random.hpp"
+#include "hrad/core/region_sampler.hpp"
 #include "hrad/core/version.hpp"
 #include "hrad/form_factor.hpp"

@@ -1,0 +1,403 @@
+// Visibility between points and between surface regions, by shadow rays on an Embree 3 BVH over
+// the input faces (DESIGN.md, "The hierarchical solver": visibility is a policy; this is the Embree
+// one).
+#pragma once
+
+#include <algorithm>
+#include <cfloat>
+#include <cmath>
+#include <cstdint>
+#include <memory>
+#include <span>
+#include <string>
+#include <type_traits>
+#include <utility>
+#include <vector>
+
+#include <embree3/rtcore.h>
+#include <glm/geometric.hpp>
+#include <glm/vec3.hpp>
+
+#include "hrad/core/bounds.hpp"
+#include "hrad/core/check.hpp"
+#include "hrad/core/error.hpp"
+#include "hrad/core/input_face.hpp"
+#include "hrad/core/random.hpp"
+#include "hrad/embree/device.hpp"
+#include "hrad/core/region_sampler.hpp"
+
+namespace hrad {
+
+/// How a Visibility is built. The defaults suit any scene; the offsets are relative (DESIGN.md,
+/// "Units"), so they need no change when the scene is scaled.
+struct VisibilityOptions {
+  /// The ray offset's share of the scene's size (the bounding-box diagonal). 1e-5 is
+  /// - about 80 float ulps of the scene's size (FLT_EPSILON ≈ 1.2e-7), well above the rounding of
+  ///   a point computed on a face, so a ray does not hit the face it starts on;
+  /// - well below any feature a radiosity solution resolves: 10 µm in the 1 m Cornell box. Two
+  ///   surfaces closer than the offset (a wall standing on a floor, a point 1e-6 of the size from
+  ///   a corner) count as touching: a point that near an occluder may see past it.
+  float relative_offset = 1e-5f;
+  /// The ray offset's absolute part, in float ulps of the largest coordinate: a float position at
+  /// distance D from the origin is only known to about D·FLT_EPSILON, which for a scene placed far
+  /// from the origin (10⁴ of its size away) is more than the relative part. A point computed on a
+  /// face lies within about one such ulp of the face's plane. Measured on a tilted box 10⁴ sizes
+  /// from the origin: 1 ulp still lets rounding occlude 1 pair in 1000, 2 suffice; 8 leaves a
+  /// factor of four. (There the offset is 1% of the size; at 10⁶ sizes it is the size itself:
+  /// float geometry that far out cannot resolve the scene, whatever the offset.)
+  float coordinate_ulps = 8.0f;
+  /// Ignore, for a segment p→q, the triangles whose plane passes within the offset of p or of q
+  /// (see Visibility). Off only to measure what it prevents.
+  bool ignore_endpoint_planes = true;
+  /// Embree's BVH build quality: HIGH (spatial splits) builds slower and traces faster, the right
+  /// trade for a BVH built once and queried millions of times.
+  RTCBuildQuality build_quality = RTC_BUILD_QUALITY_HIGH;
+};
+
+/// The result of Visibility::fraction: the fraction of the sample pairs that see each other, and
+/// the counts behind it (sum shadow_rays over calls for the statistics' "shadow_rays").
+struct VisibilityEstimate {
+  float fraction = 0.0f;           ///< visible_pairs / samples, in [0, 1]
+  std::uint32_t visible_pairs = 0;
+  /// Rays given to Embree (a pair closer than 2·ray_offset() needs none and counts as visible).
+  std::uint32_t shadow_rays = 0;
+};
+
+/// Point-to-point and region-to-region visibility among a set of faces, traced with Embree 3.
+///
+/// The faces become triangles (hrad::triangulate) in one Embree scene, built with
+/// RTC_SCENE_FLAG_ROBUST: robust traversal and an edge-inclusive ray-triangle test without the
+/// accuracy-reducing shortcuts, so that rays do not slip through an edge or a vertex shared by two
+/// triangles (a quad's diagonal, the edges of a closed box). It is not the proven watertight test
+/// of Woop, Benthin and Wald (JCGT 2013), and rare misses on edges are reported (embree issue
+/// #387); the tests find none in 505 rays aimed at edges, corners and diagonals of a tilted cube,
+/// where 158 leak without the flag. Both sides of a face occlude: visibility is about the open
+/// segment between two points, and which side of a face receives is the form factor's cosine,
+/// not this class's concern.
+///
+/// Points on surfaces. Rays start and end on faces, where float rounding would make a face occlude
+/// the very points that lie on it. Two measures, both scaled by ray_offset() (ε below):
+/// 1. the segment p→q is shortened by ε at both ends (so a hit within ε of p or q does not count:
+///    an edge shared with the neighbouring face, the corner of a box);
+/// 2. a hit on a triangle whose plane passes within ε of p or of q is ignored. A line meets a plane
+///    at most once unless it lies in it, so such a triangle can only meet the segment at (within ε
+///    of) its end, or contain it; neither is an occlusion. This is what makes grazing and coplanar
+///    pairs robust at any angle (two points on one tilted floor, a light 0.5 mm below its ceiling),
+///    where an offset along the segment alone fails once the angle to the surface is below about
+///    (rounding / ε).
+/// Measure 2 subsumes measure 1 (a hit within ε of p lies on a plane within ε of p), but 1 lets
+/// Embree cull those hits without calling the filter, and it is all that is left with
+/// VisibilityOptions::ignore_endpoint_planes off; the tests show what 1 alone leaves undone.
+/// What this costs: two surfaces closer than ε are seen as touching, so a point within ε of a wall
+/// may see past it. ε is 1e-5 of the scene's size (VisibilityOptions). p and q must be finite.
+///
+/// Thread-safety: construction is not; every query is const and may be called from any number of
+/// threads at once (rtcOccluded1 on a committed scene), with no shared mutable state, so results do
+/// not depend on the thread count or the order of calls.
+///
+/// Units: positions in scene units; ray_offset() in scene units.
+class Visibility {
+ public:
+  /// Builds the BVH over `faces` (triangles and planar quads, as Scene::faces() gives them) on a
+  /// device of its own. Throws hrad::Error when Embree fails (out of memory, ...), hrad::InputError
+  /// for a face with a non-finite corner or a corner count other than 3 or 4.
+  explicit Visibility(std::span<const InputFace> faces, VisibilityOptions options = {})
+      : Visibility(std::make_shared<const Device>(), faces, options) {}
+
+  /// As above, on a device shared with other users (each Embree device starts its own
+  /// configuration; one per process is enough).
+  Visibility(std::shared_ptr<const Device> device, std::span<const InputFace> faces,
+             VisibilityOptions options = {})
+      : Visibility(std::move(device), checked_soup(faces), options) {}
+
+  /// Builds the BVH over a triangle soup (positions, three indices per triangle).
+  Visibility(std::shared_ptr<const Device> device, const TriangleSoup& soup,
+             VisibilityOptions options = {})
+      : device_(std::move(device)), data_(std::make_unique<Data>()) {
+    HRAD_CHECK(device_ != nullptr);
+    HRAD_CHECK_MSG(options.relative_offset >= 0.0f && options.coordinate_ulps >= 0.0f,
+                   "ray offsets must be non-negative");
+    const std::size_t nt = soup.indices.size() / 3;
+    if (soup.indices.size() != nt * 3)
+      throw InputError("Visibility", std::to_string(soup.indices.size()) +
+                                         " indices is not a whole number of triangles");
+    for (const glm::vec3& p : soup.positions) {
+      if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z))
+        throw InputError("Visibility", "a vertex has a non-finite coordinate");
+      bounds_.extend(p);
+    }
+    for (std::uint32_t i : soup.indices)
+      if (i >= soup.positions.size())
+        throw InputError("Visibility", "vertex index " + std::to_string(i) + " is past the " +
+                                           std::to_string(soup.positions.size()) + " positions");
+    data_->offset = options.relative_offset * bounds_.diagonal() +
+                    options.coordinate_ulps * FLT_EPSILON * bounds_.max_abs_coordinate();
+    data_->ignore_endpoint_planes = options.ignore_endpoint_planes;
+    triangles_ = nt;
+
+    // Each triangle's plane, for the endpoint test: its first corner and unit normal (computed in
+    // double; a degenerate triangle gets a zero normal, which Embree never hits anyway).
+    data_->planes.resize(nt);
+    for (std::size_t t = 0; t < nt; ++t) {
+      const glm::vec3& a = soup.positions[soup.indices[3 * t]];
+      const glm::vec3& b = soup.positions[soup.indices[3 * t + 1]];
+      const glm::vec3& c = soup.positions[soup.indices[3 * t + 2]];
+      const glm::dvec3 n = glm::cross(glm::dvec3(b) - glm::dvec3(a), glm::dvec3(c) - glm::dvec3(a));
+      const double len = glm::length(n);
+      data_->planes[t] = {a, len > 0.0 ? glm::vec3(n / len) : glm::vec3(0.0f)};
+    }
+
+    // The constructor's own cleanup: a throwing constructor gets no destructor call.
+    try {
+      build(soup, options.build_quality);
+    } catch (...) {
+      release();
+      throw;
+    }
+  }
+
+  Visibility(const Visibility&) = delete;
+  Visibility& operator=(const Visibility&) = delete;
+  Visibility(Visibility&& o) noexcept
+      : device_(std::move(o.device_)),
+        data_(std::move(o.data_)),
+        scene_(std::exchange(o.scene_, nullptr)),
+        bounds_(o.bounds_),
+        triangles_(o.triangles_) {}
+  Visibility& operator=(Visibility&& o) noexcept {
+    if (this != &o) {
+      release();
+      device_ = std::move(o.device_);
+      data_ = std::move(o.data_);
+      scene_ = std::exchange(o.scene_, nullptr);
+      bounds_ = o.bounds_;
+      triangles_ = o.triangles_;
+    }
+    return *this;
+  }
+  ~Visibility() { release(); }
+
+  /// True when nothing occludes the open segment between `p` and `q` (points on the faces, or
+  /// anywhere), with the ends handled as the class comment says. Symmetric: visible(p, q) ==
+  /// visible(q, p) exactly (the ray always goes from the lexicographically smaller point). Casts
+  /// one shadow ray, or none when |q − p| ≤ 2·ray_offset() (then true: the points coincide at the
+  /// resolution of the offset). Thread-safe, noexcept.
+  bool visible(glm::vec3 p, glm::vec3 q) const noexcept {
+    if (lexicographic_less(q, p)) std::swap(p, q);
+    return segment_visible(p, q) != Segment::occluded;
+  }
+
+  /// The fraction of visibility between two regions (triangles or convex planar quads, e.g. two
+  /// patches, or any two polygons on the faces), estimated from `samples` stratified, jittered
+  /// point pairs (one shadow ray each):
+  /// - each region's unit-square parameter domain is cut into `samples` equal-area strata
+  ///   (RegionSampler: a √n × √n grid for a square n; strata of a triangle or trapezoid through an
+  ///   area-preserving map), one point jittered uniformly in each;
+  /// - the strata of the two regions are paired by a random permutation (a Fisher-Yates shuffle):
+  ///   Latin-hypercube sampling (McKay, Beckman, Conover 1979) with each region's 2-D strata in
+  ///   place of intervals. Each region's points stay stratified, so the part of the variance that
+  ///   depends on one end alone is removed; for Latin hypercubes proper the variance is never more
+  ///   than n/(n−1) times that of independent pairs (Owen 1997), and the tests measure it below
+  ///   that here (RMS 0.008 against 0.0103 for independent pairs at n = 1024).
+  /// The estimate is unbiased for the area-averaged visibility between the regions: the point
+  /// pairs are uniform by area, so it is the visibility term of an area-to-area form factor whose
+  /// kernel varies slowly across the pair (Cohen & Wallace 1993, ch. 4; Hanrahan, Salzman,
+  /// Aupperle 1991).
+  ///
+  /// Every random number comes from one Pcg32 seeded with `seed` (pair_seed(i, j) for elements i
+  /// and j), so the result depends only on (a, b, samples, seed): the same on any thread, any
+  /// thread count. Symmetric: the regions are first put in a canonical order (lexicographic on
+  /// their corners), so fraction(a, b, n, s) == fraction(b, a, n, s) exactly.
+  ///
+  /// Cost: `samples` rays plus O(samples) work and two allocations. samples > 0.
+  VisibilityEstimate fraction(std::span<const glm::vec3> a, std::span<const glm::vec3> b,
+                              int samples, std::uint64_t seed) const {
+    HRAD_CHECK_GT(samples, 0);
+    if (polygon_less(b, a)) std::swap(a, b);
+    const RegionSampler sa(a), sb(b);
+    const auto n = static_cast<std::uint32_t>(samples);
+    Pcg32 rng(seed);
+    std::vector<glm::vec3> pa(n), pb(n);
+    sa.stratified(rng, pa);
+    sb.stratified(rng, pb);
+    for (std::uint32_t i = n - 1; i > 0; --i) std::swap(pb[i], pb[rng.uniform_below(i + 1)]);
+    VisibilityEstimate e;
+    for (std::uint32_t i = 0; i < n; ++i) {
+      const Segment s = segment_visible(pa[i], pb[i]);
+      e.shadow_rays += s != Segment::too_short;
+      e.visible_pairs += s != Segment::occluded;
+    }
+    e.fraction = float(double(e.visible_pairs) / double(n));
+    return e;
+  }
+
+  /// fraction() between two input faces.
+  VisibilityEstimate fraction(const InputFace& a, const InputFace& b, int samples,
+                              std::uint64_t seed) const {
+    return fraction(a.vertices(), b.vertices(), samples, seed);
+  }
+
+  /// The distance ε by which rays are shortened at both ends, and within which of a point a plane
+  /// counts as the point's own: relative_offset × bounds().diagonal() + coordinate_ulps ×
+  /// FLT_EPSILON × bounds().max_abs_coordinate() (VisibilityOptions says why). Scene units.
+  float ray_offset() const noexcept { return data_ ? data_->offset : 0.0f; }
+
+  /// The bounds of the geometry: the scene size that the offset is relative to.
+  const Bounds& bounds() const noexcept { return bounds_; }
+  std::size_t triangle_count() const noexcept { return triangles_; }
+
+  /// The committed Embree scene, for batched queries of one's own (rtcOccluded1M, packets). A
+  /// plain RTCIntersectContext gets Embree's raw answer, without the endpoint-plane test.
+  RTCScene embree_scene() const noexcept { return scene_; }
+  const Device& device() const noexcept { return *device_; }
+
+ private:
+  // A triangle's plane: a point of it and its unit normal.
+  struct Plane {
+    glm::vec3 point;
+    glm::vec3 normal;
+  };
+  // What the filter needs; on the heap so that its address, given to Embree in every query's
+  // context, stays valid if the Visibility is moved.
+  struct Data {
+    std::vector<Plane> planes;  ///< per triangle (primID)
+    float offset = 0.0f;
+    bool ignore_endpoint_planes = true;
+  };
+  // Embree's intersection context extended with the segment (Embree's documented way to pass a
+  // query's own data to its filter): the context must be the first member, so a pointer to it
+  // is a pointer to the whole.
+  struct SegmentContext {
+    RTCIntersectContext context;
+    const Data* data;
+    glm::vec3 p, q;
+  };
+  static_assert(std::is_standard_layout_v<SegmentContext>);
+
+  enum class Segment { visible, occluded, too_short };
+
+  Segment segment_visible(const glm::vec3& p, const glm::vec3& q) const noexcept {
+    const glm::vec3 d = q - p;
+    const float len = glm::length(d);
+    const float eps = data_->offset;
+    if (!(len > 2.0f * eps)) return Segment::too_short;
+    SegmentContext ctx;
+    rtcInitIntersectContext(&ctx.context);
+    if (data_->ignore_endpoint_planes) ctx.context.filter = &endpoint_plane_filter;
+    ctx.data = data_.get();
+    ctx.p = p;
+    ctx.q = q;
+    // The direction is q − p unnormalised, so t runs from 0 at p to 1 at q.
+    RTCRay ray;
+    ray.org_x = p.x;
+    ray.org_y = p.y;
+    ray.org_z = p.z;
+    ray.dir_x = d.x;
+    ray.dir_y = d.y;
+    ray.dir_z = d.z;
+    ray.tnear = eps / len;
+    ray.tfar = 1.0f - eps / len;
+    ray.time = 0.0f;
+    ray.mask = 0xffffffffu;
+    ray.id = 0;
+    ray.flags = 0;
+    rtcOccluded1(scene_, &ctx.context, &ray);
+    // rtcOccluded1 sets tfar to -inf when it finds a hit.
+    return ray.tfar >= 0.0f ? Segment::visible : Segment::occluded;
+  }
+
+  // The context filter (measure 2 of the class comment): rejects a hit on a triangle whose plane
+  // passes within ε of either end of the segment. Called by Embree for candidate hits only, so a
+  // ray that hits nothing pays nothing; noexcept and throws nothing.
+  static void endpoint_plane_filter(const RTCFilterFunctionNArguments* args) noexcept {
+    const auto* ctx = reinterpret_cast<const SegmentContext*>(args->context);
+    const Data& data = *ctx->data;
+    for (unsigned i = 0; i < args->N; ++i) {
+      if (args->valid[i] == 0) continue;
+      const unsigned prim = RTCHitN_primID(args->hit, args->N, i);
+      const Plane& pl = data.planes[prim];
+      const float dp = glm::dot(pl.normal, ctx->p - pl.point);
+      const float dq = glm::dot(pl.normal, ctx->q - pl.point);
+      if (std::abs(dp) <= data.offset || std::abs(dq) <= data.offset) args->valid[i] = 0;
+    }
+  }
+
+  static bool lexicographic_less(const glm::vec3& a, const glm::vec3& b) noexcept {
+    if (a.x != b.x) return a.x < b.x;
+    if (a.y != b.y) return a.y < b.y;
+    return a.z < b.z;
+  }
+  static bool polygon_less(std::span<const glm::vec3> a, std::span<const glm::vec3> b) noexcept {
+    if (a.size() != b.size()) return a.size() < b.size();
+    for (std::size_t i = 0; i < a.size(); ++i) {
+      if (lexicographic_less(a[i], b[i])) return true;
+      if (lexicographic_less(b[i], a[i])) return false;
+    }
+    return false;
+  }
+
+  static TriangleSoup checked_soup(std::span<const InputFace> faces) {
+    for (std::size_t f = 0; f < faces.size(); ++f)
+      if (faces[f].vertex_count != 3 && faces[f].vertex_count != 4)
+        throw InputError("Visibility", "face " + std::to_string(f) + " has " +
+                                           std::to_string(faces[f].vertex_count) +
+                                           " corners (3 or 4 are supported)");
+    return triangulate(faces);
+  }
+
+  void build(const TriangleSoup& soup, RTCBuildQuality quality) {
+    const Device& dev = *device_;
+    const std::size_t nt = triangles_;
+    dev.check("before building the visibility scene (an earlier call on this device failed)");
+    scene_ = rtcNewScene(dev.get());
+    dev.check("rtcNewScene");
+    if (scene_ == nullptr) throw Error("Embree: rtcNewScene returned no scene");
+    rtcSetSceneFlags(scene_, RTC_SCENE_FLAG_ROBUST | RTC_SCENE_FLAG_CONTEXT_FILTER_FUNCTION);
+    rtcSetSceneBuildQuality(scene_, quality);
+    if (nt > 0) {
+      RTCGeometry geom = rtcNewGeometry(dev.get(), RTC_GEOMETRY_TYPE_TRIANGLE);
+      if (geom == nullptr) {
+        dev.check("rtcNewGeometry");
+        throw Error("Embree: rtcNewGeometry returned no geometry");
+      }
+      // Embree owns these copies (aligned and padded as it needs), so the soup may go.
+      auto* pos = static_cast<float*>(rtcSetNewGeometryBuffer(
+          geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float),
+          soup.positions.size()));
+      auto* idx = static_cast<std::uint32_t*>(rtcSetNewGeometryBuffer(
+          geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(std::uint32_t), nt));
+      if (pos == nullptr || idx == nullptr) {
+        rtcReleaseGeometry(geom);
+        dev.check("rtcSetNewGeometryBuffer (" + std::to_string(soup.positions.size()) +
+                  " vertices, " + std::to_string(nt) + " triangles)");
+        throw Error("Embree: rtcSetNewGeometryBuffer returned no buffer");
+      }
+      for (std::size_t i = 0; i < soup.positions.size(); ++i) {
+        pos[3 * i] = soup.positions[i].x;
+        pos[3 * i + 1] = soup.positions[i].y;
+        pos[3 * i + 2] = soup.positions[i].z;
+      }
+      std::copy(soup.indices.begin(), soup.indices.end(), idx);
+      rtcSetGeometryBuildQuality(geom, quality);
+      rtcCommitGeometry(geom);
+      rtcAttachGeometryByID(scene_, geom, 0);
+      rtcReleaseGeometry(geom);  // the scene holds it
+      dev.check("rtcCommitGeometry");
+    }
+    rtcCommitScene(scene_);
+    dev.check("rtcCommitScene (" + std::to_string(nt) + " triangles)");
+  }
+
+  void release() noexcept {
+    if (scene_ != nullptr) rtcReleaseScene(scene_);
+    scene_ = nullptr;
+  }
+
+  std::shared_ptr<const Device> device_;
+  std::unique_ptr<Data> data_;
+  RTCScene scene_ = nullptr;
+  Bounds bounds_;
+  std::size_t triangles_ = 0;
+};
+
+}  // namespace hrad

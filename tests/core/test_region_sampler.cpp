@@ -1,0 +1,87 @@
+// hrad/core/region_sampler.hpp: equal-area strata and area-uniform points on faces.
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <cstdint>
+#include <random>
+#include <vector>
+
+#include <glm/vec2.hpp>
+#include <glm/vec3.hpp>
+
+#include "hrad/core/random.hpp"
+#include "hrad/core/region_sampler.hpp"
+
+using glm::vec3;
+
+TEST_CASE("RegionSampler: equal-area strata, uniform maps", "[sampler]") {
+  SECTION("the strata of the unit square are n equal cells that tile it") {
+    for (std::uint32_t n : {1u, 2u, 3u, 5u, 7u, 16u, 30u, 64u, 101u}) {
+      std::vector<glm::vec2> lo(n), hi(n);
+      double area = 0.0, worst = 0.0;
+      for (std::uint32_t i = 0; i < n; ++i) {
+        lo[i] = hrad::RegionSampler::stratum(i, n, {0.0f, 0.0f});
+        hi[i] = hrad::RegionSampler::stratum(i, n, {0x1.fffffep-1f, 0x1.fffffep-1f});
+        const double a = double(hi[i].x - lo[i].x) * double(hi[i].y - lo[i].y);
+        area += a;
+        worst = std::max(worst, std::abs(a * n - 1.0));
+      }
+      // Every point of the square falls in exactly one cell.
+      std::mt19937 gen(n);
+      std::uniform_real_distribution<float> u01(0.0f, 1.0f);
+      int bad = 0;
+      for (int k = 0; k < 2000; ++k) {
+        const glm::vec2 p(u01(gen), u01(gen));
+        int in = 0;
+        for (std::uint32_t i = 0; i < n; ++i)
+          in += p.x >= lo[i].x && p.x < hi[i].x + 1e-6f && p.y >= lo[i].y && p.y < hi[i].y + 1e-6f;
+        bad += in != 1;
+      }
+      CAPTURE(n, area, worst, bad);
+      CHECK(std::abs(area - 1.0) < 1e-5);
+      CHECK(worst < 1e-4);
+      CHECK(bad == 0);
+    }
+  }
+
+  SECTION("points are uniform by area on a triangle and a trapezoid") {
+    // Exact: a unit right triangle has 3/4 of its area at x < 1/2 and its centroid at (1/3, 1/3);
+    // the trapezoid (0,0) (1,0) (1,1/2) (0,1), of area 3/4, has ∫₀^½ (1 − x/2) dx / (3/4) = 7/12
+    // of it at x < 1/2 and its centroid at x̄ = ∫₀¹ x (1 − x/2) dx / (3/4) = 4/9.
+    struct Case {
+      std::vector<vec3> poly;
+      double frac_left, cx;
+    };
+    const Case cases[] = {{{{0, 0, 0}, {1, 0, 0}, {0, 1, 0}}, 0.75, 1.0 / 3.0},
+                          {{{0, 0, 0}, {1, 0, 0}, {1, 0.5f, 0}, {0, 1, 0}}, 7.0 / 12.0, 4.0 / 9.0}};
+    for (const Case& c : cases) {
+      const hrad::RegionSampler s(c.poly);
+      hrad::Pcg32 rng(5);
+      const int n = 64, rounds = 1000;
+      std::vector<vec3> pts(n);
+      double left = 0.0, sx = 0.0;
+      int outside = 0;
+      for (int r = 0; r < rounds; ++r) {
+        s.stratified(rng, pts);
+        for (const vec3& p : pts) {
+          left += p.x < 0.5f;
+          sx += p.x;
+          const float tol = 1e-6f;
+          const bool in_triangle = p.x + p.y <= 1.0f + tol;
+          const bool in_trapezoid = p.x <= 1.0f + tol && p.y <= 1.0f - 0.5f * p.x + tol;
+          const bool in = p.x >= -tol && p.y >= -tol &&
+                          (c.poly.size() == 3 ? in_triangle : in_trapezoid);
+          outside += !in;
+        }
+      }
+      const double total = double(n) * rounds;
+      // Independent samples would give σ = √(p(1−p)/N) ≈ 0.0019 for the fraction; the strata only
+      // reduce it. 4σ bounds.
+      CAPTURE(c.poly.size(), left / total, c.frac_left, sx / total, c.cx, outside,
+              s.is_parallelogram());
+      CHECK(std::abs(left / total - c.frac_left) < 0.008);
+      CHECK(std::abs(sx / total - c.cx) < 0.005);
+      CHECK(outside == 0);
+    }
+  }
+}

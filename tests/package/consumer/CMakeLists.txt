@@ -1,0 +1,30 @@
+# A tiny program that uses hrad the two ways a user would: find_package of an installed hrad, or
+# add_subdirectory of its source tree (HRAD_CONSUMER_MODE). HRAD_CONSUMER_PARTS picks the targets:
+# "core" builds a program that links hrad::core alone, as a lightmapper taking only the core would.
+cmake_minimum_required(VERSION 3.21)
+project(hrad_consumer LANGUAGES CXX)
+set(HRAD_CONSUMER_MODE "find_package" CACHE STRING "find_package or add_subdirectory")
+set(HRAD_CONSUMER_PARTS "all" CACHE STRING "all or core")
+
+if(HRAD_CONSUMER_MODE STREQUAL "add_subdirectory")
+  if(HRAD_CONSUMER_PARTS STREQUAL "core")
+    set(HRAD_WITH_OPENMESH OFF CACHE BOOL "" FORCE)
+    set(HRAD_WITH_EMBREE OFF CACHE BOOL "" FORCE)
+    set(HRAD_WITH_IO OFF CACHE BOOL "" FORCE)
+  endif()
+  add_subdirectory("${HRAD_SOURCE_DIR}" hrad)
+else()
+  if(HRAD_CONSUMER_PARTS STREQUAL "core")
+    find_package(hrad 0.1 CONFIG REQUIRED COMPONENTS core)
+  else()
+    find_package(hrad 0.1 CONFIG REQUIRED COMPONENTS core openmesh embree io)
+  endif()
+endif()
+
+if(HRAD_CONSUMER_PARTS STREQUAL "core")
+  add_executable(consumer core_only.cpp)
+  target_link_libraries(consumer PRIVATE hrad::core)
+else()
+  add_executable(consumer main.cpp)
+  target_link_libraries(consumer PRIVATE hrad::hrad)
+endif()
