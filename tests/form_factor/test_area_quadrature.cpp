@@ -2,10 +2,7 @@
 // closed forms and error term, the area-to-area factor against Howell's C-11 and C-14
 // (view_factors.md), the cube's closure, reciprocity, and triangle and quad receivers.
 
-// Failed HRAD_CHECKs throw in this test program, so that the tests can watch them fire. (Every
-// file of the program defines it the same way, before any hrad header.)
-#include <stdexcept>
-#define HRAD_CHECK_FAIL(file, line, message) throw std::logic_error(message)
+#include "form_factor_test.hpp"  // first: it defines HRAD_CHECK_FAIL
 
 #include <catch2/catch.hpp>
 
@@ -25,16 +22,8 @@
 
 namespace {
 
-constexpr double kPi = std::numbers::pi;
-
-// Three draws in a fixed order (the order of evaluation of function arguments is unspecified).
-template <class Distribution>
-glm::dvec3 draw3(Distribution& d, std::mt19937& rng) {
-  const double a = d(rng);
-  const double b = d(rng);
-  const double c = d(rng);
-  return {a, b, c};
-}
+using hrad_test::draw3;
+using hrad_test::kPi;
 
 // ---- closed forms, written from view_factors.md (independent of the library) -------------------
 

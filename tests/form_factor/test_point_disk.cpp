@@ -1,9 +1,6 @@
 // Tests of hrad/form_factor/point_disk.hpp: exact for the coaxial disk (view_factors.md), the
 // point-to-point kernel far away, and its error against the exact point-to-polygon factor.
-// Failed HRAD_CHECKs throw in this test program, so that the tests can watch them fire. (Every
-// file of the program defines it the same way, before any hrad header.)
-#include <stdexcept>
-#define HRAD_CHECK_FAIL(file, line, message) throw std::logic_error(message)
+#include "form_factor_test.hpp"  // first: it defines HRAD_CHECK_FAIL
 
 #include <catch2/catch.hpp>
 
@@ -22,16 +19,8 @@
 
 namespace {
 
-constexpr double kPi = std::numbers::pi;
-
-// Three draws in a fixed order (the order of evaluation of function arguments is unspecified).
-template <class Distribution>
-glm::dvec3 draw3(Distribution& d, std::mt19937& rng) {
-  const double a = d(rng);
-  const double b = d(rng);
-  const double c = d(rng);
-  return {a, b, c};
-}
+using hrad_test::draw3;
+using hrad_test::kPi;
 
 
 // Element to a coaxial disk of radius a at distance h (view_factors.md).

@@ -753,20 +753,24 @@ TEST_CASE("TEXCOORD_1 arrives per vertex in Surface::uv1", "[gltf]") {
   }
 }
 
+// The unit quad with one sparse substitution: vertex `index` moved to (2, 2, 0).
+static Doc sparse_quad(std::uint8_t index) {
+  Doc d;
+  json prim = d.triangles(kQuad, kQuadIdx);
+  const glm::vec3 value(2, 2, 0);
+  const int a = prim["attributes"]["POSITION"];
+  d.j["accessors"][a]["sparse"] = {
+      {"count", 1},
+      {"indices", {{"bufferView", d.view(&index, 1)}, {"componentType", kUByte}}},
+      {"values", {{"bufferView", d.view(&value, 12)}}}};
+  d.mesh(json::array({prim}));
+  d.node({{"mesh", 0}});
+  return d;
+}
+
 TEST_CASE("sparse accessors are applied", "[gltf]") {
   SECTION("over a bufferView") {
-    Doc d;
-    json prim = d.triangles(kQuad, kQuadIdx);
-    const std::vector<std::uint8_t> which = {2};
-    const std::vector<glm::vec3> value = {{2, 2, 0}};
-    const int a = prim["attributes"]["POSITION"];
-    d.j["accessors"][a]["sparse"] = {
-        {"count", 1},
-        {"indices", {{"bufferView", d.view(which.data(), 1)}, {"componentType", kUByte}}},
-        {"values", {{"bufferView", d.view(value.data(), 12)}}}};
-    d.mesh(json::array({prim}));
-    d.node({{"mesh", 0}});
-    const hrad::Scene s = hrad::load_gltf(d.save("sparse"));
+    const hrad::Scene s = hrad::load_gltf(sparse_quad(2).save("sparse"));
     check_same_points(all_vertices(s), {{0, 0, 0}, {1, 0, 0}, {2, 2, 0}, {0, 1, 0}});
     CHECK(s.area() == Approx(2.0));
   }
@@ -786,18 +790,7 @@ TEST_CASE("sparse accessors are applied", "[gltf]") {
     CHECK(s.area() == Approx(3.0));
   }
   SECTION("a sparse index past the count is an error") {
-    Doc d;
-    json prim = d.triangles(kQuad, kQuadIdx);
-    const std::vector<std::uint8_t> which = {9};
-    const std::vector<glm::vec3> value = {{2, 2, 0}};
-    const int a = prim["attributes"]["POSITION"];
-    d.j["accessors"][a]["sparse"] = {
-        {"count", 1},
-        {"indices", {{"bufferView", d.view(which.data(), 1)}, {"componentType", kUByte}}},
-        {"values", {{"bufferView", d.view(value.data(), 12)}}}};
-    d.mesh(json::array({prim}));
-    d.node({{"mesh", 0}});
-    check_error(d.save("sparse_bad"), {"mesh 0 primitive 0", "sparse index 0 is 9"});
+    check_error(sparse_quad(9).save("sparse_bad"), {"mesh 0 primitive 0", "sparse index 0 is 9"});
   }
 }
 
