@@ -1,13 +1,14 @@
 # The README's two commands, and the few others a developer wants.
 #   make demo   install what is missing, build (release), solve the built-in Cornell box
 #   make test   install what is missing, build, run every test through CTest
+#   make bench  build and run the benchmarks (figures printed and saved, never asserted)
 # Everything is built under build/ by the CMake presets of CMakePresets.json.
 
 JOBS ?= $(shell nproc)
 PRESET ?= release
 BUILD := build/$(PRESET)
 
-.PHONY: all deps configure build demo test clean
+.PHONY: all deps configure build demo test bench clean
 
 all: build
 
@@ -26,6 +27,11 @@ demo: build
 
 test: build
 	ctest --preset $(PRESET) -j $(JOBS)
+
+# Speed lives here, never in the tests: each benchmark prints its table and saves it under
+# build/$(PRESET)/benchmarks/results/.
+bench: build
+	$(BUILD)/benchmarks/bench_visibility
 
 clean:
 	rm -rf build
