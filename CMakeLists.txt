@@ -18,7 +18,9 @@ option(HRAD_INSTALL "Generate the install target" ${HRAD_TOP_LEVEL})
 # Each optional part can be left out; the core needs GLM alone.
 option(HRAD_WITH_OPENMESH "hrad::openmesh (scene surfaces on OpenMesh)" ON)
 option(HRAD_WITH_EMBREE "hrad::embree (visibility on Embree 3)" ON)
-option(HRAD_WITH_IO "hrad::io (glTF, EXR, PNG)" ON)
+# glTF files load into a Scene, so hrad::io is offered only with hrad::openmesh.
+include(CMakeDependentOption)
+cmake_dependent_option(HRAD_WITH_IO "hrad::io (glTF, EXR, PNG)" ON "HRAD_WITH_OPENMESH" OFF)
 
 list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
 include(hradTargets)

@@ -41,9 +41,6 @@ if(HRAD_WITH_EMBREE)
 endif()
 
 if(HRAD_WITH_IO)
-  if(NOT HRAD_WITH_OPENMESH)
-    message(FATAL_ERROR "hrad: HRAD_WITH_IO needs HRAD_WITH_OPENMESH (glTF files load into a Scene)")
-  endif()
   add_library(hrad_io INTERFACE)
   target_link_libraries(hrad_io INTERFACE hrad_openmesh TinyGLTF::TinyGLTF nlohmann_json::nlohmann_json
                       OpenEXR::OpenEXR hrad::stb)

@@ -1,4 +1,4 @@
-// hrad::hrad: the whole library.
+// hrad::hrad: the whole library (needs every part: OpenMesh, Embree and the io libraries).
 #pragma once
 
 #include "hrad/core.hpp"

@@ -859,12 +859,26 @@ TEST_CASE("broken files: the file itself", "[gltf][errors]") {
     b[13] = 0xff;
     const fs::path p = out_dir() / "json_chunk.glb";
     write_bytes(p, b);
-    check_error(p, {"tinygltf could not load it", "Invalid glTF binary"});
+    check_error(p, {"truncated", "JSON chunk declares 65535 bytes but only"});
+  }
+  SECTION("a .glb whose first chunk is not JSON") {
+    std::vector<unsigned char> b = good.glb_bytes();
+    b[16] = 'X';
+    const fs::path p = out_dir() / "chunk_type.glb";
+    write_bytes(p, b);
+    check_error(p, {"first GLB chunk is not JSON"});
   }
   SECTION("not JSON") {
     const fs::path p = out_dir() / "not_json.gltf";
     write_bytes(p, {'{', '"', 'a', 's', 's', 'e', 't', '"', ':'});
-    check_error(p, {"tinygltf could not load it"});
+    check_error(p, {"its JSON is malformed", "line 1, column 10"});
+  }
+  SECTION("JSON nested 20,000 deep (tinygltf's recursive parser would overflow its stack)") {
+    const std::string deep = "{\"asset\":{\"version\":\"2.0\"},\"extras\":" +
+                             std::string(20000, '[') + std::string(20000, ']') + "}";
+    const fs::path p = out_dir() / "deep.gltf";
+    write_bytes(p, std::vector<unsigned char>(deep.begin(), deep.end()));
+    check_error(p, {"nested more than 64 levels deep"});
   }
   SECTION("glTF 1.0") {
     Doc d = quad_doc();
@@ -927,6 +941,21 @@ TEST_CASE("broken files: buffers, bufferViews and accessors", "[gltf][errors]") 
     check_error(d.save("huge_count"),
                 {"accessor 0 (POSITION)", "reads past the end of bufferView 0",
                  "count 1000000000"});
+  }
+  SECTION("integer fields tinygltf would truncate are refused") {
+    Doc d = quad_doc();
+    d.j["accessors"][0]["byteOffset"] = -4;
+    check_error(d.save("negative_offset"),
+                {"accessors[0].byteOffset is -4", "whole number from 0 to 4294967295"});
+    Doc e = quad_doc();
+    e.j["nodes"][0]["mesh"] = 1099511627776LL;  // 2^40, read by tinygltf as mesh 0
+    check_error(e.save("huge_mesh_index"), {"nodes[0].mesh is 1099511627776"});
+    Doc f = quad_doc();
+    f.j["meshes"][0]["primitives"][0]["attributes"]["POSITION"] = 0.5;
+    check_error(f.save("fractional_index"), {"attributes.POSITION is 0.5"});
+    Doc g = quad_doc();
+    g.j["accessors"][0]["bufferView"] = -2;  // not -1, which would mean "all zeros"
+    check_error(g.save("bufferview_minus_2"), {"accessors[0].bufferView is -2"});
   }
   SECTION("an accessor byteOffset past the view") {
     Doc d = quad_doc();
@@ -994,9 +1023,13 @@ TEST_CASE("broken files: buffers, bufferViews and accessors", "[gltf][errors]") 
     d.node({{"mesh", 0}});
     check_error(d.save("nan"), {"accessor 0 (POSITION)", "element 2 is not finite"});
   }
-  SECTION("an infinite position after the transform (the builder's check)") {
+  SECTION("positions out of float's range after the transform (the builder's check)") {
+    // Vertex 0 lands at x = 3e38 (finite, but beyond what areas in float can hold), the others
+    // overflow to infinity.
     Doc d = quad_doc({{"scale", {1e38, 1e38, 1e38}}, {"translation", {3e38, 0, 0}}});
-    check_error(d.save("overflow"), {"holder:quad", "non-finite"});
+    check_error(d.save("overflow"), {"holder:quad", "vertex 0", "beyond ±1e18"});
+    Doc e = quad_doc({{"scale", {1e39, 1e39, 1e39}}});
+    check_error(e.save("overflow_inf"), {"holder:quad", "vertex 1 has a non-finite coordinate"});
   }
 }
 
@@ -1099,6 +1132,21 @@ TEST_CASE("broken files: nodes, meshes and materials", "[gltf][errors]") {
     d.j["meshes"][0]["primitives"][0]["material"] = 0;
     check_error(d.save("bad_png"), {"material 0 ('m') baseColorTexture", "image 0 ('junk')",
                                     "did not decode"});
+  }
+  SECTION("an image that claims too many texels is refused before it is decoded") {
+    // A 1×1 PNG whose header says 16000 × 16000 (the width and height at bytes 16-23 of the IHDR
+    // chunk; its CRC is not rechecked by stb's header reader).
+    std::vector<unsigned char> bytes = png(1, 1, 3, {10, 20, 30});
+    for (int k : {16, 20}) {
+      bytes[std::size_t(k) + 2] = 0x3e;  // 16000 = 0x00003e80, big-endian
+      bytes[std::size_t(k) + 3] = 0x80;
+    }
+    Doc d = quad_doc();
+    const int t = d.png_data_uri_texture(bytes, "huge");
+    d.material({{"name", "m"},
+                {"pbrMetallicRoughness", {{"baseColorTexture", {{"index", t}}}}}});
+    d.j["meshes"][0]["primitives"][0]["material"] = 0;
+    check_error(d.save("huge_png"), {"image 0 ('huge')", "16000×16000 texels", "more than the"});
   }
   SECTION("an unused texture image that does not decode is not an error") {
     Doc d = quad_doc();

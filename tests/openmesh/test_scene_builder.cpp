@@ -245,3 +245,48 @@ TEST_CASE("lightmap coordinates and materials per face are kept", "[scene_builde
   // A double-sided emitter emits from both sides: twice A·π·L_e.
   CHECK(s.emitted_power().z == Approx(2.0 * 1.0 * std::numbers::pi));
 }
+
+TEST_CASE("self-crossing polygons lose only their backward triangles, with a warning",
+          "[scene_builder]") {
+  Arrays a;
+  // A pentagram: the five points of a circle visited two steps at a time.
+  for (int i = 0; i < 5; ++i) {
+    const double t = 2.0 * std::numbers::pi * (2 * i) / 5.0;
+    a.pos.emplace_back(float(std::cos(t)), float(std::sin(t)), 0.0f);
+  }
+  a.idx = {0, 1, 2, 3, 4};
+  a.sizes = {5};
+  const hrad::Scene s = build_one(a);
+  CHECK(s.report().nonsimple == 1);
+  for (const hrad::InputFace& f : s.faces()) CHECK(f.normal.z > 0.0f);  // none faces backwards
+  bool warned = false;
+  for (const std::string& w : s.report().warnings)
+    warned = warned || w.find("face 0 is not a simple polygon") != std::string::npos;
+  CHECK(warned);
+  SECTION("a bow-tie quad has no net area and is dropped") {
+    Arrays b;
+    b.pos = {{0, 0, 0}, {1, 1, 0}, {1, 0, 0}, {0, 1, 0}};
+    b.idx = {0, 1, 2, 3, 0, 2, 1};
+    b.sizes = {4, 3};
+    const hrad::Scene t = build_one(b);
+    CHECK(t.faces().size() == 1);
+    CHECK(t.report().degenerate_dropped == 1);
+  }
+}
+
+TEST_CASE("coordinates whose areas float cannot hold are refused or dropped", "[scene_builder]") {
+  Arrays a;
+  a.pos = {{0, 0, 0}, {1e20f, 0, 0}, {0, 1e20f, 0}};
+  a.idx = {0, 1, 2};
+  SceneBuilder b("far");
+  b.add_material(grey());
+  CHECK_THROWS_WITH(b.add_mesh(a.input()), Contains("vertex 1") && Contains("beyond ±1e18"));
+  // 1e-30 m triangles have areas below the smallest normal float: degenerate, so dropped.
+  Arrays tiny;
+  tiny.pos = {{0, 0, 0}, {1e-30f, 0, 0}, {0, 1e-30f, 0}, {1, 0, 0}, {0, 1, 0}};
+  tiny.idx = {0, 1, 2, 0, 3, 4};
+  const hrad::Scene s = build_one(tiny);
+  CHECK(s.faces().size() == 1);
+  CHECK(s.report().degenerate_dropped == 1);
+  CHECK(s.faces()[0].area == Approx(0.5f));
+}

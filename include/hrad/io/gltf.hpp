@@ -12,9 +12,11 @@
 #include <exception>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <map>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <system_error>
 #include <utility>
 #include <vector>
@@ -26,6 +28,8 @@
 #include <glm/vec3.hpp>
 #include <glm/vec4.hpp>
 
+#include <nlohmann/json.hpp>
+#include <stb_image.h>
 #include <tiny_gltf.h>
 
 #include "hrad/core/camera.hpp"
@@ -47,24 +51,31 @@ inline double srgb_to_linear(double c) {
   return c <= 0.04045 ? c / 12.92 : std::pow((c + 0.055) / 1.055, 2.4);
 }
 
+/// The most texels an image may have for hrad to decode it (8192 × 8192). Decoding is how a texture
+/// is averaged; a 23-byte JPEG header can claim 16000 × 16000 texels, so the size is checked
+/// before any pixel memory is allocated.
+inline constexpr std::uint64_t max_image_texels = std::uint64_t(1) << 26;
+
 /// What our image callback shares with the loader: the model being filled (its buffers and
-/// bufferViews are parsed before the images) and, per image index, why an image did not decode.
+/// bufferViews are parsed before the images), the encoded bytes of each image, kept until a
+/// material needs the image decoded, and, per image index, why an image cannot be read.
 struct ImageLoadState {
   const tinygltf::Model* model = nullptr;
+  std::map<int, std::vector<unsigned char>> encoded;
   std::map<int, std::string> failures;
 };
 
 /// tinygltf's image callback. tinygltf hands an image stored in a bufferView as
 /// &buffer.data[byteOffset] with byteLength bytes without checking that they lie in the buffer;
-/// this checks first, then decodes with tinygltf's own stb decoder (RGBA, 8 or 16 bits). A failure
-/// is recorded rather than returned, so that an image no material of ours uses (a normal map in
-/// a format stb does not read) does not stop the load, and one that is used gives an error naming
-/// it (Loader::texture_mean).
+/// this checks first, then keeps a copy of the encoded bytes. Nothing is decoded here: only the
+/// images a material of ours uses are (Loader::texture_mean), after their size is checked, so an
+/// unused normal map costs no pixel memory and one in a format stb does not read does not stop the
+/// load. A failure is recorded rather than returned, and reported when the image is used.
 inline bool load_image(tinygltf::Image* image, const int index, std::string* /*err*/,
-                       std::string* warn, int /*req_width*/, int /*req_height*/,
+                       std::string* /*warn*/, int /*req_width*/, int /*req_height*/,
                        const unsigned char* bytes, int size, void* user) {
   ImageLoadState& state = *static_cast<ImageLoadState*>(user);
-  if (image->bufferView >= 0) {
+  if (image->bufferView != -1) {
     const tinygltf::Model& m = *state.model;
     if (std::size_t(image->bufferView) >= m.bufferViews.size()) {
       state.failures[index] = "its bufferView " + std::to_string(image->bufferView) +
@@ -92,12 +103,7 @@ inline bool load_image(tinygltf::Image* image, const int index, std::string* /*e
     state.failures[index] = "it has no data";
     return true;
   }
-  std::string message;
-  if (!tinygltf::LoadImageData(image, index, &message, warn, 0, 0, bytes, size, nullptr)) {
-    while (!message.empty() && std::isspace(static_cast<unsigned char>(message.back())))
-      message.pop_back();
-    state.failures[index] = message.empty() ? "stb could not decode it" : message;
-  }
+  state.encoded[index].assign(bytes, bytes + size);
   return true;
 }
 
@@ -214,15 +220,125 @@ class Loader {
            " bytes but the file has " + std::to_string(size));
   }
 
+  // The whole file, read once; tinygltf then parses it from memory.
+  std::vector<unsigned char> read_all() const {
+    std::ifstream in(path_, std::ios::binary);
+    std::vector<unsigned char> bytes(std::istreambuf_iterator<char>(in), {});
+    if (!in.eof() && in.fail()) fail("cannot be read");
+    return bytes;
+  }
+
+  // The JSON text: the whole of a .gltf, the first chunk of a .glb (glTF 2.0 §4.4.3.1).
+  std::string_view json_text(const std::vector<unsigned char>& bytes) const {
+    const char* text = reinterpret_cast<const char*>(bytes.data());
+    if (!binary_) return {text, bytes.size()};
+    if (bytes.size() < 20) fail("truncated: the GLB file ends before its JSON chunk header");
+    const std::uint32_t length = load_le<std::uint32_t>(bytes.data() + 12);
+    if (load_le<std::uint32_t>(bytes.data() + 16) != 0x4E4F534Au)
+      fail("the first GLB chunk is not JSON (its type is not 'JSON')");
+    if (length > bytes.size() - 20)
+      fail("truncated: the GLB JSON chunk declares " + std::to_string(length) +
+           " bytes but only " + std::to_string(bytes.size() - 20) + " follow");
+    return {text + 20, length};
+  }
+
+  // tinygltf parses JSON values recursively: "extras" nested 20,000 deep crash it (stack
+  // overflow). A glTF file needs a few levels; extras get a generous 64.
+  static constexpr int max_json_depth = 64;
+
+  void check_json_depth(std::string_view text) const {
+    int depth = 0;
+    bool in_string = false, escaped = false;
+    for (std::size_t i = 0; i < text.size(); ++i) {
+      const char c = text[i];
+      if (in_string) {
+        if (escaped) escaped = false;
+        else if (c == '\\') escaped = true;
+        else if (c == '"') in_string = false;
+      } else if (c == '"') {
+        in_string = true;
+      } else if (c == '[' || c == '{') {
+        if (++depth > max_json_depth)
+          fail("its JSON is nested more than " + std::to_string(max_json_depth) +
+               " levels deep (at byte " + std::to_string(i) + ")");
+      } else if (c == ']' || c == '}') {
+        --depth;
+      }
+    }
+  }
+
+  // tinygltf reads the glTF index and size fields as int or size_t and silently truncates what
+  // does not fit ("mesh": 2^40 becomes mesh 0; "byteOffset": -4 becomes 0). Every such field is
+  // checked here, in the JSON, to be a whole number in range; extras and extensions are the
+  // file's own business and are not walked.
+  void check_json_integers(const nlohmann::json& j, const std::string& where) const {
+    static const char* const index_keys[] = {
+        "buffer", "bufferView", "componentType", "count", "target", "indices", "material", "mode",
+        "mesh", "camera", "skin", "children", "nodes", "scene", "joints", "skeleton",
+        "inverseBindMatrices", "sampler", "source", "index", "texCoord", "magFilter",
+        "minFilter", "wrapS", "wrapT", "input", "output", "node"};
+    static const char* const byte_keys[] = {"byteOffset", "byteLength", "byteStride"};
+    auto check = [&](const nlohmann::json& v, const std::string& at, double limit) {
+      if (!v.is_number()) return;  // a wrong type is tinygltf's to report
+      const double x = v.get<double>();
+      if (!(x >= 0.0 && x <= limit && std::floor(x) == x))
+        fail(at + " is " + v.dump() + ": it must be a whole number from 0 to " +
+             std::to_string(std::uint64_t(limit)));
+    };
+    if (j.is_array()) {
+      for (std::size_t i = 0; i < j.size(); ++i)
+        check_json_integers(j[i], where + "[" + std::to_string(i) + "]");
+      return;
+    }
+    if (!j.is_object()) return;
+    for (auto it = j.begin(); it != j.end(); ++it) {
+      const std::string& key = it.key();
+      if (key == "extras" || key == "extensions") continue;
+      const std::string at = where.empty() ? key : where + "." + key;
+      double limit = -1.0;
+      for (const char* k : index_keys) limit = key == k ? double(INT_MAX) : limit;
+      for (const char* k : byte_keys) limit = key == k ? double(UINT32_MAX) : limit;
+      // Accessor indices by attribute name: "attributes": {"POSITION": 0, ...}, and in targets.
+      const bool attributes = key == "attributes" || where.find(".targets[") != std::string::npos;
+      if (limit >= 0.0) {
+        if (it->is_array())
+          for (std::size_t i = 0; i < it->size(); ++i)
+            check((*it)[i], at + "[" + std::to_string(i) + "]", limit);
+        else
+          check(*it, at, limit);
+      } else if (attributes && it->is_object()) {
+        for (auto a = it->begin(); a != it->end(); ++a)
+          check(*a, at + "." + a.key(), double(INT_MAX));
+      }
+      if (it->is_structured()) check_json_integers(*it, at);
+    }
+  }
+
   void parse() {
+    const std::vector<unsigned char> bytes = read_all();
+    if (bytes.empty()) fail("the file is empty");
+    const std::string_view text = json_text(bytes);
+    check_json_depth(text);
+    nlohmann::json doc;
+    try {
+      doc = nlohmann::json::parse(text.begin(), text.end());
+    } catch (const nlohmann::json::exception& e) {
+      fail(std::string("its JSON is malformed: ") + e.what());
+    }
+    check_json_integers(doc, "");
+
     tinygltf::TinyGLTF tg;
     images_.model = &model_;
     tg.SetImageLoader(&load_image, &images_);
     std::string err, warn_text;
+    const std::string base_dir = path_.parent_path().string();
     bool ok = false;
     try {
-      ok = binary_ ? tg.LoadBinaryFromFile(&model_, &err, &warn_text, source_)
-                   : tg.LoadASCIIFromFile(&model_, &err, &warn_text, source_);
+      ok = binary_ ? tg.LoadBinaryFromMemory(&model_, &err, &warn_text, bytes.data(),
+                                             unsigned(bytes.size()), base_dir)
+                   : tg.LoadASCIIFromString(&model_, &err, &warn_text,
+                                            reinterpret_cast<const char*>(bytes.data()),
+                                            unsigned(bytes.size()), base_dir);
     } catch (const std::exception& e) {
       // tinygltf 2.7 throws std::out_of_range on some malformed input (an empty embedded BIN
       // buffer, for one) instead of reporting it.
@@ -539,6 +655,36 @@ class Loader {
 
   // --- materials --------------------------------------------------------------------------------
 
+  // Decodes image `src` (RGBA, 8 or 16 bits, by tinygltf's stb decoder) from the bytes the image
+  // callback kept, after checking its declared size against max_image_texels.
+  tinygltf::Image decode_image(int src, const std::string& tw) {
+    tinygltf::Image img = model_.images[std::size_t(src)];
+    std::string label = "image " + std::to_string(src) + name_note(img.name);
+    if (!img.uri.empty()) label += " (uri '" + one_line(img.uri) + "')";
+    if (auto it = images_.failures.find(src); it != images_.failures.end())
+      fail(tw + ": " + label + " cannot be read: " + it->second);
+    const auto enc = images_.encoded.find(src);
+    if (enc == images_.encoded.end())
+      fail(tw + ": " + label + " was not loaded (tinygltf could not read it; see its warnings)");
+    const std::vector<unsigned char>& bytes = enc->second;
+    int w = 0, h = 0, comp = 0;
+    if (!stbi_info_from_memory(bytes.data(), int(bytes.size()), &w, &h, &comp))
+      fail(tw + ": " + label + " did not decode: " +
+           (stbi_failure_reason() ? stbi_failure_reason() : "stb does not read its format"));
+    if (std::uint64_t(w) * std::uint64_t(h) > max_image_texels)
+      fail(tw + ": " + label + " is " + std::to_string(w) + "×" + std::to_string(h) +
+           " texels, more than the " + std::to_string(max_image_texels) +
+           " that hrad decodes to average a texture");
+    std::string message, warn_text;
+    if (!tinygltf::LoadImageData(&img, src, &message, &warn_text, 0, 0, bytes.data(),
+                                 int(bytes.size()), nullptr)) {
+      message = one_line(message);
+      fail(tw + ": " + label + " did not decode: " +
+           (message.empty() ? std::string("stb could not decode it") : message));
+    }
+    return img;
+  }
+
   // The mean colour of a texture's image, sRGB-decoded per texel when `srgb` (colour textures),
   // else as stored (metallicRoughness, which is linear); alpha is ignored.
   glm::dvec3 texture_mean(int texture, bool srgb, const std::string& where) {
@@ -556,18 +702,12 @@ class Loader {
            std::to_string(model_.images.size()) + " images)");
     if (auto it = texture_means_.find({src, srgb}); it != texture_means_.end()) return it->second;
 
-    const tinygltf::Image& img = model_.images[std::size_t(src)];
-    std::string label = "image " + std::to_string(src) + name_note(img.name);
-    if (!img.uri.empty()) label += " (uri '" + img.uri + "')";
-    if (auto it = images_.failures.find(src); it != images_.failures.end())
-      fail(tw + ": " + label + " did not decode: " + it->second);
-    if (img.image.empty())
-      fail(tw + ": " + label + " was not loaded (tinygltf could not read it; see its warnings)");
+    const tinygltf::Image img = decode_image(src, tw);
     const bool depth_ok = (img.bits == 8 || img.bits == 16);
     if (img.width < 1 || img.height < 1 || img.component < 1 || img.component > 4 || !depth_ok ||
         img.image.size() != std::size_t(img.width) * std::size_t(img.height) *
                                 std::size_t(img.component) * std::size_t(img.bits / 8))
-      fail(tw + ": " + label + " decoded to an inconsistent image (" + std::to_string(img.width) +
+      fail(tw + ": image " + std::to_string(src) + " decoded to an inconsistent image (" + std::to_string(img.width) +
            "×" + std::to_string(img.height) + ", " + std::to_string(img.component) +
            " channels of " + std::to_string(img.bits) + " bits, " +
            std::to_string(img.image.size()) + " bytes)");

@@ -230,7 +230,7 @@ class AccessorReader {
                         Decode decode) const {
     const std::size_t n = a.count;
     std::vector<T> out;
-    if (a.bufferView >= 0) {
+    if (a.bufferView != -1) {  // -1: no bufferView, all zeros; any other value is checked
       const ByteRange view = buffer_view(a.bufferView, what);
       const tinygltf::BufferView& bv = model_.bufferViews[std::size_t(a.bufferView)];
       const std::size_t stride = bv.byteStride != 0 ? bv.byteStride : elem;

@@ -38,6 +38,7 @@ struct SceneReport {
   std::size_t triangles = 0;            ///< triangles, given or made
   std::size_t triangulated = 0;         ///< polygons split: >4 sides, non-planar or non-convex quads
   std::size_t degenerate_dropped = 0;   ///< zero-area or degenerate polygons dropped
+  std::size_t nonsimple = 0;            ///< self-crossing polygons, their backward triangles dropped
   std::size_t nonmanifold_detached = 0; ///< faces given their own vertices to keep the mesh manifold
   std::size_t emitting_faces = 0;
   std::vector<std::string> warnings;    ///< one line each, e.g. "dropped 3 degenerate faces"

@@ -6,6 +6,8 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <limits>
+#include <mutex>
 #include <numbers>
 #include <span>
 #include <string>
@@ -60,7 +62,7 @@ struct MeshInput {
 /// Degenerate faces are dropped with a warning that counts them. Faces that would make the
 /// OpenMesh mesh non-manifold get vertices of their own (the geometry is unchanged).
 ///
-/// Not thread-safe; one builder per thread.
+/// Not thread-safe; one builder per thread (builders on different threads are fine).
 class SceneBuilder {
  public:
   explicit SceneBuilder(std::string source, SceneTolerances tol = {})
@@ -143,6 +145,9 @@ class SceneBuilder {
       const glm::vec3& p = in.positions[v];
       if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z))
         bad("vertex " + std::to_string(v) + " has a non-finite coordinate");
+      // Beyond this, face areas and the scene's size would overflow float.
+      if (std::max({std::abs(p.x), std::abs(p.y), std::abs(p.z)}) > max_coordinate)
+        bad("vertex " + std::to_string(v) + " has a coordinate beyond ±1e18 scene units");
     }
     for (std::size_t v = 0; v < in.uv1.size(); ++v)
       if (!std::isfinite(in.uv1[v].x) || !std::isfinite(in.uv1[v].y))
@@ -199,16 +204,29 @@ class SceneBuilder {
       } else {
         tris = triangulate_polygon(std::span<const glm::vec3>(pts), n);
       }
+      std::size_t backwards = 0;
       for (const auto& t : tris) {
         const std::vector<glm::vec3> tp = {pts[t[0]], pts[t[1]], pts[t[2]]};
         if (degenerate(tp)) continue;  // a straight corner of the polygon, not lost area
+        // A polygon that crosses or touches itself has no consistent inside: the triangles that
+        // face against its mean normal would be surfaces that are not in the input.
+        if (glm::dot(newell_normal(std::span<const glm::vec3>(tp)), n) <= 0.0) {
+          ++backwards;
+          continue;
+        }
         add_face(s, {poly[t[0]], poly[t[1]], poly[t[2]]}, material, vertex);
+      }
+      if (backwards > 0) {
+        ++scene_.report_.nonsimple;
+        add_warning(where + ": face " + std::to_string(f) +
+                    " is not a simple polygon (it crosses or touches itself); " +
+                    std::to_string(backwards) + " of its triangles faced backwards and were dropped");
       }
     }
     const std::size_t dropped = scene_.report_.degenerate_dropped - dropped_before;
     if (dropped > 0)
       add_warning(where + ": dropped " + std::to_string(dropped) + " degenerate face" +
-                  (dropped == 1 ? "" : "s") + " (zero area)");
+                  (dropped == 1 ? "" : "s") + " (zero area, or no net area)");
     scene_.surfaces_.push_back(std::move(s));
     return static_cast<std::uint32_t>(scene_.surfaces_.size() - 1);
   }
@@ -250,12 +268,17 @@ class SceneBuilder {
   }
 
  private:
+  // Degenerate: fewer than three corners, an area below the relative tolerance, or one too small
+  // for a normal float (InputFace::area is a float, and the solver divides by it).
   bool degenerate(const std::vector<glm::vec3>& pts) const {
     if (pts.size() < 3) return true;
     const std::span<const glm::vec3> s(pts);
-    const double l = longest_edge(s);
-    return l == 0.0 || !(polygon_area(s) > tol_.degenerate_area * l * l);
+    const double l = longest_edge(s), a = polygon_area(s);
+    return l == 0.0 || !(a > tol_.degenerate_area * l * l) ||
+           !(a >= double(std::numeric_limits<float>::min()));
   }
+
+  static constexpr float max_coordinate = 1e18f;
 
   bool keep_quad(const std::vector<glm::vec3>& q, const glm::dvec3& n) const {
     const std::span<const glm::vec3> s(q);
@@ -309,7 +332,10 @@ class SceneBuilder {
 
   // OpenMesh prints "PolyMeshT::add_face: complex edge" to its error log when it refuses a face;
   // we handle that case ourselves, so its log is silenced for the call.
+  // The log is one global stream, so builders on several threads take turns at the switch.
   static Mesh::FaceHandle add_face_quiet(Mesh& m, const std::vector<Mesh::VertexHandle>& vs) {
+    static std::mutex log_switch;
+    const std::lock_guard<std::mutex> lock(log_switch);
     const bool was = ::omerr().is_enabled();
     ::omerr().disable();
     Mesh::FaceHandle fh = m.add_face(vs);
