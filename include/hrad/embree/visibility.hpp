@@ -23,6 +23,7 @@
 #include "hrad/core/error.hpp"
 #include "hrad/core/input_face.hpp"
 #include "hrad/core/random.hpp"
+#include "hrad/core/visibility.hpp"
 #include "hrad/embree/device.hpp"
 #include "hrad/core/region_sampler.hpp"
 
@@ -54,14 +55,8 @@ struct VisibilityOptions {
   RTCBuildQuality build_quality = RTC_BUILD_QUALITY_HIGH;
 };
 
-/// The result of Visibility::fraction: the fraction of the sample pairs that see each other, and
-/// the counts behind it (sum shadow_rays over calls for the statistics' "shadow_rays").
-struct VisibilityEstimate {
-  float fraction = 0.0f;           ///< visible_pairs / samples, in [0, 1]
-  std::uint32_t visible_pairs = 0;
-  /// Rays given to Embree (a pair closer than 2·ray_offset() needs none and counts as visible).
-  std::uint32_t shadow_rays = 0;
-};
+// Visibility::fraction returns a VisibilityEstimate (core/visibility.hpp); a pair closer than
+// 2·ray_offset() needs no ray and counts as visible.
 
 /// Point-to-point and region-to-region visibility among a set of faces, traced with Embree 3.
 ///

@@ -1,0 +1,59 @@
+// The radiometric colour type is a template parameter (DESIGN.md, "Colour"): RGB by default, one
+// channel where a scene is grey. ColorTraits<C> says how to make one from the scene's linear-RGB
+// materials and how to read one back; users add a specialisation for a spectral type of their own.
+#pragma once
+
+#include <algorithm>
+
+#include <glm/ext/vector_double1.hpp>
+#include <glm/ext/vector_float1.hpp>
+#include <glm/vec3.hpp>
+
+namespace hrad {
+
+/// Linear RGB, the default colour.
+using Rgb = glm::vec3;
+/// One channel: a grey scene solved in a third of the memory.
+using Grey = glm::vec1;
+
+/// Requirements on a colour type C (checked by the ColorType concept below):
+/// - C supports +, - and * with C and with float (component-wise), and default-constructs to 0;
+/// - ColorTraits<C>::Accum is the double-precision type sums are kept in, convertible to and
+///   from C by its constructor;
+/// - ColorTraits<C>::channels, from_rgb(glm::vec3), to_rgb(C) and max_channel(C).
+template <class C>
+struct ColorTraits;
+
+template <>
+struct ColorTraits<Rgb> {
+  using Accum = glm::dvec3;
+  static constexpr int channels = 3;
+  static Rgb from_rgb(const glm::vec3& c) { return c; }
+  static glm::vec3 to_rgb(const Rgb& c) { return c; }
+  static float max_channel(const Rgb& c) { return std::max({c.x, c.y, c.z}); }
+};
+
+/// Grey from RGB: the Rec. 709 luminance, so a grey scene (equal channels) keeps its value.
+template <>
+struct ColorTraits<Grey> {
+  using Accum = glm::dvec1;
+  static constexpr int channels = 1;
+  static Grey from_rgb(const glm::vec3& c) {
+    return Grey(0.2126f * c.x + 0.7152f * c.y + 0.0722f * c.z);
+  }
+  static glm::vec3 to_rgb(const Grey& c) { return glm::vec3(c.x); }
+  static float max_channel(const Grey& c) { return c.x; }
+};
+
+template <class C>
+concept ColorType = requires(C a, C b, float s, glm::vec3 rgb) {
+  { a + b } -> std::convertible_to<C>;
+  { a * b } -> std::convertible_to<C>;
+  { a * s } -> std::convertible_to<C>;
+  { ColorTraits<C>::from_rgb(rgb) } -> std::convertible_to<C>;
+  { ColorTraits<C>::to_rgb(a) } -> std::convertible_to<glm::vec3>;
+  { ColorTraits<C>::max_channel(a) } -> std::convertible_to<float>;
+  typename ColorTraits<C>::Accum;
+};
+
+}  // namespace hrad

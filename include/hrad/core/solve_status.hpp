@@ -1,0 +1,36 @@
+// How a solve ended: a numerical outcome, returned rather than thrown (Eigen's ComputationInfo).
+#pragma once
+
+#include <functional>
+#include <string>
+
+namespace hrad {
+
+enum class SolveStatus {
+  converged,        ///< the largest change of B fell below the tolerance
+  iteration_limit,  ///< the iteration limit came first; the solution is the last iterate
+  cancelled,        ///< the progress callback asked to stop; the hierarchy is consistent
+};
+
+inline const char* to_string(SolveStatus s) {
+  switch (s) {
+    case SolveStatus::converged: return "converged";
+    case SolveStatus::iteration_limit: return "iteration_limit";
+    case SolveStatus::cancelled: return "cancelled";
+  }
+  return "unknown";
+}
+
+/// What a progress callback is told. It returns false to cancel.
+struct SolveProgress {
+  const char* phase = "";     ///< "link", "refine", "solve"
+  int round = 0;              ///< refinement round (BF-oracle multigridding)
+  int iteration = 0;          ///< gather iterations so far, in all rounds
+  double residual = 0.0;      ///< the last iteration's largest change of B, relative
+  std::size_t leaves = 0;
+  std::size_t links = 0;
+};
+
+using ProgressCallback = std::function<bool(const SolveProgress&)>;
+
+}  // namespace hrad

@@ -1,0 +1,43 @@
+// The visibility policy of the solvers, and the trivial one. The Embree one is
+// hrad/embree/visibility.hpp.
+//
+// Requirements on a visibility policy V (checked by the VisibilityPolicy concept):
+//   VisibilityEstimate v.fraction(std::span<const glm::vec3> a, std::span<const glm::vec3> b,
+//                                 int samples, std::uint64_t seed) const;
+// the fraction of region b visible from region a (symmetric), from `samples` ray pairs seeded by
+// `seed`, thread-safe and deterministic.
+#pragma once
+
+#include <concepts>
+#include <cstdint>
+#include <span>
+
+#include <glm/vec3.hpp>
+
+namespace hrad {
+
+/// The result of a visibility estimate: the fraction of the sample pairs that see each other, and
+/// the counts behind it (shadow_rays sums into the statistics).
+struct VisibilityEstimate {
+  float fraction = 0.0f;  ///< visible_pairs / samples, in [0, 1]
+  std::uint32_t visible_pairs = 0;
+  /// Rays traced (a pair closer than the ray offset needs none and counts as visible).
+  std::uint32_t shadow_rays = 0;
+};
+
+/// Nothing occludes anything: for scenes that are convex enclosures or have no occluders (two
+/// facing squares, a furnace box), and for a lightmapper that takes only hrad::core.
+struct Unoccluded {
+  VisibilityEstimate fraction(std::span<const glm::vec3>, std::span<const glm::vec3>, int samples,
+                              std::uint64_t) const {
+    return {1.0f, std::uint32_t(samples), 0};
+  }
+};
+
+template <class V>
+concept VisibilityPolicy = requires(const V v, std::span<const glm::vec3> a, int n,
+                                    std::uint64_t seed) {
+  { v.fraction(a, a, n, seed) } -> std::convertible_to<VisibilityEstimate>;
+};
+
+}  // namespace hrad

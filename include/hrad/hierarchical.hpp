@@ -1,0 +1,10 @@
+// Hierarchical radiosity (part of hrad::core): the patch forest, links, oracles, estimators and
+// the solver.
+#pragma once
+
+#include "hrad/core.hpp"
+#include "hrad/hierarchical/estimator.hpp"
+#include "hrad/hierarchical/link.hpp"
+#include "hrad/hierarchical/oracle.hpp"
+#include "hrad/hierarchical/patch_forest.hpp"
+#include "hrad/hierarchical/solver.hpp"

@@ -1,0 +1,243 @@
+// The patch hierarchy of hierarchical radiosity (Hanrahan, Salzman, Aupperle 1991): one quadtree
+// per input face and side. A quad splits into four by its parametric midpoints, a triangle into
+// four by its edge midpoints. Children are made only when refinement asks for them, four at a
+// time, in one arena (a vector of nodes, addressed by index), so no node is allocated on its own.
+#pragma once
+
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <span>
+#include <vector>
+
+#include <glm/geometric.hpp>
+#include <glm/vec3.hpp>
+
+#include "hrad/core/check.hpp"
+#include "hrad/core/color.hpp"
+#include "hrad/core/input_face.hpp"
+#include "hrad/core/material.hpp"
+#include "hrad/core/polygon.hpp"
+#include "hrad/core/traits.hpp"
+
+namespace hrad {
+
+/// One element of the hierarchy: a planar triangle or convex quad, a piece of its root patch.
+struct PatchNode {
+  static constexpr std::uint32_t none = std::numeric_limits<std::uint32_t>::max();
+  std::array<glm::vec3, 4> corner{};  ///< the first `count`, wound about the root's normal
+  glm::vec3 centre{0.0f};             ///< the area centroid
+  float area = 0.0f;
+  /// Identity independent of the order nodes were made in: the root in the high 24 bits, the path
+  /// from it (a leading 1, then 2 bits per level) in the low 40. Seeds visibility estimates.
+  std::uint64_t key = 0;
+  std::uint32_t root = 0;
+  std::uint32_t parent = none;
+  std::uint32_t first_child = none;  ///< the four children are first_child .. first_child + 3
+  std::uint8_t count = 3;
+  std::uint8_t depth = 0;
+
+  bool is_leaf() const { return first_child == none; }
+  std::span<const glm::vec3> polygon() const { return {corner.data(), count}; }
+};
+
+/// A root patch: one side of one input face, with what the radiosity equation needs of it.
+template <class Color>
+struct RootPatch {
+  std::uint32_t face = 0;   ///< index into the faces the forest was built from
+  bool back = false;        ///< the back side of a double-sided face
+  glm::vec3 normal{0.0f};   ///< the side it emits, reflects and receives on
+  Color reflectance{};      ///< ρ
+  Color emission{};         ///< E = π·L_e
+};
+
+/// The forest of quadtrees over a scene's faces, with B and the gathered irradiance per node.
+template <class Traits = DefaultTraits>
+class PatchForest {
+ public:
+  using Color = typename Traits::Color;
+  static_assert(ColorType<Color>, "Traits::Color must satisfy hrad::ColorType (core/color.hpp)");
+
+  /// One root per face, two for a face whose material is double-sided (the back one wound the
+  /// other way). B starts at E.
+  PatchForest(std::span<const InputFace> faces, std::span<const Material> materials) {
+    for (std::uint32_t f = 0; f < faces.size(); ++f) {
+      const InputFace& face = faces[f];
+      HRAD_CHECK_LT(face.material, materials.size());
+      const Material& m = materials[face.material];
+      add_root(face, f, m, false);
+      if (m.double_sided) add_root(face, f, m, true);
+    }
+    total_area_ = 0.0;
+    for (std::uint32_t r = 0; r < roots_.size(); ++r) total_area_ += nodes_[r].area;
+  }
+
+  std::span<const RootPatch<Color>> roots() const { return roots_; }
+  std::span<const PatchNode> nodes() const { return nodes_; }
+  const PatchNode& node(std::uint32_t i) const { return nodes_[i]; }
+  const RootPatch<Color>& root_of(std::uint32_t i) const { return roots_[nodes_[i].root]; }
+  /// Node i's root is node root_node(i) (roots are the first nodes, in root order).
+  static std::uint32_t root_node(std::uint32_t root) { return root; }
+  /// Total area of the roots (both sides of a double-sided face count).
+  double total_area() const { return total_area_; }
+
+  /// Radiosity of node i: a leaf's own, an inner node's the area-weighted mean of its children.
+  std::span<Color> radiosity() { return b_; }
+  std::span<const Color> radiosity() const { return b_; }
+  /// Irradiance H gathered by node i's own links in the last gather (not its ancestors').
+  std::span<Color> gathered() { return gathered_; }
+  std::span<const Color> gathered() const { return gathered_; }
+  /// Irradiance arriving at a leaf from all its links and its ancestors' (after push-pull).
+  std::span<Color> irradiance() { return irradiance_; }
+  std::span<const Color> irradiance() const { return irradiance_; }
+
+  /// Sets the emission of root r (a lighting change).
+  void set_emission(std::uint32_t r, const Color& e) { roots_[r].emission = e; }
+
+  /// Makes the four children of leaf i; returns the index of the first. Not thread-safe.
+  std::uint32_t subdivide(std::uint32_t i) {
+    HRAD_CHECK(nodes_[i].is_leaf());
+    HRAD_CHECK_MSG(nodes_[i].depth < max_depth, "a patch subdivided more than " << max_depth
+                                                    << " times (is the minimum area 0?)");
+    const PatchNode p = nodes_[i];
+    const auto& c = p.corner;
+    auto mid = [](const glm::vec3& a, const glm::vec3& b) { return 0.5f * (a + b); };
+    std::array<std::array<glm::vec3, 4>, 4> kids{};
+    if (p.count == 4) {
+      const glm::vec3 m01 = mid(c[0], c[1]), m12 = mid(c[1], c[2]), m23 = mid(c[2], c[3]),
+                      m30 = mid(c[3], c[0]), mc = 0.25f * (c[0] + c[1] + c[2] + c[3]);
+      kids = {{{c[0], m01, mc, m30}, {m01, c[1], m12, mc}, {mc, m12, c[2], m23}, {m30, mc, m23, c[3]}}};
+    } else {
+      const glm::vec3 m01 = mid(c[0], c[1]), m12 = mid(c[1], c[2]), m20 = mid(c[2], c[0]);
+      kids = {{{c[0], m01, m20, {}}, {m01, c[1], m12, {}}, {m20, m12, c[2], {}}, {m12, m20, m01, {}}}};
+    }
+    const auto first = static_cast<std::uint32_t>(nodes_.size());
+    nodes_[i].first_child = first;
+    for (std::uint32_t k = 0; k < 4; ++k) {
+      PatchNode n;
+      n.corner = kids[k];
+      n.count = p.count;
+      n.root = p.root;
+      n.parent = i;
+      n.depth = static_cast<std::uint8_t>(p.depth + 1);
+      n.key = (p.key & ~path_mask) | (((p.key & path_mask) << 2) | k);
+      finish(n);
+      nodes_.push_back(n);
+      b_.push_back(b_[i]);
+      gathered_.push_back(Color{});
+      irradiance_.push_back(irradiance_[i]);
+    }
+    return first;
+  }
+
+  /// The leaf of root `root` that contains `p` (a point on the root's plane), by descending through
+  /// the children whose polygon contains it (the nearest one when rounding puts it on no child).
+  std::uint32_t locate(std::uint32_t root, const glm::vec3& p) const {
+    std::uint32_t i = root_node(root);
+    const glm::vec3 n = roots_[root].normal;
+    while (!nodes_[i].is_leaf()) {
+      std::uint32_t best = nodes_[i].first_child;
+      float best_inside = -std::numeric_limits<float>::infinity();
+      for (std::uint32_t k = 0; k < 4; ++k) {
+        const PatchNode& c = nodes_[nodes_[i].first_child + k];
+        // The smallest signed distance of p inside the child's edges (positive: inside).
+        float inside = std::numeric_limits<float>::infinity();
+        for (std::uint32_t e = 0; e < c.count; ++e) {
+          const glm::vec3 a = c.corner[e], b = c.corner[(e + 1) % c.count];
+          const glm::vec3 inward = glm::cross(n, b - a);
+          const float len = glm::length(inward);
+          if (len > 0.0f) inside = std::min(inside, glm::dot(p - a, inward) / len);
+        }
+        if (inside > best_inside) {
+          best_inside = inside;
+          best = nodes_[i].first_child + k;
+        }
+      }
+      i = best;
+    }
+    return i;
+  }
+
+  /// Calls f(i) for every leaf, in depth-first order from the roots (an order that does not
+  /// depend on when nodes were made).
+  template <class F>
+  void for_each_leaf(F&& f) const {
+    std::vector<std::uint32_t> stack;
+    for (std::uint32_t r = 0; r < roots_.size(); ++r) {
+      stack.push_back(root_node(r));
+      while (!stack.empty()) {
+        const std::uint32_t i = stack.back();
+        stack.pop_back();
+        if (nodes_[i].is_leaf()) {
+          f(i);
+        } else {
+          for (std::uint32_t k = 4; k-- > 0;) stack.push_back(nodes_[i].first_child + k);
+        }
+      }
+    }
+  }
+
+  std::size_t leaf_count() const {
+    std::size_t n = 0;
+    for (const PatchNode& x : nodes_) n += x.is_leaf();
+    return n;
+  }
+
+  /// Bytes held by the forest (nodes and their colours).
+  std::size_t memory_bytes() const {
+    return nodes_.capacity() * sizeof(PatchNode) + roots_.capacity() * sizeof(RootPatch<Color>) +
+           (b_.capacity() + gathered_.capacity() + irradiance_.capacity()) * sizeof(Color);
+  }
+
+  static constexpr int max_depth = 19;  // 2 bits per level in the 40-bit path of a key
+
+ private:
+  static constexpr std::uint64_t path_mask = (std::uint64_t(1) << 40) - 1;
+
+  static void finish(PatchNode& n) {
+    const std::span<const glm::vec3> poly = n.polygon();
+    // Area centroid: of the triangle, or of the quad's two triangles weighted by their areas.
+    if (n.count == 3) {
+      n.centre = (poly[0] + poly[1] + poly[2]) / 3.0f;
+      n.area = float(polygon_area(poly));
+    } else {
+      const glm::vec3 t0[3] = {poly[0], poly[1], poly[2]}, t1[3] = {poly[0], poly[2], poly[3]};
+      const double a0 = polygon_area(std::span<const glm::vec3>(t0, 3)),
+                   a1 = polygon_area(std::span<const glm::vec3>(t1, 3));
+      const glm::dvec3 c0 = (glm::dvec3(t0[0]) + glm::dvec3(t0[1]) + glm::dvec3(t0[2])) / 3.0,
+                       c1 = (glm::dvec3(t1[0]) + glm::dvec3(t1[1]) + glm::dvec3(t1[2])) / 3.0;
+      n.area = float(a0 + a1);
+      n.centre = glm::vec3((a0 * c0 + a1 * c1) / (a0 + a1));
+    }
+  }
+
+  void add_root(const InputFace& face, std::uint32_t index, const Material& m, bool back) {
+    HRAD_CHECK_MSG(roots_.size() < (std::size_t(1) << 24), "more than 2^24 root patches");
+    RootPatch<Color> r;
+    r.face = index;
+    r.back = back;
+    r.normal = back ? -face.normal : face.normal;
+    r.reflectance = ColorTraits<Color>::from_rgb(m.reflectance);
+    r.emission = ColorTraits<Color>::from_rgb(m.emission());
+    PatchNode n;
+    n.count = static_cast<std::uint8_t>(face.vertex_count);
+    for (std::uint32_t k = 0; k < face.vertex_count; ++k)
+      n.corner[k] = face.vertex[back ? face.vertex_count - 1 - k : k];
+    n.root = static_cast<std::uint32_t>(roots_.size());
+    n.key = (std::uint64_t(n.root) << 40) | 1u;
+    finish(n);
+    roots_.push_back(r);
+    nodes_.push_back(n);
+    b_.push_back(r.emission);
+    gathered_.push_back(Color{});
+    irradiance_.push_back(Color{});
+  }
+
+  std::vector<RootPatch<Color>> roots_;
+  std::vector<PatchNode> nodes_;
+  std::vector<Color> b_, gathered_, irradiance_;
+  double total_area_ = 0.0;
+};
+
+}  // namespace hrad
