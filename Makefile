@@ -1,5 +1,6 @@
 # The README's two commands, and the few others a developer wants.
-#   make demo   install what is missing, build (release), solve the built-in Cornell box
+#   make demo   install what is missing, build (release), solve the built-in Cornell box and write
+#               out/cornell.exr, out/cornell.png and out/cornell.json
 #   make test   install what is missing, build, run every test through CTest
 #   make bench  build and run the benchmarks (figures printed and saved, never asserted)
 # Everything is built under build/ by the CMake presets of CMakePresets.json.
@@ -23,7 +24,8 @@ build: configure
 
 demo: build
 	@mkdir -p out
-	$(BUILD)/examples/01_scene_info cornell --json out/cornell_scene.json
+	$(BUILD)/examples/hrad solve cornell --render out/cornell.exr --render out/cornell.png \
+	    --stats out/cornell.json
 
 test: build
 	ctest --preset $(PRESET) -j $(JOBS)
@@ -32,6 +34,7 @@ test: build
 # build/$(PRESET)/benchmarks/results/.
 bench: build
 	$(BUILD)/benchmarks/bench_visibility
+	$(BUILD)/benchmarks/bench_hierarchical
 
 clean:
 	rm -rf build

@@ -8,3 +8,11 @@ if(HRAD_WITH_EMBREE AND HRAD_WITH_OPENMESH)
   target_compile_definitions(bench_visibility PRIVATE
     HRAD_BENCH_RESULTS_DIR="${CMAKE_CURRENT_BINARY_DIR}/results")
 endif()
+
+if(HRAD_WITH_EMBREE AND HRAD_WITH_OPENMESH)
+  # The hierarchical solver on the Cornell box: time per phase, links, memory, rays per second.
+  add_executable(bench_hierarchical hierarchical_cornell.cpp)
+  target_link_libraries(bench_hierarchical PRIVATE hrad::embree hrad::openmesh hrad_warnings)
+  target_compile_definitions(bench_hierarchical PRIVATE
+    HRAD_BENCH_RESULTS_DIR="${CMAKE_CURRENT_BINARY_DIR}/results")
+endif()

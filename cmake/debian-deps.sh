@@ -15,6 +15,8 @@ packages=(
   libembree-dev libtbb-dev
   # hrad::io
   libtinygltf-dev nlohmann-json3-dev libstb-dev libopenexr-dev
+  # the hrad command line
+  libcli11-dev
   # tests
   catch2
 )

@@ -27,3 +27,56 @@ if(HRAD_WITH_IO)
                    "-DEXPECT=unknown option '--frobnicate'"
                    -P ${PROJECT_SOURCE_DIR}/tests/expect_failure.cmake)
 endif()
+
+if(HRAD_WITH_OPENMESH AND HRAD_WITH_EMBREE)
+  hrad_add_example(03_solve_cornell LIBS hrad::embree hrad::openmesh)
+  add_test(NAME "example: 03_solve_cornell" COMMAND 03_solve_cornell)
+  set_tests_properties("example: 03_solve_cornell" PROPERTIES
+    PASS_REGULAR_EXPRESSION "converged after [0-9]+ iterations")
+  hrad_add_example(04_custom_oracle LIBS hrad::embree hrad::openmesh)
+  add_test(NAME "example: 04_custom_oracle" COMMAND 04_custom_oracle)
+endif()
+
+# The command line, `hrad solve SCENE ...` (DESIGN.md).
+if(HRAD_WITH_IO AND HRAD_WITH_EMBREE)
+  find_package(CLI11 2 CONFIG REQUIRED)
+  add_executable(hrad_cli hrad.cpp)
+  set_target_properties(hrad_cli PROPERTIES OUTPUT_NAME hrad)
+  target_link_libraries(hrad_cli PRIVATE hrad::hrad CLI11::CLI11 hrad_warnings)
+endif()
+
+if(TARGET hrad_cli)
+  # The demo's command, against the numbers a correct solve must give: it converges, and the
+  # statistics JSON is written. (tests/hierarchical checks the radiosities themselves.)
+  add_test(NAME "hrad solve cornell"
+           COMMAND hrad_cli solve cornell --quiet --width 64 --spp 1
+                   --render ${CMAKE_CURRENT_BINARY_DIR}/cornell.png
+                   --render ${CMAKE_CURRENT_BINARY_DIR}/cornell.exr
+                   --stats ${CMAKE_CURRENT_BINARY_DIR}/cornell.json)
+  set_tests_properties("hrad solve cornell" PROPERTIES
+    PASS_REGULAR_EXPRESSION "cornell: converged after [0-9]+ iterations")
+  # Bad options are refused before any work, with a message that names what is wrong.
+  set(_bad_options
+      "--eps 0|--eps must be a positive number"
+      "--eps -1|--eps must be a positive number"
+      "--min-area 0|--min-area must be in"
+      "--spp 0|--spp must be at least 1"
+      "--threads -2|--threads must be 0"
+      "--method magic|--method magic: unknown"
+      "--method classic|not available yet"
+      "--render /no/such/dir/x.png|directory '/no/such/dir' does not exist"
+      "--render out.jpg|writes .exr or .png"
+      "--camera 3 --render x.png|the scene has 1 cameras")
+  foreach(case IN LISTS _bad_options)
+    string(REGEX MATCH "^([^|]*)\\|(.*)$" _ "${case}")
+    set(label "${CMAKE_MATCH_1}")
+    set(expect "${CMAKE_MATCH_2}")
+    separate_arguments(args UNIX_COMMAND "${label}")
+    add_test(NAME "hrad solve refuses ${label}"
+             COMMAND ${CMAKE_COMMAND} "-DCOMMAND=$<TARGET_FILE:hrad_cli>;solve;cornell;${args}"
+                     "-DEXPECT=${expect}" -P ${PROJECT_SOURCE_DIR}/tests/expect_failure.cmake)
+  endforeach()
+  add_test(NAME "hrad solve refuses a missing scene file"
+           COMMAND ${CMAKE_COMMAND} "-DCOMMAND=$<TARGET_FILE:hrad_cli>;solve;missing.glb"
+                   "-DEXPECT=missing.glb: no such file" -P ${PROJECT_SOURCE_DIR}/tests/expect_failure.cmake)
+endif()

@@ -1,6 +1,9 @@
-// hrad::embree: visibility by shadow rays on Embree 3 (link the CMake target hrad::embree).
+// hrad::embree: visibility by shadow rays and images by primary rays on Embree 3 (link the CMake
+// target hrad::embree).
 #pragma once
 
 #include "hrad/embree/device.hpp"
+#include "hrad/embree/tbb_executor.hpp"
 #include "hrad/core.hpp"
+#include "hrad/embree/render.hpp"
 #include "hrad/embree/visibility.hpp"

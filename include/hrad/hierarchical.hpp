@@ -2,7 +2,6 @@
 // the solver.
 #pragma once
 
-#include "hrad/core.hpp"
 #include "hrad/hierarchical/estimator.hpp"
 #include "hrad/hierarchical/link.hpp"
 #include "hrad/hierarchical/oracle.hpp"

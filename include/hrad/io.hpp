@@ -2,6 +2,10 @@
 #pragma once
 
 #include "hrad/io/atomic_file.hpp"
+#include "hrad/io/exr.hpp"
 #include "hrad/io/gltf.hpp"
+#include "hrad/io/image.hpp"
 #include "hrad/io/load_scene.hpp"
+#include "hrad/io/png.hpp"
+#include "hrad/io/statistics_json.hpp"
 #include "hrad/openmesh.hpp"

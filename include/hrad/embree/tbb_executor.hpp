@@ -16,7 +16,8 @@ namespace hrad {
 /// contract (each index writes only its own slots).
 class TbbExecutor {
  public:
-  explicit TbbExecutor(int threads = 0)
+  TbbExecutor() : TbbExecutor(0) {}
+  explicit TbbExecutor(int threads)
       : arena_(threads > 0 ? threads : tbb::task_arena::automatic) {}
   TbbExecutor(const TbbExecutor& o) : arena_(o.arena_.max_concurrency()) {}
 

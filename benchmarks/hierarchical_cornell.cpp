@@ -1,0 +1,121 @@
+// bench_hierarchical: the hierarchical solver on the built-in Cornell box. Prints, and saves as
+// CSV, for the default settings on 1 thread and on all cores, and for a sweep of the BF-oracle's
+// eps down to a fine solution: time per phase, elements, leaves, links, bytes per link and in all,
+// shadow rays and rays per second during refinement. Never asserts; the numbers go in the notes.
+//
+//   bench_hierarchical [--quick] [--out FILE]
+#include <sys/resource.h>
+
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <hrad/core.hpp>
+#include <hrad/embree.hpp>
+#include <hrad/openmesh.hpp>
+
+namespace {
+
+struct Row {
+  std::string label;
+  int threads = 0;
+  double eps = 0.0;
+  double t_link = 0, t_refine = 0, t_solve = 0, t_total = 0;
+  std::size_t elements = 0, leaves = 0, links = 0, bytes = 0;
+  std::uint64_t rays = 0;
+  int iterations = 0, rounds = 0;
+  std::string status;
+};
+
+Row run(const hrad::Scene& scene, const hrad::Visibility& vis, double eps, int threads,
+        const std::string& label) {
+  hrad::BFOracle oracle;
+  oracle.eps = eps;
+  const auto t0 = std::chrono::steady_clock::now();
+  hrad::HierarchicalSolver<hrad::DefaultTraits, hrad::BFOracle, hrad::PointPolygonEstimator,
+                           hrad::Visibility, hrad::TbbExecutor>
+      solver(scene.faces(), scene.materials(), vis, oracle, {}, {}, hrad::TbbExecutor(threads));
+  const hrad::SolveResult r = solver.solve();
+  const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const hrad::HierarchicalCounts& c = solver.counts();
+  Row row;
+  row.label = label;
+  row.threads = threads;
+  row.eps = eps;
+  row.t_link = c.time_link;
+  row.t_refine = c.time_refine;
+  row.t_solve = c.time_solve;
+  row.t_total = total;
+  row.elements = c.elements;
+  row.leaves = c.leaves;
+  row.links = c.links;
+  row.bytes = c.memory_bytes;
+  row.rays = c.shadow_rays;
+  row.iterations = r.iterations;
+  row.rounds = r.rounds;
+  row.status = hrad::to_string(r.status);
+  return row;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  bool quick = false;
+  std::string out = HRAD_BENCH_RESULTS_DIR "/hierarchical_cornell.csv";
+  for (int i = 1; i < argc; ++i) {
+    if (std::strcmp(argv[i], "--quick") == 0) {
+      quick = true;
+    } else if (std::strcmp(argv[i], "--out") == 0 && i + 1 < argc) {
+      out = argv[++i];
+    } else {
+      std::fprintf(stderr, "usage: %s [--quick] [--out FILE]\n", argv[0]);
+      return 2;
+    }
+  }
+  const int cores = int(std::thread::hardware_concurrency());
+  std::printf("machine: %d hardware threads; Cornell box, BF-oracle, point-to-polygon, Embree\n", cores);
+
+  const hrad::Scene scene = hrad::cornell_box();
+  const hrad::Visibility vis(scene.faces());
+  run(scene, vis, 2e-5, cores, "warm-up");  // first touches: TBB's threads, page faults
+
+  std::vector<Row> rows;
+  const double default_eps = hrad::BFOracle{}.eps;
+  rows.push_back(run(scene, vis, default_eps, 1, "default, 1 thread"));
+  rows.push_back(run(scene, vis, default_eps, cores, "default, all cores"));
+  std::vector<double> sweep = {1e-4, 5e-5, 1e-5, 5e-6};
+  if (!quick) sweep.push_back(2e-6);
+  for (double eps : sweep) rows.push_back(run(scene, vis, eps, cores, "sweep"));
+
+  std::printf("\n%-20s %4s %8s %8s %8s %8s %8s %9s %9s %7s %9s %10s %10s %5s\n", "case", "thr",
+              "eps", "link_s", "refine_s", "solve_s", "total_s", "elements", "leaves", "links_k",
+              "MB", "rays_M", "Mrays/s", "iter");
+  for (const Row& r : rows)
+    std::printf("%-20s %4d %8.1e %8.4f %8.4f %8.4f %8.4f %9zu %9zu %7.1f %9.2f %10.2f %10.2f %5d\n",
+                r.label.c_str(), r.threads, r.eps, r.t_link, r.t_refine, r.t_solve, r.t_total,
+                r.elements, r.leaves, double(r.links) / 1e3, double(r.bytes) / 1e6,
+                double(r.rays) / 1e6, double(r.rays) / 1e6 / (r.t_link + r.t_refine), r.iterations);
+  std::printf("bytes per link: %zu; shadow rays per second above are over linking and refinement\n",
+              sizeof(hrad::Link));
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  std::printf("process peak resident memory: %.1f MB\n", double(u.ru_maxrss) / 1024.0);
+
+  std::filesystem::create_directories(std::filesystem::path(out).parent_path());
+  std::ofstream csv(out);
+  csv << "case,threads,eps,link_s,refine_s,solve_s,total_s,elements,leaves,links,bytes,shadow_rays,"
+         "iterations,rounds,status\n";
+  for (const Row& r : rows)
+    csv << r.label << ',' << r.threads << ',' << r.eps << ',' << r.t_link << ',' << r.t_refine
+        << ',' << r.t_solve << ',' << r.t_total << ',' << r.elements << ',' << r.leaves << ','
+        << r.links << ',' << r.bytes << ',' << r.rays << ',' << r.iterations << ',' << r.rounds
+        << ',' << r.status << '\n';
+  std::printf("wrote %s\n", out.c_str());
+  return 0;
+}

@@ -1,0 +1,289 @@
+// hrad: the command line (DESIGN.md, "The command line").
+//
+//   hrad solve SCENE [options]    SCENE: a .gltf/.glb file, or `cornell` for the built-in box
+//
+// Loads the scene, solves it with hierarchical radiosity, and writes what was asked for: images
+// from a scene camera (linear EXR storing B/π, or a tone-mapped sRGB PNG) and the statistics JSON.
+// Progress goes to stderr; a short summary to stdout; errors name the input and what is wrong and
+// exit non-zero, before any work where the options alone show it.
+#include <sys/resource.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <exception>
+#include <filesystem>
+#include <numbers>
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+
+#include <hrad/hrad.hpp>
+#include <hrad/io/statistics_json.hpp>
+
+namespace {
+
+namespace fs = std::filesystem;
+using clock_type = std::chrono::steady_clock;
+
+double seconds_since(clock_type::time_point t) {
+  return std::chrono::duration<double>(clock_type::now() - t).count();
+}
+
+std::size_t peak_rss_bytes() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return std::size_t(u.ru_maxrss) * 1024;  // Linux reports kilobytes
+}
+
+struct Options {
+  std::string scene;
+  std::string method = "hierarchical";
+  std::string oracle = "bf";
+  double eps = 0.0;       // 0: the oracle's default
+  double min_area = 1e-5;
+  double tolerance = 1e-4;
+  int max_iterations = 2000;
+  int visibility_samples = 16;
+  std::vector<std::string> render;
+  int width = 512, height = 0, spp = 16;
+  int camera = 0;
+  std::string stats;
+  int threads = 0;
+  bool quiet = false;
+};
+
+// An output file must be .exr or .png (images) or anything (stats), in a directory that exists and
+// can be written: checked before the solve, so a typo costs no time.
+void check_output(const std::string& path, const char* what) {
+  const fs::path p(path);
+  const fs::path dir = p.parent_path().empty() ? fs::path(".") : p.parent_path();
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec))
+    throw hrad::Error(path + ": cannot write the " + what + ": directory '" + dir.string() +
+                      "' does not exist");
+  if (::access(dir.c_str(), W_OK) != 0)
+    throw hrad::Error(path + ": cannot write the " + what + ": directory '" + dir.string() +
+                      "' is not writable");
+  if (fs::is_directory(p, ec))
+    throw hrad::Error(path + ": cannot write the " + what + ": it is a directory");
+}
+
+// Progress on stderr: one line redrawn in place on a terminal, a line per phase otherwise (a log
+// file gets no carriage returns), nothing with --quiet.
+class Progress {
+ public:
+  explicit Progress(bool quiet)
+      : mode_(quiet ? Mode::silent : isatty(STDERR_FILENO) ? Mode::redraw : Mode::lines) {}
+  bool operator()(const hrad::SolveProgress& p) {
+    const double t = seconds_since(start_);
+    if (mode_ == Mode::redraw) {
+      std::fprintf(stderr,
+                   "\r%-6s round %d  iteration %4d  residual %.2e  leaves %zu  links %zu  %.2fs   ",
+                   p.phase, p.round, p.iteration, p.residual, p.leaves, p.links, t);
+      std::fflush(stderr);
+    } else if (mode_ == Mode::lines && std::string(p.phase) != "solve") {
+      std::fprintf(stderr, "%s: round %d, %zu leaves, %zu links, %.2fs\n", p.phase, p.round,
+                   p.leaves, p.links, t);
+    }
+    return true;
+  }
+  void done() {
+    if (mode_ == Mode::redraw) std::fprintf(stderr, "\n");
+  }
+
+ private:
+  enum class Mode { silent, redraw, lines } mode_;
+  clock_type::time_point start_ = clock_type::now();
+};
+
+template <class Oracle>
+int run(const Options& o, const hrad::Scene& scene, double load_time, Oracle oracle) {
+  const auto t_start = clock_type::now();
+  if (o.eps > 0.0) oracle.eps = o.eps;
+  oracle.min_area = o.min_area;
+  hrad::HierarchicalOptions ho;
+  ho.tolerance = o.tolerance;
+  ho.max_iterations = o.max_iterations;
+  ho.visibility_samples = o.visibility_samples;
+
+  const hrad::Visibility vis(scene.faces());
+  hrad::HierarchicalSolver<hrad::DefaultTraits, Oracle, hrad::PointPolygonEstimator,
+                           hrad::Visibility, hrad::TbbExecutor>
+      solver(scene.faces(), scene.materials(), vis, oracle, ho, {}, hrad::TbbExecutor(o.threads));
+  Progress bar(o.quiet);
+  const hrad::SolveResult result = solver.solve([&](const hrad::SolveProgress& p) { return bar(p); });
+  bar.done();
+  const double solve_total = seconds_since(t_start);
+
+  const auto t_render = clock_type::now();
+  if (!o.render.empty()) {
+    const hrad::Camera& cam = scene.cameras()[std::size_t(o.camera)];
+    hrad::RenderOptions ro;
+    ro.width = o.width;
+    ro.height = o.height;
+    ro.spp = o.spp;
+    const float inv_pi = 1.0f / std::numbers::pi_v<float>;
+    // Constant elements: each pixel shows the leaf it hits; images store radiance B/π. The back of
+    // a one-sided face neither emits nor reflects: black.
+    auto radiance = [&](std::uint32_t face, glm::vec3 p, bool front) -> glm::vec3 {
+      const hrad::Material& m = scene.materials()[scene.faces()[face].material];
+      if (!front && !m.double_sided) return glm::vec3(0.0f);
+      return solver.radiosity_at(solver.root_of_face(face, !front), p) * inv_pi;
+    };
+    const hrad::Image image = hrad::render(vis, scene.faces(), cam, radiance, ro);
+    for (const std::string& path : o.render) {
+      if (fs::path(path).extension() == ".exr")
+        hrad::write_exr(image, path);
+      else
+        hrad::write_png(image, path);
+      if (!o.quiet) std::fprintf(stderr, "wrote %s\n", path.c_str());
+    }
+  }
+  const double render_time = seconds_since(t_render);
+
+  const hrad::HierarchicalCounts& c = solver.counts();
+  const auto e = solver.energy();
+  auto mean = [](const glm::dvec3& v) { return (v.x + v.y + v.z) / 3.0; };
+  hrad::Statistics st;
+  st.scene = scene.name();
+  st.method = "hierarchical";
+  st.input_faces = scene.faces().size();
+  st.elements = c.elements;
+  st.leaves = c.leaves;
+  st.links = c.links;
+  st.shadow_rays = c.shadow_rays;
+  st.iterations = result.iterations;
+  st.rounds = result.rounds;
+  st.status = hrad::to_string(result.status);
+  st.residual = result.residual;
+  st.time_s.load = load_time;
+  st.time_s.link = c.time_link;
+  st.time_s.refine = c.time_refine;
+  st.time_s.solve = c.time_solve;
+  st.time_s.render = render_time;
+  st.time_s.total = load_time + solve_total + render_time;
+  st.peak_memory_bytes = peak_rss_bytes();
+  st.solver_bytes = c.memory_bytes;
+  st.bytes_per_link = sizeof(hrad::Link);
+  st.energy.emitted_w = mean(e.emitted);
+  st.energy.absorbed_w = mean(e.absorbed);
+  st.energy.escaped_w = mean(e.leaving - e.arriving);
+  st.energy.balance_error =
+      st.energy.emitted_w > 0.0
+          ? std::abs(st.energy.emitted_w - st.energy.absorbed_w - st.energy.escaped_w) /
+                st.energy.emitted_w
+          : 0.0;
+  st.options = {{"method", o.method},
+                {"oracle", o.oracle},
+                {"eps", std::to_string(oracle.eps)},
+                {"min_area", std::to_string(o.min_area)},
+                {"tolerance", std::to_string(o.tolerance)},
+                {"max_iterations", std::to_string(o.max_iterations)},
+                {"visibility_samples", std::to_string(o.visibility_samples)},
+                {"width", std::to_string(o.width)},
+                {"height", std::to_string(o.height)},
+                {"spp", std::to_string(o.spp)},
+                {"camera", std::to_string(o.camera)},
+                {"threads", std::to_string(o.threads)}};
+  if (!o.stats.empty()) {
+    hrad::write_statistics(st, o.stats);
+    if (!o.quiet) std::fprintf(stderr, "wrote %s\n", o.stats.c_str());
+  }
+  std::printf("%s: %s after %d iterations (%d refinement rounds), residual %.2e\n",
+              scene.name().c_str(), st.status.c_str(), st.iterations, st.rounds, st.residual);
+  std::printf("  %zu input faces, %zu elements, %zu leaves, %zu links (%zu bytes each), %llu shadow rays\n",
+              st.input_faces, st.elements, st.leaves, st.links, st.bytes_per_link,
+              static_cast<unsigned long long>(st.shadow_rays));
+  std::printf("  time: load %.3fs, link %.3fs, refine %.3fs, solve %.3fs, render %.3fs, total %.3fs\n",
+              st.time_s.load, st.time_s.link, st.time_s.refine, st.time_s.solve, st.time_s.render,
+              st.time_s.total);
+  std::printf("  memory: hierarchy and links %.1f MB, process peak %.1f MB; energy: emitted %.4g W, "
+              "absorbed %.4g W, escaped %.4g W\n",
+              double(st.solver_bytes) / 1e6, double(st.peak_memory_bytes) / 1e6,
+              st.energy.emitted_w, st.energy.absorbed_w, st.energy.escaped_w);
+  return result.status == hrad::SolveStatus::cancelled ? 3 : 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"hrad: hierarchical radiosity on glTF scenes and the built-in Cornell box"};
+  app.require_subcommand(1);
+  Options o;
+  CLI::App* solve = app.add_subcommand("solve", "solve a scene and write images and statistics");
+  solve->add_option("SCENE", o.scene, "a .gltf/.glb file, or 'cornell' for the built-in box")
+      ->required();
+  solve->add_option("--method", o.method, "hierarchical (classic and progressive: not yet)")
+      ->capture_default_str();
+  solve->add_option("--oracle", o.oracle, "bf (energy-weighted) or f (form factor only)")
+      ->capture_default_str();
+  solve->add_option("--eps", o.eps,
+                    "refinement threshold, relative (bf: share of emitted power per link, default "
+                    "2e-5; f: share of the scene's area, default 2e-4)");
+  solve->add_option("--min-area", o.min_area, "smallest element, relative to the scene's area")
+      ->capture_default_str();
+  solve->add_option("--tolerance", o.tolerance,
+                    "converged when B changes by less than this (relative to the brightest emitter)")
+      ->capture_default_str();
+  solve->add_option("--max-iterations", o.max_iterations, "gather iterations at most")
+      ->capture_default_str();
+  solve->add_option("--visibility-samples", o.visibility_samples, "ray pairs per link")
+      ->capture_default_str();
+  solve->add_option("--render", o.render, "image from the scene camera: OUT.exr (linear B/π) or "
+                                          "OUT.png (tone-mapped); may be given more than once");
+  solve->add_option("--width", o.width, "image width")->capture_default_str();
+  solve->add_option("--height", o.height, "image height (0: from the camera's aspect)")
+      ->capture_default_str();
+  solve->add_option("--spp", o.spp, "samples per pixel")->capture_default_str();
+  solve->add_option("--camera", o.camera, "which of the scene's cameras")->capture_default_str();
+  solve->add_option("--stats", o.stats, "statistics JSON to write");
+  solve->add_option("--threads", o.threads, "threads (0: all cores)")->capture_default_str();
+  solve->add_flag("--quiet", o.quiet, "no progress on stderr");
+  CLI11_PARSE(app, argc, argv);
+
+  try {
+    // Everything the options alone can show is checked before any work.
+    if (o.method == "classic" || o.method == "progressive")
+      throw hrad::Error("--method " + o.method +
+                        ": the classic back end is not available yet; use --method hierarchical");
+    if (o.method != "hierarchical")
+      throw hrad::Error("--method " + o.method + ": unknown (hierarchical, classic, progressive)");
+    if (o.oracle != "bf" && o.oracle != "f")
+      throw hrad::Error("--oracle " + o.oracle + ": unknown (bf or f)");
+    if (!(o.eps >= 0.0) || !std::isfinite(o.eps) || (o.eps == 0.0 && solve->count("--eps")))
+      throw hrad::Error("--eps must be a positive number");
+    if (!(o.min_area > 0.0 && o.min_area < 1.0))
+      throw hrad::Error("--min-area must be in (0, 1): a fraction of the scene's area");
+    if (!(o.tolerance > 0.0)) throw hrad::Error("--tolerance must be positive");
+    if (o.max_iterations < 1) throw hrad::Error("--max-iterations must be at least 1");
+    if (o.visibility_samples < 1) throw hrad::Error("--visibility-samples must be at least 1");
+    if (o.width < 1 || o.height < 0 || o.spp < 1)
+      throw hrad::Error("--width and --spp must be at least 1, --height at least 0");
+    if (o.threads < 0) throw hrad::Error("--threads must be 0 (all cores) or more");
+    if (o.camera < 0) throw hrad::Error("--camera must be 0 or more");
+    for (const std::string& r : o.render) {
+      const std::string ext = fs::path(r).extension().string();
+      if (ext != ".exr" && ext != ".png")
+        throw hrad::Error(r + ": --render writes .exr or .png files");
+      check_output(r, "image");
+    }
+    if (!o.stats.empty()) check_output(o.stats, "statistics");
+
+    const auto t0 = clock_type::now();
+    const hrad::Scene scene = hrad::load_scene(o.scene);
+    const double load_time = seconds_since(t0);
+    for (const std::string& w : scene.report().warnings)
+      std::fprintf(stderr, "warning: %s\n", w.c_str());
+    if (!o.render.empty() && std::size_t(o.camera) >= scene.cameras().size())
+      throw hrad::Error(o.scene + ": --camera " + std::to_string(o.camera) + ", but the scene has " +
+                        std::to_string(scene.cameras().size()) + " cameras");
+    if (o.oracle == "f") return run(o, scene, load_time, hrad::FOracle{});
+    return run(o, scene, load_time, hrad::BFOracle{});
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "hrad: error: %s\n", e.what());
+    return 1;
+  }
+}

@@ -1,0 +1,39 @@
+// The statistics of a solve, with the names of DESIGN.md's statistics JSON (io/statistics_json.hpp
+// writes them; benchmarks and tests read them).
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <map>
+#include <string>
+
+namespace hrad {
+
+struct Statistics {
+  std::string scene;
+  std::string method = "hierarchical";
+  std::size_t input_faces = 0;
+  std::size_t elements = 0;  ///< nodes of the hierarchy (all levels)
+  std::size_t leaves = 0;
+  std::size_t links = 0;
+  std::uint64_t shadow_rays = 0;
+  int iterations = 0;
+  int rounds = 0;            ///< refinement rounds
+  std::string status = "converged";
+  double residual = 0.0;
+  struct Times {
+    double load = 0, link = 0, refine = 0, solve = 0, render = 0, total = 0;  ///< seconds
+  } time_s;
+  std::size_t peak_memory_bytes = 0;  ///< the process's peak resident set
+  std::size_t solver_bytes = 0;       ///< what the hierarchy and links hold
+  std::size_t bytes_per_link = 0;
+  /// Power in W, the mean over the colour channels. Escaped is what leaves the surfaces minus what
+  /// arrives on them; balance_error = |emitted − absorbed − escaped| / emitted.
+  struct Energy {
+    double emitted_w = 0, absorbed_w = 0, escaped_w = 0, balance_error = 0;
+  } energy;
+  /// Every option, with the value used (as text).
+  std::map<std::string, std::string> options;
+};
+
+}  // namespace hrad

@@ -1,0 +1,50 @@
+// Statistics (core/statistics.hpp) as the JSON object of DESIGN.md, written atomically.
+#pragma once
+
+#include <filesystem>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "hrad/core/statistics.hpp"
+#include "hrad/core/version.hpp"
+#include "hrad/io/atomic_file.hpp"
+
+namespace hrad {
+
+inline nlohmann::json to_json(const Statistics& s) {
+  nlohmann::json j;
+  j["hrad_version"] = version_string;
+  j["scene"] = s.scene;
+  j["method"] = s.method;
+  j["input_faces"] = s.input_faces;
+  j["elements"] = s.elements;
+  j["leaves"] = s.leaves;
+  j["links"] = s.links;
+  j["shadow_rays"] = s.shadow_rays;
+  j["iterations"] = s.iterations;
+  j["rounds"] = s.rounds;
+  j["status"] = s.status;
+  j["residual"] = s.residual;
+  j["time_s"] = {{"load", s.time_s.load},     {"link", s.time_s.link},
+                 {"refine", s.time_s.refine}, {"solve", s.time_s.solve},
+                 {"render", s.time_s.render}, {"total", s.time_s.total}};
+  j["peak_memory_bytes"] = s.peak_memory_bytes;
+  j["solver_bytes"] = s.solver_bytes;
+  j["bytes_per_link"] = s.bytes_per_link;
+  j["energy"] = {{"emitted_w", s.energy.emitted_w},
+                 {"absorbed_w", s.energy.absorbed_w},
+                 {"escaped_w", s.energy.escaped_w},
+                 {"balance_error", s.energy.balance_error}};
+  j["options"] = nlohmann::json::object();
+  for (const auto& [k, v] : s.options) j["options"][k] = v;
+  return j;
+}
+
+/// Writes the statistics as one JSON object (2-space indented) to `path`, atomically.
+inline void write_statistics(const Statistics& s, const std::filesystem::path& path) {
+  const std::string text = to_json(s).dump(2) + "\n";
+  write_file_atomically(path, [&](std::ostream& out) { out << text; });
+}
+
+}  // namespace hrad
