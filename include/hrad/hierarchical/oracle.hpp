@@ -41,8 +41,11 @@ struct OracleContext {
 };
 
 /// Splits the larger side that may be split (the receiver when they are equal), or keeps the link.
+/// Areas equal to a relative 1e-5 count as equal: they are float sums of float corners, and two
+/// patches of the same size (siblings, the same level of congruent faces) differ by rounding,
+/// which would otherwise decide the tie and make the hierarchy change with the scene's scale.
 inline Refine split_larger(const LinkState& l) {
-  const bool r_first = l.receiver_area >= l.source_area;
+  const bool r_first = l.receiver_area >= l.source_area * (1.0 - 1e-5);
   if (r_first ? l.receiver_splittable : l.source_splittable)
     return r_first ? Refine::receiver : Refine::source;
   if (r_first ? l.source_splittable : l.receiver_splittable)
