@@ -222,7 +222,7 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   solve->add_option("--eps", o.eps,
                     "refinement threshold, relative (bf: share of emitted power per link, default "
-                    "2e-5; f: share of the scene's area, default 2e-4)");
+                    "5e-5; f: share of the scene's area, default 2e-4)");
   solve->add_option("--min-area", o.min_area, "smallest element, relative to the scene's area")
       ->capture_default_str();
   solve->add_option("--tolerance", o.tolerance,

@@ -154,7 +154,9 @@ bool finite_non_negative(const Color& c) {
 }
 
 /// Checks that a solver's hierarchy is consistent: links name two existing nodes of different
-/// roots and carry a finite factor and a visibility in (0, 1]; every inner node has four children
+/// roots and carry a finite factor and a visibility in [0, 1] (0: every sample ray was blocked, a
+/// link that refinement will drop or push down; a solve cancelled before refinement keeps them);
+/// every inner node has four children
 /// that name it as their parent and share its root; every B is finite and non-negative.
 template <class Solver>
 void check_consistent(const Solver& s) {
@@ -165,7 +167,7 @@ void check_consistent(const Solver& s) {
     const bool ok = l.receiver < n && l.source < n &&
                     f.node(l.receiver).root != f.node(l.source).root &&
                     std::isfinite(l.form_factor) && l.form_factor > 0.0f &&
-                    l.form_factor <= 1.0f && l.visibility > 0.0f && l.visibility <= 1.0f;
+                    l.form_factor <= 1.0f && l.visibility >= 0.0f && l.visibility <= 1.0f;
     bad_links += !ok;
   }
   for (std::uint32_t i = 0; i < n; ++i) {

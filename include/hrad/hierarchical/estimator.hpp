@@ -2,11 +2,14 @@
 // before occlusion (DESIGN.md: point-to-disk, the exact point-to-polygon factor, quadrature).
 //
 // Requirements on an estimator E (checked by the FormFactorEstimator concept):
-//   double e(const PatchNode& receiver, const glm::vec3& receiver_normal,
-//            const PatchNode& source, const glm::vec3& source_normal) const;
-// returns F_rs in [0, 1], the unoccluded factor from the receiver to the source, and 0 when the
-// receiver is behind the (one-sided) source. It is also the oracle's error estimate: the error of a
-// constant-element link is of the order of the factor it carries (Hanrahan et al. 1991, §4).
+//   FormFactorEstimate e(const PatchNode& receiver, const glm::vec3& receiver_normal,
+//                        const PatchNode& source, const glm::vec3& source_normal) const;
+// gives F_rs in [0, 1], the unoccluded factor from the receiver to the source (0 when the receiver
+// is behind the one-sided source), and, optionally, how much the factor varies over the receiver.
+// Both feed the oracle's error estimate: a constant-element link errs by about the factor it
+// carries (Hanrahan et al. 1991, §4) plus what it misses of the factor's variation over the
+// receiver (Lischinski, Tampieri, Greenberg 1994 bound the error the same way). An estimator may
+// return a plain double (no variation).
 #pragma once
 
 #include <algorithm>
@@ -60,17 +63,52 @@ inline FrontPart front_part(const PatchNode& r, const PatchNode& s, const glm::v
 }
 }  // namespace detail
 
+/// What an estimator says of a link: the factor, and how much the point factor varies over the
+/// receiver, the oracle's estimate of the error of carrying the link with one constant value
+/// (a point estimate is exact where it is taken; what it misses is the variation around it).
+struct FormFactorEstimate {
+  double value = 0.0;      ///< F_rs, unoccluded
+  double variation = 0.0;  ///< max − min of the point factor over sample points of the receiver
+  FormFactorEstimate() = default;
+  FormFactorEstimate(double v, double var = 0.0) : value(v), variation(var) {}  // NOLINT: a double is an estimate without variation
+};
+
+namespace detail {
+/// The estimate from a point kernel `kernel(point) -> F`: its value at the centre of the part of
+/// the receiver in front of the source, times that part's share; and its variation over the
+/// receiver's centre and the points halfway from it to each corner (points behind the source's
+/// plane see nothing of it: 0). The halfway points keep off the receiver's edges, where the kernel
+/// of a source sharing that edge is singular.
+template <class Kernel>
+FormFactorEstimate point_estimate(const PatchNode& r, const PatchNode& s, const glm::vec3& ns,
+                                  Kernel&& kernel) {
+  const FrontPart front = front_part(r, s, ns);
+  if (!(front.fraction > 0.0)) return {};
+  const double value = front.fraction * kernel(front.centre);
+  const glm::dvec3 c(r.centre), n(ns), o(s.centre);
+  auto at = [&](const glm::dvec3& q) { return glm::dot(n, q - o) > 0.0 ? kernel(q) : 0.0; };
+  double lo = at(c), hi = lo;
+  for (std::uint32_t k = 0; k < r.count; ++k) {
+    const double f = at(c + 0.5 * (glm::dvec3(r.corner[k]) - c));
+    lo = std::min(lo, f);
+    hi = std::max(hi, f);
+  }
+  return {value, hi - lo};
+}
+}  // namespace detail
+
 /// The exact unoccluded factor from the receiver's centre to the source polygon, by Lambert's
 /// contour integral with the polygon clipped to the receiver's horizon (form_factor/point_polygon.hpp;
 /// Baum, Rushmeier, Winget 1989). The default: exact for the centre, so its only error is that of
-/// taking one point for the whole receiver, which refinement shrinks. A receiver that straddles the
-/// source's plane gets the factor at the centre of its part in front, times that part's share.
+/// taking one point for the whole receiver, which its variation measures and refinement shrinks.
+/// A receiver that straddles the source's plane gets the factor at the centre of its part in
+/// front, times that part's share.
 struct PointPolygonEstimator {
-  double operator()(const PatchNode& r, const glm::vec3& nr, const PatchNode& s,
-                    const glm::vec3& ns) const {
-    const detail::FrontPart front = detail::front_part(r, s, ns);
-    if (!(front.fraction > 0.0)) return 0.0;
-    return front.fraction * point_polygon_form_factor<double>(front.centre, nr, s.polygon());
+  FormFactorEstimate operator()(const PatchNode& r, const glm::vec3& nr, const PatchNode& s,
+                                const glm::vec3& ns) const {
+    return detail::point_estimate(r, s, ns, [&](const glm::dvec3& x) {
+      return point_polygon_form_factor<double>(x, glm::dvec3(nr), s.polygon());
+    });
   }
 };
 
@@ -78,13 +116,13 @@ struct PointPolygonEstimator {
 /// cheaper than the contour integral, and poor when the source is large seen from the receiver.
 /// A straddling receiver is handled as by PointPolygonEstimator.
 struct PointDiskEstimator {
-  double operator()(const PatchNode& r, const glm::vec3& nr, const PatchNode& s,
-                    const glm::vec3& ns) const {
-    const detail::FrontPart front = detail::front_part(r, s, ns);
-    if (!(front.fraction > 0.0)) return 0.0;
-    return front.fraction * std::clamp(point_disk_form_factor<double>(front.centre, nr, s.centre,
-                                                                      ns, double(s.area)),
-                                       0.0, 1.0);
+  FormFactorEstimate operator()(const PatchNode& r, const glm::vec3& nr, const PatchNode& s,
+                                const glm::vec3& ns) const {
+    return detail::point_estimate(r, s, ns, [&](const glm::dvec3& x) {
+      return std::clamp(point_disk_form_factor<double>(x, glm::dvec3(nr), glm::dvec3(s.centre),
+                                                       glm::dvec3(ns), double(s.area)),
+                        0.0, 1.0);
+    });
   }
 };
 
@@ -101,7 +139,7 @@ struct AreaQuadratureEstimator {
 
 template <class E>
 concept FormFactorEstimator = requires(const E e, const PatchNode& n, const glm::vec3& v) {
-  { e(n, v, n, v) } -> std::convertible_to<double>;
+  { e(n, v, n, v) } -> std::convertible_to<FormFactorEstimate>;
 };
 
 }  // namespace hrad

@@ -120,6 +120,7 @@ class HierarchicalSolver {
     plane_tolerance_ = 1e-6 * double(b.diagonal());
     context_.total_area = forest_.total_area();
     context_.min_area = oracle_.min_area * forest_.total_area();
+    context_.visibility_samples = options_.visibility_samples;
     update_context();
   }
 
@@ -293,14 +294,16 @@ class HierarchicalSolver {
     const glm::vec3 normal_r = forest_.roots()[nr.root].normal;
     const glm::vec3 normal_s = forest_.roots()[ns.root].normal;
     if (nr.root == ns.root || !facing(nr, normal_r, ns, normal_s)) return false;
-    const double f = estimator_(nr, normal_r, ns, normal_s);
-    if (!(f > 0.0)) return false;
+    const FormFactorEstimate f = estimator_(nr, normal_r, ns, normal_s);
+    if (!(f.value > 0.0)) return false;
     const VisibilityEstimate v = vis_.fraction(nr.polygon(), ns.polygon(),
                                                options_.visibility_samples,
                                                pair_seed(nr.key, ns.key));
     rays = v.shadow_rays;
-    if (!(v.fraction > 0.0f)) return false;
-    out = {r, s, float(f), v.fraction};
+    // A link none of whose sample rays got through is kept while refining: it may be mostly, not
+    // wholly, hidden, and its children can see what its samples missed. Refinement drops it if
+    // the oracle keeps it as it is (refine_all).
+    out = {r, s, float(f.value), v.fraction, float(f.variation)};
     return true;
   }
 
@@ -335,6 +338,7 @@ class HierarchicalSolver {
     const PatchNode& s = forest_.node(l.source);
     LinkState st;
     st.form_factor = l.form_factor;
+    st.variation = l.variation;
     st.visibility = l.visibility;
     st.receiver_area = r.area;
     st.source_area = s.area;
@@ -364,7 +368,7 @@ class HierarchicalSolver {
       for (std::size_t i = 0; i < pending.size(); ++i) {
         const Link& l = pending[i];
         if (decision[i] == Refine::keep) {
-          done.push_back(l);
+          if (l.visibility > 0.0f) done.push_back(l);  // a wholly hidden link carries nothing
           continue;
         }
         changed = true;
