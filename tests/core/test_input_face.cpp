@@ -28,3 +28,14 @@ TEST_CASE("triangulate() splits quads and keeps triangles", "[input_face]") {
   CHECK(area[0] == Approx(2.0));
   CHECK(area[1] == Approx(0.5));
 }
+
+TEST_CASE("make_input_face takes normal and area from the winding", "[input_face]") {
+  const hrad::InputFace q = hrad::make_input_face({{0, 0, 0}, {0, 0, 2}, {3, 0, 2}, {3, 0, 0}}, 7);
+  CHECK(q.vertex_count == 4);
+  CHECK(q.area == Approx(6.0f));
+  CHECK(q.normal.y == Approx(1.0f));  // (0,0,2)×(3,0,0) points along +y
+  CHECK(q.material == 7);
+  const hrad::InputFace t = hrad::make_input_face({{0, 0, 0}, {1, 0, 0}, {0, 0, 1}});
+  CHECK(t.area == Approx(0.5f));
+  CHECK(t.normal.y == Approx(-1.0f));
+}

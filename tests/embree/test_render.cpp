@@ -26,13 +26,7 @@ using glm::dvec3;
 using glm::vec3;
 
 hrad::InputFace make_face(std::initializer_list<vec3> corners) {
-  hrad::InputFace f;
-  f.vertex_count = 0;
-  for (const vec3& c : corners) f.vertex[f.vertex_count++] = c;
-  const dvec3 n = hrad::newell_normal(f.vertices());
-  f.area = float(0.5 * glm::length(n));
-  f.normal = vec3(glm::normalize(n));
-  return f;
+  return hrad::make_input_face(corners);
 }
 
 /// The axis-aligned rectangle [x0, x1] × [y0, y1] at depth z, wound so that its normal is −z

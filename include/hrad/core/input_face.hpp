@@ -5,10 +5,15 @@
 
 #include <array>
 #include <cstdint>
+#include <initializer_list>
 #include <span>
 #include <vector>
 
+#include <glm/geometric.hpp>
 #include <glm/vec3.hpp>
+
+#include "hrad/core/check.hpp"
+#include "hrad/core/polygon.hpp"
 
 namespace hrad {
 
@@ -25,6 +30,22 @@ struct InputFace {
 
   std::span<const glm::vec3> vertices() const { return {vertex.data(), vertex_count}; }
 };
+
+/// An InputFace from 3 or 4 corners (a planar convex quad), with its normal and area from Newell's
+/// normal: for building faces by hand, as a lightmapper or a test does.
+inline InputFace make_input_face(std::initializer_list<glm::vec3> corners,
+                                 std::uint32_t material = 0) {
+  HRAD_CHECK_MSG(corners.size() == 3 || corners.size() == 4,
+                 "an InputFace has 3 or 4 corners, not " << corners.size());
+  InputFace f;
+  f.vertex_count = 0;
+  for (const glm::vec3& c : corners) f.vertex[f.vertex_count++] = c;
+  const glm::dvec3 n = newell_normal(f.vertices());
+  f.area = float(0.5 * glm::length(n));
+  f.normal = glm::vec3(glm::normalize(n));
+  f.material = material;
+  return f;
+}
 
 /// Triangles over a set of faces, as a ray tracer wants them: shared positions, three indices per
 /// triangle, and the input face each triangle belongs to.
