@@ -494,8 +494,9 @@ TEST_CASE("Model only what the scene requires: the lit box deepens where the lig
   // Shadow boundaries are where the light asks for elements: at least 1.5 times as dense as the
   // umbra. Strongly lit surfaces are denser than unlit ones too, but by less (measured 1.17 with
   // the default BF-oracle): the oracle's error estimate counts the factor's variation over the
-  // receiver, which also refines along the box's edges and corners, lit or not, and that is what
-  // brings the energy balance from 0.9% to 0.23% (test "Energy balance on the Cornell box").
+  // receiver, which also refines along the box's edges and corners, lit or not; with it the energy
+  // balance (test "Energy balance on the Cornell box") is 0.63% at the default eps 5e-5 and 0.23%
+  // at 2e-5, against 0.9% without it at 5e-5.
   CHECK(strong.per_m2() > unlit.per_m2());
   CHECK(penumbra.per_m2() > 1.5 * umbra.per_m2());
 }
