@@ -144,28 +144,18 @@ TEST_CASE("Furnace with the adaptive oracles: B = E / (1 - rho) and per-leaf fac
   // 5% on a leaf's factor sum, 1% on B (which amplifies a sum's error by ρ/(1-ρ)).
   hrad::HierarchicalOptions options;
   options.tolerance = 1e-5;
-  for (const float rho : {0.5f, 0.9f, 0.99f}) {
-    const FurnaceResult f = furnace(rho, hrad::FOracle{}, options);
-    WARN("F-oracle furnace rho " << rho << ": " << to_string(f.result.status) << " after "
-                                 << f.result.iterations << " iterations, " << f.leaves
-                                 << " leaves; worst |sum F - 1| " << f.worst_factor_sum
-                                 << ", worst |B/B_exact - 1| " << f.worst_relative_error);
-    CAPTURE(rho, f.worst_factor_sum, f.worst_relative_error, f.result.iterations);
+  auto check = [&](const char* name, float rho, auto oracle) {
+    const FurnaceResult f = furnace(rho, oracle, options);
+    WARN(name << " furnace rho " << rho << ": " << to_string(f.result.status) << " after "
+              << f.result.iterations << " iterations, " << f.leaves << " leaves; worst |sum F - 1| "
+              << f.worst_factor_sum << ", worst |B/B_exact - 1| " << f.worst_relative_error);
+    CAPTURE(name, rho, f.worst_factor_sum, f.worst_relative_error, f.result.iterations);
     CHECK(f.result.status == hrad::SolveStatus::converged);
     CHECK(f.worst_factor_sum < 0.05);
     CHECK(f.worst_relative_error < 0.01);
-  }
-  for (const float rho : {0.5f, 0.99f}) {
-    const FurnaceResult f = furnace(rho, hrad::BFOracle{}, options);
-    WARN("BF-oracle furnace rho " << rho << ": " << to_string(f.result.status) << " after "
-                                  << f.result.iterations << " iterations, " << f.leaves
-                                  << " leaves; worst |sum F - 1| " << f.worst_factor_sum
-                                  << ", worst |B/B_exact - 1| " << f.worst_relative_error);
-    CAPTURE(rho, f.worst_factor_sum, f.worst_relative_error, f.result.iterations);
-    CHECK(f.result.status == hrad::SolveStatus::converged);
-    CHECK(f.worst_factor_sum < 0.05);
-    CHECK(f.worst_relative_error < 0.01);
-  }
+  };
+  for (const float rho : {0.5f, 0.9f, 0.99f}) check("F-oracle", rho, hrad::FOracle{});
+  for (const float rho : {0.5f, 0.99f}) check("BF-oracle", rho, hrad::BFOracle{});
 }
 
 TEST_CASE("Furnace: scaling the box changes the hierarchy and B no more than rounding",
