@@ -122,6 +122,9 @@ class HierarchicalSolver {
     context_.min_area = oracle_.min_area * forest_.total_area();
     context_.visibility_samples = options_.visibility_samples;
     update_context();
+    root_index_.assign(faces_.size() * 2, PatchNode::none);
+    for (std::uint32_t r = 0; r < forest_.roots().size(); ++r)
+      root_index_[2 * forest_.roots()[r].face + (forest_.roots()[r].back ? 1 : 0)] = r;
   }
 
   /// Links, refines and solves; returns how it ended. Calling it again continues from the current
@@ -212,12 +215,9 @@ class HierarchicalSolver {
 
   /// The root patch of input face `face`, its back side when `back` (or the front when the face is
   /// one-sided).
+  /// Thread-safe (a render calls it from every thread).
   std::uint32_t root_of_face(std::uint32_t face, bool back) const {
-    if (root_index_.empty()) {
-      root_index_.assign(faces_.size() * 2, PatchNode::none);
-      for (std::uint32_t r = 0; r < forest_.roots().size(); ++r)
-        root_index_[2 * forest_.roots()[r].face + (forest_.roots()[r].back ? 1 : 0)] = r;
-    }
+    HRAD_CHECK_LT(face, faces_.size());
     const std::uint32_t r = root_index_[2 * face + (back ? 1 : 0)];
     return r == PatchNode::none ? root_index_[2 * face] : r;
   }
@@ -461,7 +461,7 @@ class HierarchicalSolver {
   std::vector<Link> links_;
   std::vector<std::uint32_t> offsets_;
   HierarchicalCounts counts_;
-  mutable std::vector<std::uint32_t> root_index_;
+  std::vector<std::uint32_t> root_index_;  ///< per face and side: its root patch
 };
 
 }  // namespace hrad
