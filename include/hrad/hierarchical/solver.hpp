@@ -383,14 +383,19 @@ class HierarchicalSolver {
             pairs.emplace_back(l.receiver, first + k);
         }
       }
-      pending.clear();
+      // The decided links are in `done` now: free them before the children's links are made, so
+      // a refinement round holds the links about once, not twice.
+      pending = std::vector<Link>();
+      decision = std::vector<Refine>();
       evaluate(pairs, pending);
     }
     links_ = std::move(done);
-    // Gathering walks links grouped by receiver, in memory order: a stable sort keeps the order
-    // within a receiver, so sums are made in the same order for any thread count.
-    std::stable_sort(links_.begin(), links_.end(),
-                     [](const Link& a, const Link& b) { return a.receiver < b.receiver; });
+    // Gathering walks links grouped by receiver, in memory order, each receiver's by source (a
+    // node pair has one link at most), so sums are made in the same order for any thread count.
+    // In place: std::stable_sort would take a buffer as large as the links.
+    std::sort(links_.begin(), links_.end(), [](const Link& a, const Link& b) {
+      return a.receiver != b.receiver ? a.receiver < b.receiver : a.source < b.source;
+    });
     links_.shrink_to_fit();
     offsets_.assign(forest_.nodes().size() + 1, 0);
     for (const Link& l : links_) ++offsets_[l.receiver + 1];
