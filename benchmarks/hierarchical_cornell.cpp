@@ -6,7 +6,6 @@
 //   bench_hierarchical [--quick] [--out FILE]
 #include <sys/resource.h>
 
-#include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -26,41 +25,18 @@ struct Row {
   std::string label;
   int threads = 0;
   double eps = 0.0;
-  double t_link = 0, t_refine = 0, t_solve = 0, t_total = 0;
-  std::size_t elements = 0, leaves = 0, links = 0, bytes = 0;
-  std::uint64_t rays = 0;
-  int iterations = 0, rounds = 0;
-  std::string status;
+  hrad::Statistics stats;
 };
 
 Row run(const hrad::Scene& scene, const hrad::Visibility& vis, double eps, int threads,
         const std::string& label) {
   hrad::BFOracle oracle;
   oracle.eps = eps;
-  const auto t0 = std::chrono::steady_clock::now();
   hrad::HierarchicalSolver<hrad::DefaultTraits, hrad::BFOracle, hrad::PointPolygonEstimator,
                            hrad::Visibility, hrad::TbbExecutor>
       solver(scene.faces(), scene.materials(), vis, oracle, {}, {}, hrad::TbbExecutor(threads));
   const hrad::SolveResult r = solver.solve();
-  const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  const hrad::HierarchicalCounts& c = solver.counts();
-  Row row;
-  row.label = label;
-  row.threads = threads;
-  row.eps = eps;
-  row.t_link = c.time_link;
-  row.t_refine = c.time_refine;
-  row.t_solve = c.time_solve;
-  row.t_total = total;
-  row.elements = c.elements;
-  row.leaves = c.leaves;
-  row.links = c.links;
-  row.bytes = c.memory_bytes;
-  row.rays = c.shadow_rays;
-  row.iterations = r.iterations;
-  row.rounds = r.rounds;
-  row.status = hrad::to_string(r.status);
-  return row;
+  return {label, threads, eps, hrad::statistics_of(solver, r)};
 }
 
 }  // namespace
@@ -96,11 +72,14 @@ int main(int argc, char** argv) {
   std::printf("\n%-20s %4s %8s %8s %8s %8s %8s %9s %9s %7s %9s %10s %10s %5s\n", "case", "thr",
               "eps", "link_s", "refine_s", "solve_s", "total_s", "elements", "leaves", "links_k",
               "MB", "rays_M", "Mrays/s", "iter");
-  for (const Row& r : rows)
+  for (const Row& r : rows) {
+    const hrad::Statistics& s = r.stats;
+    const double rays_per_s = double(s.shadow_rays) / 1e6 / (s.time_s.link + s.time_s.refine);
     std::printf("%-20s %4d %8.1e %8.4f %8.4f %8.4f %8.4f %9zu %9zu %7.1f %9.2f %10.2f %10.2f %5d\n",
-                r.label.c_str(), r.threads, r.eps, r.t_link, r.t_refine, r.t_solve, r.t_total,
-                r.elements, r.leaves, double(r.links) / 1e3, double(r.bytes) / 1e6,
-                double(r.rays) / 1e6, double(r.rays) / 1e6 / (r.t_link + r.t_refine), r.iterations);
+                r.label.c_str(), r.threads, r.eps, s.time_s.link, s.time_s.refine, s.time_s.solve,
+                s.time_s.total, s.elements, s.leaves, double(s.links) / 1e3,
+                double(s.solver_bytes) / 1e6, double(s.shadow_rays) / 1e6, rays_per_s, s.iterations);
+  }
   std::printf("bytes per link: %zu; shadow rays per second above are over linking and refinement\n",
               sizeof(hrad::Link));
   rusage u{};
@@ -111,11 +90,13 @@ int main(int argc, char** argv) {
   std::ofstream csv(out);
   csv << "case,threads,eps,link_s,refine_s,solve_s,total_s,elements,leaves,links,bytes,shadow_rays,"
          "iterations,rounds,status\n";
-  for (const Row& r : rows)
-    csv << r.label << ',' << r.threads << ',' << r.eps << ',' << r.t_link << ',' << r.t_refine
-        << ',' << r.t_solve << ',' << r.t_total << ',' << r.elements << ',' << r.leaves << ','
-        << r.links << ',' << r.bytes << ',' << r.rays << ',' << r.iterations << ',' << r.rounds
-        << ',' << r.status << '\n';
+  for (const Row& r : rows) {
+    const hrad::Statistics& s = r.stats;
+    csv << r.label << ',' << r.threads << ',' << r.eps << ',' << s.time_s.link << ','
+        << s.time_s.refine << ',' << s.time_s.solve << ',' << s.time_s.total << ',' << s.elements
+        << ',' << s.leaves << ',' << s.links << ',' << s.solver_bytes << ',' << s.shadow_rays << ','
+        << s.iterations << ',' << s.rounds << ',' << s.status << '\n';
+  }
   std::printf("wrote %s\n", out.c_str());
   return 0;
 }

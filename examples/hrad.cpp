@@ -144,38 +144,13 @@ int run(const Options& o, const hrad::Scene& scene, double load_time, Oracle ora
   }
   const double render_time = seconds_since(t_render);
 
-  const hrad::HierarchicalCounts& c = solver.counts();
-  const auto e = solver.energy();
-  auto mean = [](const glm::dvec3& v) { return (v.x + v.y + v.z) / 3.0; };
-  hrad::Statistics st;
+  hrad::Statistics st = hrad::statistics_of(solver, result);
   st.scene = scene.name();
-  st.method = "hierarchical";
   st.input_faces = scene.faces().size();
-  st.elements = c.elements;
-  st.leaves = c.leaves;
-  st.links = c.links;
-  st.shadow_rays = c.shadow_rays;
-  st.iterations = result.iterations;
-  st.rounds = result.rounds;
-  st.status = hrad::to_string(result.status);
-  st.residual = result.residual;
   st.time_s.load = load_time;
-  st.time_s.link = c.time_link;
-  st.time_s.refine = c.time_refine;
-  st.time_s.solve = c.time_solve;
   st.time_s.render = render_time;
   st.time_s.total = load_time + solve_total + render_time;
   st.peak_memory_bytes = peak_rss_bytes();
-  st.solver_bytes = c.memory_bytes;
-  st.bytes_per_link = sizeof(hrad::Link);
-  st.energy.emitted_w = mean(e.emitted);
-  st.energy.absorbed_w = mean(e.absorbed);
-  st.energy.escaped_w = mean(e.leaving - e.arriving);
-  st.energy.balance_error =
-      st.energy.emitted_w > 0.0
-          ? std::abs(st.energy.emitted_w - st.energy.absorbed_w - st.energy.escaped_w) /
-                st.energy.emitted_w
-          : 0.0;
   st.options = {{"method", o.method},
                 {"oracle", o.oracle},
                 {"eps", std::to_string(oracle.eps)},

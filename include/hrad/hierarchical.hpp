@@ -7,3 +7,4 @@
 #include "hrad/hierarchical/oracle.hpp"
 #include "hrad/hierarchical/patch_forest.hpp"
 #include "hrad/hierarchical/solver.hpp"
+#include "hrad/hierarchical/statistics.hpp"

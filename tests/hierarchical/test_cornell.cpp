@@ -580,3 +580,27 @@ TEST_CASE("Lighting change: doubled emission doubles B and makes no new links (F
                                        << "|B_new - 2 B_old| " << worst);
   CHECK(worst < 1e-5);
 }
+
+TEST_CASE("statistics_of reports the solve: counts from the hierarchy, power from the scene",
+          "[hierarchical][cornell][statistics]") {
+  hrad::HierarchicalOptions options;
+  EmbreeSolver<hrad::BFOracle, hrad::TbbExecutor> s(cornell().faces(), cornell().materials(),
+                                                    cornell_visibility(), hrad::BFOracle{1e-4},
+                                                    options, {}, hrad::TbbExecutor(2));
+  const hrad::SolveResult r = s.solve();
+  const hrad::Statistics st = hrad::statistics_of(s, r);
+  // The scene's own emitted power (Σ A·π·L_e over its faces, computed by the Scene), channel mean.
+  const glm::dvec3 p = cornell().emitted_power();
+  const double emitted = (p.x + p.y + p.z) / 3.0;
+  CAPTURE(st.energy.emitted_w, emitted, st.leaves, st.links, st.status, st.iterations);
+  CHECK(st.energy.emitted_w == Approx(emitted).epsilon(1e-6));
+  CHECK(st.leaves == leaves_of(s).size());
+  CHECK(st.links == s.links().size());
+  CHECK(st.elements == s.forest().nodes().size());
+  CHECK(st.status == "converged");
+  CHECK(st.iterations == r.iterations);
+  CHECK(st.bytes_per_link == 20);
+  CHECK(st.energy.absorbed_w > 0.0);
+  CHECK(st.energy.absorbed_w < st.energy.emitted_w);
+  CHECK(st.energy.escaped_w > 0.0);  // the box is open at the front
+}

@@ -21,6 +21,15 @@ inline const char* to_string(SolveStatus s) {
   return "unknown";
 }
 
+/// The result of a solve: how it ended, after how many gather iterations and refinement rounds,
+/// and the last iteration's largest change of B (relative to the brightest emitter).
+struct SolveResult {
+  SolveStatus status = SolveStatus::converged;
+  int iterations = 0;
+  int rounds = 0;
+  double residual = 0.0;
+};
+
 /// What a progress callback is told. It returns false to cancel.
 struct SolveProgress {
   const char* phase = "";     ///< "link", "refine", "solve"

@@ -49,20 +49,9 @@ struct OracleContext {
 /// it in full view, `shadow_factor` times it when partly occluded (shadow boundaries deserve finer
 /// elements), and, when every sample ray was blocked, the most that n blocked rays leave likely:
 /// about 1/(n + 1) (the link may be mostly, not wholly, hidden).
-inline double visibility_weight(const LinkState& l, const OracleContext& c, double shadow_factor);
-
 inline double visibility_weight(const LinkState& l, const OracleContext& c, double shadow_factor) {
   if (l.hidden()) return 1.0 / (double(c.visibility_samples) + 1.0);
   return l.partially_visible() ? shadow_factor : 1.0;
-}
-
-/// Splits the receiver when the factor varies over it by more than its value (one value cannot
-/// stand for it, and splitting the source would not help: the receiver's corners near a shared edge
-/// see far more of the source than its centre), else the larger side; see split_larger.
-inline Refine split_larger(const LinkState& l);
-inline Refine split_for_error(const LinkState& l) {
-  if (l.variation > l.form_factor && l.receiver_splittable) return Refine::receiver;
-  return split_larger(l);
 }
 
 /// Splits the larger side that may be split (the receiver when they are equal), or keeps the link.
@@ -78,9 +67,17 @@ inline Refine split_larger(const LinkState& l) {
   return Refine::keep;
 }
 
+/// Splits the receiver when the factor varies over it by more than its value (one value cannot
+/// stand for it, and splitting the source would not help: the receiver's corners near a shared edge
+/// see far more of the source than its centre), else the larger side; see split_larger.
+inline Refine split_for_error(const LinkState& l) {
+  if (l.variation > l.form_factor && l.receiver_splittable) return Refine::receiver;
+  return split_larger(l);
+}
+
 /// The F-oracle: refine while the link's F·A, as a fraction of the scene's area, exceeds `eps`
-/// (Hanrahan et al.'s F_ε, made relative), F counting its variation over the receiver. Partial visibility multiplies the estimate by
-/// `shadow_factor`, so shadow boundaries are refined further. Independent of the radiosities: one
+/// (Hanrahan et al.'s F_ε, made relative), F counting its variation over the receiver. The
+/// visibility weight (visibility_weight) refines shadow boundaries further. Independent of the radiosities: one
 /// refinement pass before solving suffices.
 struct FOracle {
   double eps = 2e-4;
@@ -95,8 +92,7 @@ struct FOracle {
 };
 
 /// The BF-oracle: refine while the power the link brings to the receiver, ρ_r·B_s·F·A (F counting
-/// its variation over the receiver), as a
-/// fraction of the scene's emitted power, exceeds `eps` (the energy-weighted oracle of Hanrahan et
+/// its variation over the receiver), as a fraction of the scene's emitted power, exceeds `eps` (the energy-weighted oracle of Hanrahan et
 /// al. §4.2, with the receiver's reflectance as in Cohen & Wallace's BFA refinement). Links that
 /// carry little light stay coarse however large their form factor, so the hierarchy deepens where
 /// the light is; as radiosities sharpen the solver refines again (multigridding).

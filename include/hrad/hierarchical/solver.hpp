@@ -56,14 +56,6 @@ struct HierarchicalOptions {
   int visibility_samples = 16;
 };
 
-/// The result of HierarchicalSolver::solve.
-struct SolveResult {
-  SolveStatus status = SolveStatus::converged;
-  int iterations = 0;
-  int rounds = 0;
-  double residual = 0.0;
-};
-
 /// Counts and times of the last solve (the statistics JSON of DESIGN.md is made from these).
 struct HierarchicalCounts {
   std::size_t roots = 0, elements = 0, leaves = 0, links = 0;

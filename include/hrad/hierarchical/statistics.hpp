@@ -1,0 +1,55 @@
+// The statistics of a hierarchical solve (core/statistics.hpp) from the solver itself: one place
+// that fills them, for the command line, the benchmarks and users alike.
+#pragma once
+
+#include <cmath>
+
+#include "hrad/core/color.hpp"
+#include "hrad/core/solve_status.hpp"
+#include "hrad/core/statistics.hpp"
+#include "hrad/hierarchical/link.hpp"
+
+namespace hrad {
+
+/// Counts, times, memory and energy of `solver` after `result`. What the solver does not know is
+/// left for the caller: the scene's name, the input face count, load and render times, the
+/// process's peak memory, the options, and time_s.total (set here to link + refine + solve).
+template <class Solver>
+Statistics statistics_of(const Solver& solver, const SolveResult& result) {
+  using Accum = typename Solver::Accum;
+  constexpr int channels = ColorTraits<typename Solver::Color>::channels;
+  auto mean = [](const Accum& v) {
+    double s = 0.0;
+    for (int c = 0; c < channels; ++c) s += v[c];
+    return s / channels;
+  };
+  const auto& c = solver.counts();
+  Statistics st;
+  st.method = "hierarchical";
+  st.elements = c.elements;
+  st.leaves = c.leaves;
+  st.links = c.links;
+  st.shadow_rays = c.shadow_rays;
+  st.iterations = result.iterations;
+  st.rounds = result.rounds;
+  st.status = to_string(result.status);
+  st.residual = result.residual;
+  st.time_s.link = c.time_link;
+  st.time_s.refine = c.time_refine;
+  st.time_s.solve = c.time_solve;
+  st.time_s.total = c.time_link + c.time_refine + c.time_solve;
+  st.solver_bytes = c.memory_bytes;
+  st.bytes_per_link = sizeof(Link);
+  const auto e = solver.energy();
+  st.energy.emitted_w = mean(e.emitted);
+  st.energy.absorbed_w = mean(e.absorbed);
+  st.energy.escaped_w = mean(e.leaving - e.arriving);
+  st.energy.balance_error =
+      st.energy.emitted_w > 0.0
+          ? std::abs(st.energy.emitted_w - st.energy.absorbed_w - st.energy.escaped_w) /
+                st.energy.emitted_w
+          : 0.0;
+  return st;
+}
+
+}  // namespace hrad
