@@ -65,8 +65,8 @@ int main(int argc, char** argv) {
   const double default_eps = hrad::BFOracle{}.eps;
   rows.push_back(run(scene, vis, default_eps, 1, "default, 1 thread"));
   rows.push_back(run(scene, vis, default_eps, cores, "default, all cores"));
-  std::vector<double> sweep = {1e-4, 5e-5, 1e-5, 5e-6};
-  if (!quick) sweep.push_back(2e-6);
+  std::vector<double> sweep = {1e-4, 3e-5, 1e-5, 3e-6};
+  if (!quick) sweep.insert(sweep.end(), {1e-6, 5e-7});
   for (double eps : sweep) rows.push_back(run(scene, vis, eps, cores, "sweep"));
 
   std::printf("\n%-20s %4s %8s %8s %8s %8s %8s %9s %9s %7s %9s %10s %10s %5s\n", "case", "thr",

@@ -16,7 +16,7 @@ int main() {
   using Solver = hrad::HierarchicalSolver<hrad::DefaultTraits, hrad::BFOracle,
                                           hrad::PointPolygonEstimator, hrad::Visibility,
                                           hrad::TbbExecutor>;
-  hrad::BFOracle oracle;  // eps 5e-5 of the emitted power per link, min area 1e-5 of the scene's
+  hrad::BFOracle oracle;  // eps 1e-5 of the emitted power per link, min area 1e-5 of the scene's
   Solver solver(scene.faces(), scene.materials(), visibility, oracle);
   const hrad::SolveResult result = solver.solve();
   std::printf("%s after %d iterations, %zu leaves, %zu links\n", hrad::to_string(result.status),

@@ -15,6 +15,7 @@
 #include <exception>
 #include <filesystem>
 #include <numbers>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -195,9 +196,12 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   solve->add_option("--oracle", o.oracle, "bf (energy-weighted) or f (form factor only)")
       ->capture_default_str();
-  solve->add_option("--eps", o.eps,
-                    "refinement threshold, relative (bf: share of emitted power per link, default "
-                    "5e-5; f: share of the scene's area, default 2e-4)");
+  std::ostringstream eps_help;
+  eps_help << "refinement threshold, relative (bf: share of the emitted power a link's error may "
+              "bring, default "
+           << hrad::BFOracle{}.eps << "; f: share of the scene's area, default "
+           << hrad::FOracle{}.eps << ")";
+  solve->add_option("--eps", o.eps, eps_help.str());
   solve->add_option("--min-area", o.min_area, "smallest element, relative to the scene's area")
       ->capture_default_str();
   solve->add_option("--tolerance", o.tolerance,

@@ -135,13 +135,14 @@ TEST_CASE("Furnace: the form factors leaving each leaf of a closed box sum to 1"
   CHECK(q.worst_factor_sum < 1e-4);
 }
 
-TEST_CASE("Furnace with the adaptive oracles: B = E / (1 - rho) and per-leaf factor sums of 1",
-          "[hierarchical][furnace][!mayfail]") {
-  // Issue 3 asks this of the solver as it is used: refined by its own oracles. A leaf gathers with
-  // its ancestors' links, whose factors were estimated for the ancestor (its centre); the F·A and
-  // B·F·A oracles bound the power a link carries, not how much its factor varies over the
-  // receiver, so near the box's edges a small leaf inherits factors taken far from it. Tolerances:
-  // 5% on a leaf's factor sum, 1% on B (which amplifies a sum's error by ρ/(1-ρ)).
+TEST_CASE("Furnace with the adaptive oracles: B = E / (1 - rho), and the hierarchy stays shallow",
+          "[hierarchical][furnace]") {
+  // Issue 3 asks this of the solver as it is used, refined by its own oracles. Under even light
+  // the factors of a receiver's links rise and fall together over it (what one wall loses towards
+  // a corner, another gains) and their deviations cancel (LinkState::uncancelled), so nothing is
+  // refined: the six roots, whose factors from each centre sum to 1 exactly. Before the oracles
+  // weighed a receiver's deviations together they refined this box to 1968 leaves whose factor
+  // sums reached 1.41, and the rho = 0.99 furnace diverged.
   hrad::HierarchicalOptions options;
   options.tolerance = 1e-5;
   auto check = [&](const char* name, float rho, auto oracle) {
@@ -151,11 +152,63 @@ TEST_CASE("Furnace with the adaptive oracles: B = E / (1 - rho) and per-leaf fac
               << f.worst_factor_sum << ", worst |B/B_exact - 1| " << f.worst_relative_error);
     CAPTURE(name, rho, f.worst_factor_sum, f.worst_relative_error, f.result.iterations);
     CHECK(f.result.status == hrad::SolveStatus::converged);
-    CHECK(f.worst_factor_sum < 0.05);
-    CHECK(f.worst_relative_error < 0.01);
+    CHECK(f.worst_factor_sum < 1e-6);
+    CHECK(f.worst_relative_error < 1e-4);
+    CHECK(f.leaves == 6);
   };
-  for (const float rho : {0.5f, 0.9f, 0.99f}) check("F-oracle", rho, hrad::FOracle{});
-  for (const float rho : {0.5f, 0.99f}) check("BF-oracle", rho, hrad::BFOracle{});
+  for (const float rho : {0.5f, 0.9f, 0.99f}) {
+    check("F-oracle", rho, hrad::FOracle{});
+    check("BF-oracle", rho, hrad::BFOracle{});
+  }
+  // Ten times finer thresholds refine nothing either: the deviations cancel to rounding.
+  hrad::BFOracle fine;
+  fine.eps = 1e-6;
+  check("BF-oracle (eps 1e-6)", 0.99f, fine);
+}
+
+TEST_CASE("A closed box lit from its ceiling: per-leaf factor sums within the estimator's bound",
+          "[hierarchical][furnace]") {
+  // Under uneven light the BF-oracle refines, and a leaf gathers with its ancestors' links, whose
+  // factors were taken at the ancestors' centres: each point of a closed box sees the whole box,
+  // so the factors a leaf gathers with sum to 1 up to their error, which the estimator's own
+  // estimate (the norm of each link's deviations over its receiver, Link::variation) should
+  // bound. The oracle leaves large factor errors only where they carry little light, so the
+  // closed box's energy balance (emitted = absorbed) is much tighter than the worst sum.
+  const hrad::Scene scene = box_scene(
+      {grey_material("white", 0.5f), grey_material("lamp", 0.5f, kE)}, {0, 1, 0, 0, 0, 0});
+  const hrad::Unoccluded vis;
+  FreeSolver<hrad::BFOracle> s(scene.faces(), scene.materials(), vis);
+  REQUIRE(s.solve().status == hrad::SolveStatus::converged);
+  const auto& forest = s.forest();
+  std::vector<double> own(forest.nodes().size(), 0.0), bound(forest.nodes().size(), 0.0);
+  for (const hrad::Link& l : s.links()) {
+    own[l.receiver] += double(l.transport());
+    bound[l.receiver] += l.variation();
+  }
+  double worst = 0.0, worst_share = 0.0;
+  std::size_t outside = 0;
+  forest.for_each_leaf([&](std::uint32_t i) {
+    double t = 0.0, b = 0.0;
+    for (std::uint32_t a = i; a != hrad::PatchNode::none; a = forest.node(a).parent) {
+      t += own[a];
+      b += bound[a];
+    }
+    worst = std::max(worst, std::abs(t - 1.0));
+    worst_share = std::max(worst_share, std::abs(t - 1.0) / b);
+    outside += std::abs(t - 1.0) > b;
+  });
+  const auto e = s.energy();
+  const double balance = std::abs(e.emitted.x - e.absorbed.x) / e.emitted.x;
+  WARN("closed box lit from the ceiling: " << s.counts().leaves << " leaves, " << s.counts().links
+                                           << " links; worst |sum F - 1| " << worst
+                                           << ", at most " << worst_share
+                                           << " of the leaf's bound; |emitted - absorbed| / "
+                                              "emitted "
+                                           << balance);
+  CHECK(s.counts().leaves > 1000);  // it did refine
+  CHECK(outside == 0);
+  CHECK(worst_share < 0.75);
+  CHECK(balance < 1e-2);
 }
 
 TEST_CASE("Furnace: scaling the box changes the hierarchy and B no more than rounding",

@@ -5,14 +5,18 @@
 //   FormFactorEstimate e(const PatchNode& receiver, const glm::vec3& receiver_normal,
 //                        const PatchNode& source, const glm::vec3& source_normal) const;
 // gives F_rs in [0, 1], the unoccluded factor from the receiver to the source (0 when the receiver
-// is behind the one-sided source), and, optionally, how much the factor varies over the receiver.
-// Both feed the oracle's error estimate: a constant-element link errs by about the factor it
-// carries (Hanrahan et al. 1991, §4) plus what it misses of the factor's variation over the
-// receiver (Lischinski, Tampieri, Greenberg 1994 bound the error the same way). An estimator may
-// return a plain double (no variation).
+// is behind the one-sided source), and, optionally, how the point factor departs from it at sample
+// points of the receiver. The departures are the oracle's error estimate: a point estimate is
+// exact where it is taken, and a constant-element link errs by what it misses of the factor's
+// variation over the receiver (Lischinski, Smits, Greenberg, "Bounds and error estimates for
+// radiosity", SIGGRAPH 1994, estimate a link's error the same way, from samples of the kernel
+// over the receiver). An estimator may return a plain double (no variation: the oracle then sees
+// no error but partial visibility).
 #pragma once
 
 #include <algorithm>
+#include <array>
+#include <cmath>
 #include <concepts>
 #include <cstddef>
 #include <cstdint>
@@ -63,37 +67,50 @@ inline FrontPart front_part(const PatchNode& r, const PatchNode& s, const glm::v
 }
 }  // namespace detail
 
-/// What an estimator says of a link: the factor, and how much the point factor varies over the
-/// receiver, the oracle's estimate of the error of carrying the link with one constant value
+/// The receiver points at which an estimate samples the factor's variation: one per corner (a
+/// triangle leaves the fourth unused).
+inline constexpr int kVariationSamples = 4;
+
+/// What an estimator says of a link: the factor, and how the point factor departs from it over
+/// the receiver, the oracle's estimate of the error of carrying the link with one constant value
 /// (a point estimate is exact where it is taken; what it misses is the variation around it).
+/// The departures are signed, one per sample point, so that the solver can add them over all the
+/// links of one receiver: in a closed scene under even light the factors of a receiver's links
+/// rise and fall together (what one source loses towards a corner, another gains), and their sum
+/// does not vary at all (Lischinski, Tampieri, Greenberg 1994 bound a receiver's error the same
+/// way, over all its links rather than link by link).
 struct FormFactorEstimate {
   double value = 0.0;      ///< F_rs, unoccluded
-  double variation = 0.0;  ///< max − min of the point factor over sample points of the receiver
+  double variation = 0.0;  ///< the norm of the deviations, √Σ deviation²
+  std::array<double, kVariationSamples> deviation{};  ///< F(sample k) − value
   FormFactorEstimate() = default;
-  FormFactorEstimate(double v, double var = 0.0) : value(v), variation(var) {}  // NOLINT: a double is an estimate without variation
+  FormFactorEstimate(double v) : value(v) {}  // NOLINT: a double is an estimate without variation
 };
 
 namespace detail {
-/// The estimate from a point kernel `kernel(point) -> F`: its value at the centre of the part of
-/// the receiver in front of the source, times that part's share; and its variation over the
-/// receiver's centre and the points halfway from it to each corner (points behind the source's
-/// plane see nothing of it: 0). The halfway points keep off the receiver's edges, where the kernel
-/// of a source sharing that edge is singular.
+/// The estimate from a point kernel `kernel(point) -> F`: its value at the centroid of the part of
+/// the receiver in front of the source, times that part's share (front_part); and its departures
+/// from that value at the points q_k = c + (3/4)(corner_k − c) three quarters of the way from the
+/// receiver's centroid c to each corner (points behind the source's plane see nothing of it: 0).
+/// The points keep off the receiver's edges, where the kernel of a source sharing that edge is
+/// singular, but come close enough to the corners to see how a source next to the receiver fills
+/// more of their view. (Averaging the five values as a quadrature was tried, a rule exact for
+/// factors quadratic over the receiver: it moved the Cornell box's energy balance from 0.45 % to
+/// 1.2 %, since near a shared edge the quadratic model is poor.)
 template <class Kernel>
 FormFactorEstimate point_estimate(const PatchNode& r, const PatchNode& s, const glm::vec3& ns,
                                   Kernel&& kernel) {
   const FrontPart front = front_part(r, s, ns);
   if (!(front.fraction > 0.0)) return {};
-  const double value = front.fraction * kernel(front.centre);
+  FormFactorEstimate e(front.fraction * kernel(front.centre));
   const glm::dvec3 c(r.centre), n(ns), o(s.centre);
-  auto at = [&](const glm::dvec3& q) { return glm::dot(n, q - o) > 0.0 ? kernel(q) : 0.0; };
-  double lo = at(c), hi = lo;
   for (std::uint32_t k = 0; k < r.count; ++k) {
-    const double f = at(c + 0.5 * (glm::dvec3(r.corner[k]) - c));
-    lo = std::min(lo, f);
-    hi = std::max(hi, f);
+    const glm::dvec3 q = c + 0.75 * (glm::dvec3(r.corner[k]) - c);
+    e.deviation[k] = (glm::dot(n, q - o) > 0.0 ? kernel(q) : 0.0) - e.value;
+    e.variation += e.deviation[k] * e.deviation[k];
   }
-  return {value, hi - lo};
+  e.variation = std::sqrt(e.variation);
+  return e;
 }
 }  // namespace detail
 

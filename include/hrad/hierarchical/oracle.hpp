@@ -10,6 +10,7 @@
 // scene's total area or emitted power, so scaling the scene changes nothing.
 #pragma once
 
+#include <algorithm>
 #include <concepts>
 
 namespace hrad {
@@ -20,19 +21,30 @@ enum class Refine { keep, receiver, source };
 /// Everything an oracle may look at for one link.
 struct LinkState {
   double form_factor = 0.0;   ///< F_rs, unoccluded, from the estimator
-  double variation = 0.0;     ///< how much F varies over the receiver, from the estimator
+  /// How much the point factor departs from F over the receiver (the norm of its deviations at
+  /// the estimator's sample points, Link::variation): the error of the constant value.
+  double variation = 0.0;
+  /// The share of that variation the receiver's other links do not cancel, in [0, 1]. A receiver
+  /// gathers from all its links at once, and their errors add with signs: in a closed room under
+  /// even light, what one wall's factor loses towards a corner another's gains, and the sum does
+  /// not vary at all. The solver projects this link's deviations (weighted by V·B_s) onto the sum
+  /// of all of the receiver's: 1 when it alone decides the receiver's error, 0 when the others
+  /// cancel it or it lowers the error.
+  double uncancelled = 1.0;
   double visibility = 0.0;    ///< V in (0, 1]
   double receiver_area = 0.0;
   double source_area = 0.0;
   double source_radiosity = 0.0;     ///< the largest channel of the source's current B
+  /// How much B varies over the source: the largest channel of max |B_child − B_source| over its
+  /// children (0 for a leaf). The link carries the source's mean B, so a receiver that sees one
+  /// part of the source better than another gathers too much or too little.
+  double source_radiosity_variation = 0.0;
   double receiver_reflectance = 0.0; ///< the largest channel of the receiver's ρ
   bool receiver_splittable = false;
   bool source_splittable = false;
 
   /// F_rs·A_r = F_sr·A_s (reciprocity): the form factor times the area, of either side.
   double transfer() const { return form_factor * receiver_area; }
-  /// An upper estimate of it: (F + its variation over the receiver)·A_r.
-  double transfer_bound() const { return (form_factor + variation) * receiver_area; }
   bool partially_visible() const { return visibility < 1.0; }
   bool hidden() const { return !(visibility > 0.0); }
 };
@@ -45,13 +57,21 @@ struct OracleContext {
   int visibility_samples = 16;  ///< ray pairs behind each link's visibility
 };
 
-/// The share of a link's unoccluded transfer an oracle should count, given its visibility: all of
-/// it in full view, `shadow_factor` times it when partly occluded (shadow boundaries deserve finer
-/// elements), and, when every sample ray was blocked, the most that n blocked rays leave likely:
-/// about 1/(n + 1) (the link may be mostly, not wholly, hidden).
-inline double visibility_weight(const LinkState& l, const OracleContext& c, double shadow_factor) {
-  if (l.hidden()) return 1.0 / (double(c.visibility_samples) + 1.0);
-  return l.partially_visible() ? shadow_factor : 1.0;
+/// The error of carrying a link with one constant factor F·V, as a factor. Two sources:
+/// - shading: the part of its variation over the receiver that the receiver's other links do not
+///   cancel, variation · uncancelled · V (Lischinski, Smits, Greenberg 1994 estimate a link's
+///   error from samples of its kernel in the same way);
+/// - visibility: when the sample rays disagree a shadow boundary crosses the link, and the visible
+///   factor is anything from 0 to F over the receiver (Hanrahan et al. 1991, §4, refine partial
+///   visibility): `shadow_factor` · F · min(V, 1 − V), which is largest for a half-hidden link and
+///   small for one that is barely hidden or barely visible; when every ray was blocked, the most
+///   that n blocked rays leave likely, F / (n + 1) (the link may be mostly, not wholly, hidden).
+inline double factor_error(const LinkState& l, const OracleContext& c, double shadow_factor) {
+  if (l.hidden()) return l.form_factor / (double(c.visibility_samples) + 1.0);
+  double e = l.variation * l.uncancelled * l.visibility;
+  if (l.partially_visible())
+    e += shadow_factor * l.form_factor * std::min(l.visibility, 1.0 - l.visibility);
+  return e;
 }
 
 /// Splits the larger side that may be split (the receiver when they are equal), or keeps the link.
@@ -75,38 +95,52 @@ inline Refine split_for_error(const LinkState& l) {
   return split_larger(l);
 }
 
-/// The F-oracle: refine while the link's F·A, as a fraction of the scene's area, exceeds `eps`
-/// (Hanrahan et al.'s F_ε, made relative), F counting its variation over the receiver. The
-/// visibility weight (visibility_weight) refines shadow boundaries further. Independent of the radiosities: one
+/// The F-oracle: refine while a link's factor error (factor_error) times the receiver's area, as
+/// a fraction of the scene's area, exceeds `eps`: Hanrahan et al.'s F_ε criterion, made relative,
+/// with the error of the factor in place of the factor itself. Independent of the radiosities (the
+/// solver cancels errors between a receiver's links as if every source were equally bright): one
 /// refinement pass before solving suffices.
 struct FOracle {
-  double eps = 2e-4;
+  double eps = 2e-5;
   double min_area = 1e-5;     ///< relative to the total area
   double shadow_factor = 4.0;
   static constexpr bool uses_radiosity = false;
 
   Refine operator()(const LinkState& l, const OracleContext& c) const {
-    const double error = l.transfer_bound() / c.total_area * visibility_weight(l, c, shadow_factor);
+    const double error = factor_error(l, c, shadow_factor) * l.receiver_area / c.total_area;
     return error > eps ? split_for_error(l) : Refine::keep;
   }
 };
 
-/// The BF-oracle: refine while the power the link brings to the receiver, ρ_r·B_s·F·A (F counting
-/// its variation over the receiver), as a fraction of the scene's emitted power, exceeds `eps` (the energy-weighted oracle of Hanrahan et
-/// al. §4.2, with the receiver's reflectance as in Cohen & Wallace's BFA refinement). Links that
-/// carry little light stay coarse however large their form factor, so the hierarchy deepens where
-/// the light is; as radiosities sharpen the solver refines again (multigridding).
+/// The BF-oracle: refine while the power a link's error brings to the receiver, as a fraction of
+/// the scene's emitted power, exceeds `eps`:
+///   ρ_r · (B_s · factor_error + F·V · ΔB_s) · A_r,
+/// the energy-weighted oracle of Hanrahan et al. §4.2 with the receiver's reflectance as in Cohen
+/// & Wallace's BFA refinement, but with the errors of the link in place of the power it carries:
+/// that of its factor (factor_error), and that of taking the source's mean radiosity when B varies
+/// over the source by ΔB_s (LinkState::source_radiosity_variation). Links that carry little light
+/// stay coarse however large their factor, and links whose errors cancel stay coarse however much
+/// their factors vary, so the hierarchy deepens where the light changes; as radiosities sharpen
+/// the solver refines again (multigridding).
 struct BFOracle {
-  double eps = 5e-5;
+  double eps = 1e-5;
   double min_area = 1e-5;     ///< relative to the total area
   double shadow_factor = 4.0;
   static constexpr bool uses_radiosity = true;
 
   Refine operator()(const LinkState& l, const OracleContext& c) const {
     if (c.emitted_power <= 0.0) return Refine::keep;
-    const double error = l.receiver_reflectance * l.source_radiosity * l.transfer_bound() /
-                         c.emitted_power * visibility_weight(l, c, shadow_factor);
-    return error > eps ? split_for_error(l) : Refine::keep;
+    const double error =
+        l.receiver_reflectance *
+        (l.source_radiosity * factor_error(l, c, shadow_factor) +
+         l.form_factor * l.visibility * l.source_radiosity_variation) *
+        l.receiver_area / c.emitted_power;
+    if (!(error > eps)) return Refine::keep;
+    // The source's variation is the larger part: only splitting the source helps it.
+    if (l.source_splittable && l.form_factor * l.visibility * l.source_radiosity_variation >
+                                   l.source_radiosity * factor_error(l, c, shadow_factor))
+      return Refine::source;
+    return split_for_error(l);
   }
 };
 

@@ -15,6 +15,7 @@
 #pragma once
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdint>
@@ -295,23 +296,37 @@ class HierarchicalSolver {
     // A link none of whose sample rays got through is kept while refining: it may be mostly, not
     // wholly, hidden, and its children can see what its samples missed. Refinement drops it if
     // the oracle keeps it as it is (refine_all).
-    out = {r, s, float(f.value), v.fraction, float(f.variation)};
+    out = {r, s, float(f.value), v.fraction};
+    out.set_deviation(f);
     return true;
   }
 
   // Evaluates candidate pairs in parallel; appends the links that carry energy, in pair order.
+  // `hidden_parent`, when given, says per four consecutive pairs (the children of one refined
+  // link) whether that link's rays were all blocked: if every child's are too, the 5n rays
+  // between them say the link is hidden, and the children are dropped rather than refined again
+  // (a wholly hidden region, the floor under a block, say, would otherwise be refined to the
+  // minimum area, each level's 16 blocked rays as inconclusive as the last's).
   void evaluate(const std::vector<std::pair<std::uint32_t, std::uint32_t>>& pairs,
-                std::vector<Link>& out) {
+                std::vector<Link>& out, const std::vector<std::uint8_t>* hidden_parent = nullptr) {
     std::vector<Link> made(pairs.size());
     std::vector<std::uint32_t> rays(pairs.size());
     std::vector<std::uint8_t> ok(pairs.size());
     exec_.for_each(pairs.size(), [&](std::size_t i) {
       ok[i] = make_link(pairs[i].first, pairs[i].second, made[i], rays[i]);
     });
-    for (std::size_t i = 0; i < pairs.size(); ++i) {
-      counts_.shadow_rays += rays[i];
+    for (std::size_t i = 0; i < pairs.size(); ++i) counts_.shadow_rays += rays[i];
+    if (hidden_parent)
+      for (std::size_t g = 0; g < hidden_parent->size(); ++g) {
+        if (!(*hidden_parent)[g]) continue;
+        bool all_hidden = true;
+        for (std::size_t i = 4 * g; i < 4 * g + 4; ++i)
+          all_hidden = all_hidden && (!ok[i] || !(made[i].visibility > 0.0f));
+        if (all_hidden)
+          for (std::size_t i = 4 * g; i < 4 * g + 4; ++i) ok[i] = 0;
+      }
+    for (std::size_t i = 0; i < pairs.size(); ++i)
       if (ok[i]) out.push_back(made[i]);
-    }
   }
 
   void link_roots() {
@@ -325,16 +340,24 @@ class HierarchicalSolver {
     evaluate(pairs, links_);
   }
 
-  LinkState state_of(const Link& l) const {
+  LinkState state_of(const Link& l, double uncancelled) const {
     const PatchNode& r = forest_.node(l.receiver);
     const PatchNode& s = forest_.node(l.source);
     LinkState st;
     st.form_factor = l.form_factor;
-    st.variation = l.variation;
+    st.variation = l.variation();
+    st.uncancelled = uncancelled;
     st.visibility = l.visibility;
     st.receiver_area = r.area;
     st.source_area = s.area;
-    st.source_radiosity = ColorTraits<Color>::max_channel(forest_.radiosity()[l.source]);
+    const Color bs = forest_.radiosity()[l.source];
+    st.source_radiosity = ColorTraits<Color>::max_channel(bs);
+    if (!s.is_leaf())
+      for (std::uint32_t k = 0; k < 4; ++k)
+        st.source_radiosity_variation = std::max(
+            st.source_radiosity_variation,
+            double(ColorTraits<Color>::max_channel(
+                glm::abs(forest_.radiosity()[s.first_child + k] - bs))));
     st.receiver_reflectance = ColorTraits<Color>::max_channel(forest_.roots()[r.root].reflectance);
     auto splittable = [&](const PatchNode& n) {
       return n.depth < PatchForest<Traits>::max_depth && double(n.area) / 4.0 >= context_.min_area;
@@ -344,26 +367,122 @@ class HierarchicalSolver {
     return st;
   }
 
+  // What a receiver's links add up to, for LinkState::uncancelled: Σ c_l, where c_l is link l's
+  // deviations at the receiver's sample points weighted by V·B_s (per channel; B_s = 1 for an
+  // oracle that does not use radiosities, as if every source were equally bright); Σ |c_l|; and
+  // how far the links' 16-bit deviations may have rounded the sum (Link::deviation).
+  struct Group {
+    std::array<Accum, kVariationSamples> sum{};
+    double norms = 0.0;
+    double rounding = 0.0;
+  };
+  struct Weighted {
+    std::array<Accum, kVariationSamples> c;
+    double rounding = 0.0;
+  };
+  Weighted weighted_deviation(const Link& l) const {
+    const Accum w = double(l.visibility) * (Oracle::uses_radiosity
+                                                ? Accum(forest_.radiosity()[l.source])
+                                                : Accum(1.0));
+    Weighted out;
+    for (int k = 0; k < kVariationSamples; ++k) out.c[k] = l.deviation_at(k) * w;
+    // Half a step of 1/32767 of the scale per sample, in every channel: √(K·channels)/2 steps.
+    out.rounding = std::sqrt(double(kVariationSamples) * double(glm::dot(w, w))) * 0.5 *
+                   double(l.deviation_scale) / 32767.0;
+    return out;
+  }
+  static double norm(const std::array<Accum, kVariationSamples>& c) {
+    double s = 0.0;
+    for (const Accum& x : c) s += glm::dot(x, x);
+    return std::sqrt(s);
+  }
+  static void add(Group& g, const Weighted& w) {
+    for (int k = 0; k < kVariationSamples; ++k) g.sum[k] += w.c[k];
+    g.norms += norm(w.c);
+    g.rounding += w.rounding;
+  }
+  // The share of link l's variation its receiver's links leave uncancelled: the cosine between
+  // c_l and the group's sum G (0 when c_l lowers the error), times |G| / Σ|c|, the share of the
+  // group's variation that survives their adding up (|G| less what rounding may have left of it:
+  // in a furnace the deviations cancel exactly, and the rounding residue must not refine it).
+  // So the links of a receiver whose errors cancel all count little, however large each one's,
+  // and the shares of a group add up to |G| at most.
+  double uncancelled(const Link& l, const Group& g) const {
+    const Weighted w = weighted_deviation(l);
+    const double own = norm(w.c), total = norm(g.sum);
+    const double surviving = total - g.rounding;
+    if (!(own > 0.0) || !(surviving > 0.0) || !(g.norms > 0.0)) return 0.0;
+    double dot = 0.0;
+    for (int k = 0; k < kVariationSamples; ++k) dot += glm::dot(w.c[k], g.sum[k]);
+    return std::clamp(dot / (own * total), 0.0, 1.0) * std::min(1.0, surviving / g.norms);
+  }
+
   // One refinement round over all links, in passes: decide (in parallel), make the children the
-  // decisions need (serially, in link order), link the children (in parallel). Returns whether any
-  // link was refined.
+  // decisions need (serially, in link order), link the children (in parallel). A link is judged
+  // with the links its receiver has at the time, and later passes can give the receiver more (the
+  // children of a source split), so the round sweeps again over the links of those receivers until
+  // a sweep refines none: the result is a fixed point, and refining again without new radiosities
+  // changes nothing. Returns whether any link was refined.
   bool refine_all() {
-    std::vector<Link> pending = std::move(links_), done;
+    std::vector<Link> pending = std::move(links_), done, final_links;
     links_.clear();
     bool changed = false;
     std::vector<std::pair<std::uint32_t, std::uint32_t>> pairs;
-    while (!pending.empty()) {
+    std::vector<std::uint8_t> hidden_parent;  // per four pairs: see evaluate
+    // Per node: what its decided links add up to (the links kept in earlier passes of this
+    // sweep), how many there are, and whether it got new links after some were decided.
+    std::vector<Group> kept;
+    std::vector<std::uint32_t> kept_count;
+    std::vector<std::uint8_t> revisit;
+    for (;;) {
+      if (pending.empty()) {
+        // End of a sweep: judge again the links of the receivers that got new links since.
+        bool any = false;
+        for (const Link& l : done) {
+          if (revisit[l.receiver]) {
+            pending.push_back(l);
+            any = true;
+          } else {
+            final_links.push_back(l);
+          }
+        }
+        done = std::vector<Link>();
+        if (!any) break;
+        for (std::size_t i = 0; i < revisit.size(); ++i)
+          if (revisit[i]) {
+            kept[i] = Group{};
+            kept_count[i] = 0;
+            revisit[i] = 0;
+          }
+      }
+      // Each pending link is judged with all the links its receiver has now: the kept ones and
+      // the pending ones.
+      kept.resize(forest_.nodes().size());
+      kept_count.resize(forest_.nodes().size(), 0);
+      revisit.resize(forest_.nodes().size(), 0);
+      std::vector<Group> group = kept;
+      for (const Link& l : pending) add(group[l.receiver], weighted_deviation(l));
       std::vector<Refine> decision(pending.size());
-      exec_.for_each(pending.size(),
-                     [&](std::size_t i) { decision[i] = oracle_(state_of(pending[i]), context_); });
+      exec_.for_each(pending.size(), [&](std::size_t i) {
+        const Link& l = pending[i];
+        decision[i] = oracle_(state_of(l, uncancelled(l, group[l.receiver])), context_);
+      });
+      group = std::vector<Group>();
       pairs.clear();
+      hidden_parent.clear();
       for (std::size_t i = 0; i < pending.size(); ++i) {
         const Link& l = pending[i];
         if (decision[i] == Refine::keep) {
-          if (l.visibility > 0.0f) done.push_back(l);  // a wholly hidden link carries nothing
+          if (l.visibility > 0.0f) {  // a wholly hidden link carries nothing
+            done.push_back(l);
+            add(kept[l.receiver], weighted_deviation(l));
+            ++kept_count[l.receiver];
+          }
           continue;
         }
         changed = true;
+        revisit[l.receiver] = 1;  // its receiver's group loses this link: judge the rest again
+        hidden_parent.push_back(!(l.visibility > 0.0f));
         const std::uint32_t split = decision[i] == Refine::receiver ? l.receiver : l.source;
         const std::uint32_t first = forest_.node(split).is_leaf()
                                         ? forest_.subdivide(split)
@@ -379,9 +498,13 @@ class HierarchicalSolver {
       // a refinement round holds the links about once, not twice.
       pending = std::vector<Link>();
       decision = std::vector<Refine>();
-      evaluate(pairs, pending);
+      evaluate(pairs, pending, &hidden_parent);
+      kept_count.resize(forest_.nodes().size(), 0);
+      revisit.resize(forest_.nodes().size(), 0);
+      for (const Link& l : pending)
+        if (kept_count[l.receiver] > 0) revisit[l.receiver] = 1;
     }
-    links_ = std::move(done);
+    links_ = std::move(final_links);
     // Gathering walks links grouped by receiver, in memory order, each receiver's by source (a
     // node pair has one link at most), so sums are made in the same order for any thread count.
     // In place: std::stable_sort would take a buffer as large as the links.
