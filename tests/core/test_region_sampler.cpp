@@ -85,3 +85,27 @@ TEST_CASE("RegionSampler: equal-area strata, uniform maps", "[sampler]") {
     }
   }
 }
+
+TEST_CASE("RegionSampler::stratified gives the points of map(stratum(i, n, jitter))",
+          "[core][sampling]") {
+  // stratified walks the rows once; stratum finds each point's row on its own. They must agree
+  // point for point, for square and non-square counts, on triangles and trapezoids alike.
+  const std::vector<glm::vec3> trapezoid = {{0, 0, 0}, {1, 0, 0}, {1, 0.5f, 0}, {0, 1, 0}};
+  const std::vector<glm::vec3> triangle = {{0, 0, 0}, {2, 0, 0}, {0, 1, 1}};
+  for (const auto* poly : {&trapezoid, &triangle}) {
+    const hrad::RegionSampler s(*poly);
+    for (const std::uint32_t n : {1u, 2u, 3u, 7u, 16u, 17u, 63u, 64u, 1000u}) {
+      hrad::Pcg32 a(n), b(n);
+      std::vector<glm::vec3> pts(n);
+      s.stratified(a, pts);
+      std::size_t differ = 0;
+      for (std::uint32_t i = 0; i < n; ++i) {
+        const float jx = b.uniform_float();
+        const float jy = b.uniform_float();
+        differ += pts[i] != s.map(hrad::RegionSampler::stratum(i, n, {jx, jy}));
+      }
+      CAPTURE(poly->size(), n);
+      CHECK(differ == 0);
+    }
+  }
+}

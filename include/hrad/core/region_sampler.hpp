@@ -75,7 +75,7 @@ class RegionSampler {
   /// otherwise).
   static glm::vec2 stratum(std::uint32_t i, std::uint32_t n, glm::vec2 jitter) {
     HRAD_CHECK_LT(i, n);
-    const auto r = std::max<std::uint32_t>(1, std::uint32_t(std::lround(std::sqrt(double(n)))));
+    const std::uint64_t r = rows(n);
     const std::uint64_t k = ((std::uint64_t(i) + 1) * r - 1) / n;  // the largest k with c_k <= i
     const std::uint64_t c0 = k * n / r, c1 = (k + 1) * n / r;
     const double nk = double(c1 - c0);
@@ -86,12 +86,23 @@ class RegionSampler {
 
   /// Fills `out` with one jittered point in each of its size() strata, in stratum order, drawing
   /// two numbers from `rng` per point.
+  /// The same points as map(stratum(i, n, jitter)) for i = 0 .. n − 1, walking the rows once
+  /// (the visibility of every link samples this: no square root or division per point).
   void stratified(Pcg32& rng, std::span<glm::vec3> out) const {
     const auto n = static_cast<std::uint32_t>(out.size());
-    for (std::uint32_t i = 0; i < n; ++i) {
-      const float jx = rng.uniform_float();
-      const float jy = rng.uniform_float();
-      out[i] = map(stratum(i, n, {jx, jy}));
+    if (n == 0) return;
+    const auto r = rows(n);
+    std::uint32_t i = 0;
+    for (std::uint64_t k = 0; k < r; ++k) {
+      const std::uint64_t c0 = k * n / r, c1 = (k + 1) * n / r;
+      const double nk = double(c1 - c0);
+      for (; i < c1; ++i) {
+        const float jx = rng.uniform_float();
+        const float jy = rng.uniform_float();
+        const double u = (double(i - c0) + double(jx)) / nk;
+        const double v = (double(c0) + double(jy) * nk) / double(n);
+        out[i] = map({below_one(float(u)), below_one(float(v))});
+      }
     }
   }
 
@@ -100,6 +111,9 @@ class RegionSampler {
 
  private:
   static float below_one(float x) { return std::min(x, 0x1.fffffep-1f); }
+  static std::uint64_t rows(std::uint32_t n) {
+    return std::max<std::uint64_t>(1, std::uint64_t(std::lround(std::sqrt(double(n)))));
+  }
 
   static double triangle_area(const glm::vec3& a, const glm::vec3& b, const glm::vec3& c) {
     const glm::dvec3 ab = glm::dvec3(b) - glm::dvec3(a), ac = glm::dvec3(c) - glm::dvec3(a);

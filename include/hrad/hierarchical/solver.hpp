@@ -401,6 +401,11 @@ class HierarchicalSolver {
     g.norms += norm(w.c);
     g.rounding += w.rounding;
   }
+  static void subtract(Group& g, const Weighted& w) {
+    for (int k = 0; k < kVariationSamples; ++k) g.sum[k] -= w.c[k];
+    g.norms -= norm(w.c);
+    g.rounding -= w.rounding;
+  }
   // The share of link l's variation its receiver's links leave uncancelled: the cosine between
   // c_l and the group's sum G (0 when c_l lowers the error), times |G| / Σ|c|, the share of the
   // group's variation that survives their adding up (|G| less what rounding may have left of it:
@@ -429,8 +434,9 @@ class HierarchicalSolver {
     bool changed = false;
     std::vector<std::pair<std::uint32_t, std::uint32_t>> pairs;
     std::vector<std::uint8_t> hidden_parent;  // per four pairs: see evaluate
-    // Per node: what its decided links add up to (the links kept in earlier passes of this
-    // sweep), how many there are, and whether it got new links after some were decided.
+    // Per node: what its links add up to (those kept in earlier passes of this sweep, and while
+    // a pass decides, its pending ones), how many it has kept, and whether it got new links after
+    // some were kept.
     std::vector<Group> kept;
     std::vector<std::uint32_t> kept_count;
     std::vector<std::uint8_t> revisit;
@@ -460,26 +466,24 @@ class HierarchicalSolver {
       kept.resize(forest_.nodes().size());
       kept_count.resize(forest_.nodes().size(), 0);
       revisit.resize(forest_.nodes().size(), 0);
-      std::vector<Group> group = kept;
-      for (const Link& l : pending) add(group[l.receiver], weighted_deviation(l));
+      // (Added to `kept` now, and taken out again below for the links that do not stay.)
+      for (const Link& l : pending) add(kept[l.receiver], weighted_deviation(l));
       std::vector<Refine> decision(pending.size());
       exec_.for_each(pending.size(), [&](std::size_t i) {
         const Link& l = pending[i];
-        decision[i] = oracle_(state_of(l, uncancelled(l, group[l.receiver])), context_);
+        decision[i] = oracle_(state_of(l, uncancelled(l, kept[l.receiver])), context_);
       });
-      group = std::vector<Group>();
       pairs.clear();
       hidden_parent.clear();
       for (std::size_t i = 0; i < pending.size(); ++i) {
         const Link& l = pending[i];
-        if (decision[i] == Refine::keep) {
-          if (l.visibility > 0.0f) {  // a wholly hidden link carries nothing
-            done.push_back(l);
-            add(kept[l.receiver], weighted_deviation(l));
-            ++kept_count[l.receiver];
-          }
+        if (decision[i] == Refine::keep && l.visibility > 0.0f) {
+          done.push_back(l);
+          ++kept_count[l.receiver];
           continue;
         }
+        subtract(kept[l.receiver], weighted_deviation(l));
+        if (decision[i] == Refine::keep) continue;  // a wholly hidden link carries nothing
         changed = true;
         revisit[l.receiver] = 1;  // its receiver's group loses this link: judge the rest again
         hidden_parent.push_back(!(l.visibility > 0.0f));
