@@ -429,12 +429,12 @@ class HierarchicalSolver {
   // a sweep refines none: the result is a fixed point, and refining again without new radiosities
   // changes nothing. Returns whether any link was refined.
   bool refine_all() {
-    std::vector<Link> pending = std::move(links_), done, final_links;
+    std::vector<Link> pending = std::move(links_), done;
     links_.clear();
     bool changed = false;
     std::vector<std::pair<std::uint32_t, std::uint32_t>> pairs;
     std::vector<std::uint8_t> hidden_parent;  // per four pairs: see evaluate
-    // Per node: what its links add up to (those kept in earlier passes of this sweep, and while
+    // Per node: what its links add up to (those kept so far in this round, and while
     // a pass decides, its pending ones), how many it has kept, and whether it got new links after
     // some were kept.
     std::vector<Group> kept;
@@ -442,18 +442,18 @@ class HierarchicalSolver {
     std::vector<std::uint8_t> revisit;
     for (;;) {
       if (pending.empty()) {
-        // End of a sweep: judge again the links of the receivers that got new links since.
-        bool any = false;
+        // End of a sweep: judge again the links of the receivers whose links changed since some
+        // were kept (any sweep's: `done` holds every kept link). Those few are copied out;
+        // the rest close up in place.
+        std::size_t stay = 0;
         for (const Link& l : done) {
-          if (revisit[l.receiver]) {
+          if (revisit[l.receiver])
             pending.push_back(l);
-            any = true;
-          } else {
-            final_links.push_back(l);
-          }
+          else
+            done[stay++] = l;
         }
-        done = std::vector<Link>();
-        if (!any) break;
+        done.resize(stay);
+        if (pending.empty()) break;
         for (std::size_t i = 0; i < revisit.size(); ++i)
           if (revisit[i]) {
             kept[i] = Group{};
@@ -475,10 +475,13 @@ class HierarchicalSolver {
       });
       pairs.clear();
       hidden_parent.clear();
+      // The kept links close up at the front of `pending` (a round's first pass holds every
+      // link: moving them to `done` one by one would hold them twice).
+      std::size_t stay = 0;
       for (std::size_t i = 0; i < pending.size(); ++i) {
-        const Link& l = pending[i];
+        const Link l = pending[i];
         if (decision[i] == Refine::keep && l.visibility > 0.0f) {
-          done.push_back(l);
+          pending[stay++] = l;
           ++kept_count[l.receiver];
           continue;
         }
@@ -498,8 +501,14 @@ class HierarchicalSolver {
             pairs.emplace_back(l.receiver, first + k);
         }
       }
-      // The decided links are in `done` now: free them before the children's links are made, so
-      // a refinement round holds the links about once, not twice.
+      pending.resize(stay);
+      if (done.empty()) {
+        done = std::move(pending);
+      } else {
+        done.insert(done.end(), pending.begin(), pending.end());
+      }
+      // Free the decided links before the children's links are made, so a refinement round holds
+      // the links about once, not twice.
       pending = std::vector<Link>();
       decision = std::vector<Refine>();
       evaluate(pairs, pending, &hidden_parent);
@@ -508,7 +517,7 @@ class HierarchicalSolver {
       for (const Link& l : pending)
         if (kept_count[l.receiver] > 0) revisit[l.receiver] = 1;
     }
-    links_ = std::move(final_links);
+    links_ = std::move(done);
     // Gathering walks links grouped by receiver, in memory order, each receiver's by source (a
     // node pair has one link at most), so sums are made in the same order for any thread count.
     // In place: std::stable_sort would take a buffer as large as the links.
