@@ -378,16 +378,25 @@ class HierarchicalSolver {
   };
   struct Weighted {
     std::array<Accum, kVariationSamples> c;
+    double norm = 0.0;      // |c| = |w| · |d|
     double rounding = 0.0;
   };
   Weighted weighted_deviation(const Link& l) const {
     const Accum w = double(l.visibility) * (Oracle::uses_radiosity
                                                 ? Accum(forest_.radiosity()[l.source])
                                                 : Accum(1.0));
+    const double w_norm = std::sqrt(double(glm::dot(w, w)));
     Weighted out;
-    for (int k = 0; k < kVariationSamples; ++k) out.c[k] = l.deviation_at(k) * w;
-    // Half a step of 1/32767 of the scale per sample, in every channel: √(K·channels)/2 steps.
-    out.rounding = std::sqrt(double(kVariationSamples) * double(glm::dot(w, w))) * 0.5 *
+    double d2 = 0.0;
+    for (int k = 0; k < kVariationSamples; ++k) {
+      const double d = l.deviation_at(k);
+      out.c[k] = d * w;
+      d2 += d * d;
+    }
+    out.norm = w_norm * std::sqrt(d2);
+    // Half a step of 1/32767 of the scale per sample and channel: √(K·channels)/2 steps, bounded
+    // by √K/2 · |w| (|w| is the channels' norm).
+    out.rounding = std::sqrt(double(kVariationSamples)) * 0.5 * w_norm *
                    double(l.deviation_scale) / 32767.0;
     return out;
   }
@@ -398,12 +407,12 @@ class HierarchicalSolver {
   }
   static void add(Group& g, const Weighted& w) {
     for (int k = 0; k < kVariationSamples; ++k) g.sum[k] += w.c[k];
-    g.norms += norm(w.c);
+    g.norms += w.norm;
     g.rounding += w.rounding;
   }
   static void subtract(Group& g, const Weighted& w) {
     for (int k = 0; k < kVariationSamples; ++k) g.sum[k] -= w.c[k];
-    g.norms -= norm(w.c);
+    g.norms -= w.norm;
     g.rounding -= w.rounding;
   }
   // The share of link l's variation its receiver's links leave uncancelled: the cosine between
@@ -414,7 +423,7 @@ class HierarchicalSolver {
   // and the shares of a group add up to |G| at most.
   double uncancelled(const Link& l, const Group& g) const {
     const Weighted w = weighted_deviation(l);
-    const double own = norm(w.c), total = norm(g.sum);
+    const double own = w.norm, total = norm(g.sum);
     const double surviving = total - g.rounding;
     if (!(own > 0.0) || !(surviving > 0.0) || !(g.norms > 0.0)) return 0.0;
     double dot = 0.0;
