@@ -22,6 +22,7 @@ endfunction()
 
 add_subdirectory(core)
 add_subdirectory(form_factor)
+add_subdirectory(classic)
 if(HRAD_WITH_EMBREE AND HRAD_WITH_OPENMESH)
   add_subdirectory(hierarchical)
 endif()

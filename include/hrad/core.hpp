@@ -19,4 +19,5 @@
 #include "hrad/core/version.hpp"
 #include "hrad/core/visibility.hpp"
 #include "hrad/form_factor.hpp"
+#include "hrad/classic.hpp"
 #include "hrad/hierarchical.hpp"

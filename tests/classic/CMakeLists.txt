@@ -1,0 +1,1 @@
+hrad_add_test(test_classic SOURCES test_hemicube.cpp LIBS hrad::core)
