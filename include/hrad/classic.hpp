@@ -2,4 +2,8 @@
 // progressive shooting on uniform meshes of the same patch forest the hierarchical solver uses.
 #pragma once
 
+#include "hrad/classic/element_mesh.hpp"
+#include "hrad/classic/gathering.hpp"
 #include "hrad/classic/hemicube.hpp"
+#include "hrad/classic/progressive.hpp"
+#include "hrad/classic/uniform_mesh.hpp"

@@ -1,1 +1,1 @@
-hrad_add_test(test_classic SOURCES test_hemicube.cpp LIBS hrad::core)
+hrad_add_test(test_classic SOURCES test_hemicube.cpp test_gathering.cpp LIBS hrad::core)

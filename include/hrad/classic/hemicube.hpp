@@ -39,10 +39,14 @@
 
 namespace hrad {
 
-/// One element as the hemicube sees it: a planar convex polygon of 3 or 4 corners.
+/// One element as the hemicube sees it: a planar convex polygon of 3 or 4 corners. A one-sided
+/// element (a patch: it emits and reflects on the side its corners wind counter-clockwise about)
+/// seen from behind still hides what lies beyond it but gets no factor, and it loses a depth tie
+/// to a coplanar element seen from the front (the two sides of a double-sided face).
 struct HemicubeElement {
   std::array<glm::vec3, 4> corner{};
   std::uint32_t count = 3;
+  bool one_sided = false;
 };
 
 struct HemicubeOptions {
@@ -104,6 +108,7 @@ class Hemicube {
                     std::span<const HemicubeElement> elements, std::span<double> out,
                     std::uint32_t skip = std::numeric_limits<std::uint32_t>::max()) const {
     HRAD_CHECK_EQ(out.size(), elements.size());
+    HRAD_CHECK_LT(elements.size(), std::size_t(behind));
     std::fill(out.begin(), out.end(), 0.0);
     const Frame f = frame(n);
     // Five faces; each a z-buffer of element ids.
@@ -118,12 +123,13 @@ class Hemicube {
         if (e != skip) rasterise(x, fc, rows, elements[e], e, depth, id);
       const std::vector<double>& delta = face == 0 ? top_ : side_;
       for (std::size_t p = 0; p < id.size(); ++p)
-        if (id[p] != none) out[id[p]] += delta[p];
+        if (id[p] < behind) out[id[p]] += delta[p];
     }
   }
 
  private:
   static constexpr std::uint32_t none = std::numeric_limits<std::uint32_t>::max();
+  static constexpr std::uint32_t behind = 0x80000000u;  // id flag: a one-sided element's back
   struct Frame {
     glm::dvec3 u, v, n;
   };
@@ -180,6 +186,10 @@ class Hemicube {
     const glm::dvec3 pn = glm::cross(a[1] - a[0], a[2] - a[0]);
     const double pc = glm::dot(pn, a[0]);
     if (!(std::abs(pc) > 0.0)) return;  // edge-on through the point
+    // Seen from behind (the point on the side its normal points away from): pc > 0.
+    const bool back = el.one_sided && pc > 0.0;
+    const std::uint32_t tag = back ? (e | behind) : e;
+    const float bias = back ? 1.0f + 1e-5f : 1.0f;
     // The base plane, with a margin (elements in the point's own plane see nothing of it), then
     // the face's frustum: d·(p·e1) ≤ s·(p·w) for s = ±1, and t0·(p·w) ≤ d·(p·e2) ≤ t_max·(p·w).
     const double margin = 1e-6 * scale;
@@ -234,10 +244,10 @@ class Hemicube {
         const double lambda = pc / glm::dot(pn, r);
         if (!(lambda > 0.0)) continue;
         const std::size_t p = std::size_t(j) * n_ + i;
-        const float z = float(lambda * glm::length(r));
+        const float z = float(lambda * glm::length(r)) * bias;
         if (z < depth[p]) {
           depth[p] = z;
-          id[p] = e;
+          id[p] = tag;
         }
       }
     }

@@ -71,6 +71,17 @@ class PatchForest {
     }
     total_area_ = 0.0;
     for (std::uint32_t r = 0; r < roots_.size(); ++r) total_area_ += nodes_[r].area;
+    root_index_.assign(faces.size() * 2, PatchNode::none);
+    for (std::uint32_t r = 0; r < roots_.size(); ++r)
+      root_index_[2 * roots_[r].face + (roots_[r].back ? 1 : 0)] = r;
+  }
+
+  /// The root patch of input face `face`, its back side when `back` (or the front when the face
+  /// is one-sided). Thread-safe.
+  std::uint32_t root_of_face(std::uint32_t face, bool back) const {
+    HRAD_CHECK_LT(2 * std::size_t(face), root_index_.size());
+    const std::uint32_t r = root_index_[2 * face + (back ? 1 : 0)];
+    return r == PatchNode::none ? root_index_[2 * face] : r;
   }
 
   std::span<const RootPatch<Color>> roots() const { return roots_; }
@@ -94,6 +105,16 @@ class PatchForest {
 
   /// Sets the emission of root r (a lighting change).
   void set_emission(std::uint32_t r, const Color& e) { roots_[r].emission = e; }
+  /// Takes the emission of every root from `materials`, the faces being those the forest was
+  /// built from (a lighting change).
+  void set_emission(std::span<const InputFace> faces, std::span<const Material> materials) {
+    for (std::uint32_t r = 0; r < roots_.size(); ++r) {
+      HRAD_CHECK_LT(roots_[r].face, faces.size());
+      const InputFace& f = faces[roots_[r].face];
+      HRAD_CHECK_LT(f.material, materials.size());
+      roots_[r].emission = ColorTraits<Color>::from_rgb(materials[f.material].emission());
+    }
+  }
 
   /// Makes the four children of leaf i; returns the index of the first. Not thread-safe.
   std::uint32_t subdivide(std::uint32_t i) {
@@ -184,6 +205,27 @@ class PatchForest {
     return n;
   }
 
+  /// Energy bookkeeping per channel, in W, from the leaves' B and irradiance H: emitted Σ A·E;
+  /// absorbed Σ A·(1-ρ)·H; arriving Σ A·H; and leaving, Σ A·B. Escaped = leaving minus arriving
+  /// is what the solution does not carry to another surface. Shared by every solver on a forest.
+  struct Energy {
+    typename ColorTraits<Color>::Accum emitted{}, absorbed{}, arriving{}, leaving{};
+  };
+  Energy energy() const {
+    using Accum = typename ColorTraits<Color>::Accum;
+    Energy e;
+    for_each_leaf([&](std::uint32_t i) {
+      const PatchNode& n = nodes_[i];
+      const RootPatch<Color>& r = roots_[n.root];
+      const double a = n.area;
+      e.emitted += a * Accum(r.emission);
+      e.absorbed += a * (Accum(Color(1.0f)) - Accum(r.reflectance)) * Accum(irradiance_[i]);
+      e.arriving += a * Accum(irradiance_[i]);
+      e.leaving += a * Accum(b_[i]);
+    });
+    return e;
+  }
+
   /// Bytes held by the forest (nodes and their colours).
   std::size_t memory_bytes() const {
     return nodes_.capacity() * sizeof(PatchNode) + roots_.capacity() * sizeof(RootPatch<Color>) +
@@ -238,6 +280,7 @@ class PatchForest {
   std::vector<PatchNode> nodes_;
   std::vector<Color> b_, gathered_, irradiance_;
   double total_area_ = 0.0;
+  std::vector<std::uint32_t> root_index_;  ///< per face and side: its root patch
 };
 
 }  // namespace hrad

@@ -115,9 +115,6 @@ class HierarchicalSolver {
     context_.min_area = oracle_.min_area * forest_.total_area();
     context_.visibility_samples = options_.visibility_samples;
     update_context();
-    root_index_.assign(faces_.size() * 2, PatchNode::none);
-    for (std::uint32_t r = 0; r < forest_.roots().size(); ++r)
-      root_index_[2 * forest_.roots()[r].face + (forest_.roots()[r].back ? 1 : 0)] = r;
   }
 
   /// Links, refines and solves; returns how it ended. Calling it again continues from the current
@@ -186,11 +183,7 @@ class HierarchicalSolver {
   /// change reuses the hierarchy and the links, so only the solve runs again (and, with a
   /// radiosity-weighted oracle, refinement where the new light asks for it).
   void set_emission(std::span<const Material> materials) {
-    for (std::uint32_t r = 0; r < forest_.roots().size(); ++r) {
-      const InputFace& f = faces_[forest_.roots()[r].face];
-      HRAD_CHECK_LT(f.material, materials.size());
-      forest_.set_emission(r, ColorTraits<Color>::from_rgb(materials[f.material].emission()));
-    }
+    forest_.set_emission(faces_, materials);
     update_context();
   }
 
@@ -210,32 +203,12 @@ class HierarchicalSolver {
   /// one-sided).
   /// Thread-safe (a render calls it from every thread).
   std::uint32_t root_of_face(std::uint32_t face, bool back) const {
-    HRAD_CHECK_LT(face, faces_.size());
-    const std::uint32_t r = root_index_[2 * face + (back ? 1 : 0)];
-    return r == PatchNode::none ? root_index_[2 * face] : r;
+    return forest_.root_of_face(face, back);
   }
 
-  /// Energy bookkeeping per channel, in W: emitted Σ A·E; absorbed Σ_leaves A·(1-ρ)·H; and
-  /// leaving, Σ_leaves A·B. Escaped = leaving minus arriving (Σ A·H) is what the links do not
-  /// carry to another surface.
-  struct Energy {
-    Accum emitted{}, absorbed{}, arriving{}, leaving{};
-  };
-  Energy energy() const {
-    Energy e;
-    const auto b = forest_.radiosity();
-    const auto h = forest_.irradiance();
-    forest_.for_each_leaf([&](std::uint32_t i) {
-      const PatchNode& n = forest_.node(i);
-      const RootPatch<Color>& r = forest_.roots()[n.root];
-      const double a = n.area;
-      e.emitted += a * Accum(r.emission);
-      e.absorbed += a * (Accum(Color(1.0f)) - Accum(r.reflectance)) * Accum(h[i]);
-      e.arriving += a * Accum(h[i]);
-      e.leaving += a * Accum(b[i]);
-    });
-    return e;
-  }
+  /// Energy bookkeeping per channel, in W (PatchForest::energy).
+  using Energy = typename PatchForest<Traits>::Energy;
+  Energy energy() const { return forest_.energy(); }
 
  private:
   void update_context() {
@@ -603,7 +576,6 @@ class HierarchicalSolver {
   std::vector<Link> links_;
   std::vector<std::uint32_t> offsets_;
   HierarchicalCounts counts_;
-  std::vector<std::uint32_t> root_index_;  ///< per face and side: its root patch
 };
 
 }  // namespace hrad

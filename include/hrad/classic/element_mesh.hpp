@@ -1,0 +1,94 @@
+// What the classic solvers share: a PatchForest meshed uniformly (classic/uniform_mesh.hpp), its
+// leaves as the N elements of the radiosity system, and their polygons as the hemicube sees them.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include <glm/vec3.hpp>
+
+#include "hrad/classic/hemicube.hpp"
+#include "hrad/classic/uniform_mesh.hpp"
+#include "hrad/core/check.hpp"
+#include "hrad/core/color.hpp"
+#include "hrad/core/input_face.hpp"
+#include "hrad/core/material.hpp"
+#include "hrad/core/traits.hpp"
+#include "hrad/hierarchical/patch_forest.hpp"
+
+namespace hrad {
+
+template <class Traits = DefaultTraits>
+class ElementMesh {
+ public:
+  using Color = typename Traits::Color;
+  using Accum = typename ColorTraits<Color>::Accum;
+
+  /// About `elements` leaves of equal size over the faces (both sides of a double-sided face).
+  ElementMesh(std::span<const InputFace> faces, std::span<const Material> materials,
+              std::size_t elements)
+      : forest_(faces, materials) {
+    leaves_ = mesh_uniformly(forest_, elements);
+    polygons_.reserve(leaves_.size());
+    for (const std::uint32_t i : leaves_) {
+      const PatchNode& n = forest_.node(i);
+      HemicubeElement e;
+      e.count = n.count;
+      for (std::uint32_t k = 0; k < n.count; ++k) e.corner[k] = n.corner[k];
+      e.one_sided = true;  // a patch reflects on its own side; its back still hides
+      polygons_.push_back(e);
+    }
+  }
+
+  std::size_t size() const { return leaves_.size(); }
+  const PatchForest<Traits>& forest() const { return forest_; }
+  PatchForest<Traits>& forest() { return forest_; }
+  /// Element k is leaf leaves()[k] of the forest.
+  std::span<const std::uint32_t> leaves() const { return leaves_; }
+  std::span<const HemicubeElement> polygons() const { return polygons_; }
+
+  const PatchNode& node(std::size_t k) const { return forest_.node(leaves_[k]); }
+  const RootPatch<Color>& root(std::size_t k) const { return forest_.root_of(leaves_[k]); }
+  double area(std::size_t k) const { return node(k).area; }
+
+  /// The form factors from element k's centre to every element (the hemicube's, k itself left
+  /// out), into `row` (size()).
+  void form_factors(const Hemicube& h, std::size_t k, std::span<double> row) const {
+    h.form_factors(glm::dvec3(node(k).centre), glm::dvec3(root(k).normal), polygons_, row,
+                   static_cast<std::uint32_t>(k));
+  }
+
+  /// Writes each element's B and irradiance H into its leaf and pulls area-weighted means of B up
+  /// the trees, so the forest reads as the hierarchical solver leaves it.
+  void store(std::span<const Color> b, std::span<const Color> h) {
+    HRAD_CHECK_EQ(b.size(), leaves_.size());
+    HRAD_CHECK_EQ(h.size(), leaves_.size());
+    for (std::size_t k = 0; k < leaves_.size(); ++k) {
+      forest_.radiosity()[leaves_[k]] = b[k];
+      forest_.irradiance()[leaves_[k]] = h[k];
+    }
+    for (std::uint32_t r = 0; r < forest_.roots().size(); ++r) pull(forest_.root_node(r));
+  }
+
+ private:
+  Color pull(std::uint32_t i) {
+    const PatchNode& n = forest_.node(i);
+    if (n.is_leaf()) return forest_.radiosity()[i];
+    Accum sum{};
+    double area = 0.0;
+    for (std::uint32_t k = 0; k < 4; ++k) {
+      const double a = forest_.node(n.first_child + k).area;
+      sum += a * Accum(pull(n.first_child + k));
+      area += a;
+    }
+    return forest_.radiosity()[i] = Color(sum / area);
+  }
+
+  PatchForest<Traits> forest_;
+  std::vector<std::uint32_t> leaves_;
+  std::vector<HemicubeElement> polygons_;
+};
+
+}  // namespace hrad
