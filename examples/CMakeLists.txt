@@ -54,7 +54,19 @@ if(TARGET hrad_cli)
                    --render ${CMAKE_CURRENT_BINARY_DIR}/cornell.exr
                    --stats ${CMAKE_CURRENT_BINARY_DIR}/cornell.json)
   set_tests_properties("hrad solve cornell" PROPERTIES
-    PASS_REGULAR_EXPRESSION "cornell: converged after [0-9]+ iterations")
+    PASS_REGULAR_EXPRESSION "cornell \\(hierarchical\\): converged after [0-9]+ iterations")
+  # The classic back end through the command line (tests/classic checks its numbers).
+  add_test(NAME "hrad solve cornell --method classic"
+           COMMAND hrad_cli solve cornell --quiet --method classic --elements 300 --hemicube 64
+                   --width 32 --spp 1 --render ${CMAKE_CURRENT_BINARY_DIR}/cornell_classic.png
+                   --stats ${CMAKE_CURRENT_BINARY_DIR}/cornell_classic.json)
+  set_tests_properties("hrad solve cornell --method classic" PROPERTIES
+    PASS_REGULAR_EXPRESSION "cornell \\(classic\\): converged after [0-9]+ iterations")
+  add_test(NAME "hrad solve cornell --method progressive"
+           COMMAND hrad_cli solve cornell --quiet --method progressive --elements 100
+                   --hemicube 32 --tolerance 1e-3)
+  set_tests_properties("hrad solve cornell --method progressive" PROPERTIES
+    PASS_REGULAR_EXPRESSION "cornell \\(progressive\\): converged after [0-9]+ shots")
   # Bad options are refused before any work, with a message that names what is wrong.
   set(_bad_options
       "--eps 0|--eps must be a positive number"
@@ -63,7 +75,11 @@ if(TARGET hrad_cli)
       "--spp 0|--spp must be at least 1"
       "--threads -2|--threads must be 0"
       "--method magic|--method magic: unknown"
-      "--method classic|not available yet"
+      "--elements 0|--elements must be at least 1"
+      "--hemicube 1|--hemicube must be between 2 and 4096"
+      "--hemisphere-rays 64|--hemisphere-rays: hemisphere form factors are not available yet"
+      "--max-memory 0|--max-memory must be a positive number"
+      "--method classic --elements 30000 --max-memory 100|elements need a form-factor matrix of"
       "--render /no/such/dir/x.png|directory '/no/such/dir' does not exist"
       "--render out.jpg|writes .exr or .png"
       "--camera 3 --render x.png|the scene has 1 cameras")

@@ -14,6 +14,8 @@
 #include <cstdio>
 #include <exception>
 #include <filesystem>
+#include <map>
+#include <memory>
 #include <numbers>
 #include <sstream>
 #include <string>
@@ -47,7 +49,12 @@ struct Options {
   double min_area = 1e-5;
   double tolerance = 1e-4;
   int max_iterations = 2000;
+  bool max_iterations_given = false;  // progressive: shots are not iterations; its own default
   int visibility_samples = 16;
+  std::size_t elements = 1000;
+  int hemicube = 128;
+  int hemisphere_rays = 0;
+  double max_memory_mb = 4096.0;
   std::vector<std::string> render;
   int width = 512, height = 0, spp = 16;
   int camera = 0;
@@ -100,25 +107,11 @@ class Progress {
   clock_type::time_point start_ = clock_type::now();
 };
 
-template <class Oracle>
-int run(const Options& o, const hrad::Scene& scene, double load_time, Oracle oracle) {
-  const auto t_start = clock_type::now();
-  if (o.eps > 0.0) oracle.eps = o.eps;
-  oracle.min_area = o.min_area;
-  hrad::HierarchicalOptions ho;
-  ho.tolerance = o.tolerance;
-  ho.max_iterations = o.max_iterations;
-  ho.visibility_samples = o.visibility_samples;
-
-  const hrad::Visibility vis(scene.faces());
-  hrad::HierarchicalSolver<hrad::DefaultTraits, Oracle, hrad::PointPolygonEstimator,
-                           hrad::Visibility, hrad::TbbExecutor>
-      solver(scene.faces(), scene.materials(), vis, oracle, ho, {}, hrad::TbbExecutor(o.threads));
-  Progress bar(o.quiet);
-  const hrad::SolveResult result = solver.solve([&](const hrad::SolveProgress& p) { return bar(p); });
-  bar.done();
-  const double solve_total = seconds_since(t_start);
-
+// Renders, writes the statistics and prints the summary: the same for every method.
+template <class Solver>
+int finish(const Options& o, const hrad::Scene& scene, const hrad::Visibility& vis,
+           const Solver& solver, const hrad::SolveResult& result, double load_time,
+           double solve_total, std::map<std::string, std::string> options) {
   const auto t_render = clock_type::now();
   if (!o.render.empty()) {
     const hrad::Camera& cam = scene.cameras()[std::size_t(o.camera)];
@@ -152,35 +145,123 @@ int run(const Options& o, const hrad::Scene& scene, double load_time, Oracle ora
   st.time_s.render = render_time;
   st.time_s.total = load_time + solve_total + render_time;
   st.peak_memory_bytes = peak_rss_bytes();
-  st.options = {{"method", o.method},
-                {"oracle", o.oracle},
-                {"eps", std::to_string(oracle.eps)},
-                {"min_area", std::to_string(o.min_area)},
-                {"tolerance", std::to_string(o.tolerance)},
-                {"max_iterations", std::to_string(o.max_iterations)},
-                {"visibility_samples", std::to_string(o.visibility_samples)},
-                {"width", std::to_string(o.width)},
-                {"height", std::to_string(o.height)},
-                {"spp", std::to_string(o.spp)},
-                {"camera", std::to_string(o.camera)},
-                {"threads", std::to_string(o.threads)}};
+  options.insert({{"method", o.method},
+                  {"tolerance", std::to_string(o.tolerance)},
+                  {"width", std::to_string(o.width)},
+                  {"height", std::to_string(o.height)},
+                  {"spp", std::to_string(o.spp)},
+                  {"camera", std::to_string(o.camera)},
+                  {"threads", std::to_string(o.threads)}});
+  st.options = std::move(options);
   if (!o.stats.empty()) {
     hrad::write_statistics(st, o.stats);
     if (!o.quiet) std::fprintf(stderr, "wrote %s\n", o.stats.c_str());
   }
-  std::printf("%s: %s after %d iterations (%d refinement rounds), residual %.2e\n",
-              scene.name().c_str(), st.status.c_str(), st.iterations, st.rounds, st.residual);
-  std::printf("  %zu input faces, %zu elements, %zu leaves, %zu links (%zu bytes each), %llu shadow rays\n",
-              st.input_faces, st.elements, st.leaves, st.links, st.bytes_per_link,
-              static_cast<unsigned long long>(st.shadow_rays));
-  std::printf("  time: load %.3fs, link %.3fs, refine %.3fs, solve %.3fs, render %.3fs, total %.3fs\n",
-              st.time_s.load, st.time_s.link, st.time_s.refine, st.time_s.solve, st.time_s.render,
-              st.time_s.total);
-  std::printf("  memory: hierarchy and links %.1f MB, process peak %.1f MB; energy: emitted %.4g W, "
+  std::printf("%s (%s): %s after %d %s, residual %.2e\n", scene.name().c_str(), st.method.c_str(),
+              st.status.c_str(), st.iterations,
+              st.method == "progressive" ? "shots" : "iterations", st.residual);
+  if (st.method == "hierarchical") {
+    std::printf("  %zu input faces, %zu elements, %zu leaves, %zu links (%zu bytes each), %llu "
+                "shadow rays, %d refinement rounds\n",
+                st.input_faces, st.elements, st.leaves, st.links, st.bytes_per_link,
+                static_cast<unsigned long long>(st.shadow_rays), st.rounds);
+    std::printf("  time: load %.3fs, link %.3fs, refine %.3fs, solve %.3fs, render %.3fs, total "
+                "%.3fs\n",
+                st.time_s.load, st.time_s.link, st.time_s.refine, st.time_s.solve,
+                st.time_s.render, st.time_s.total);
+  } else {
+    std::printf("  %zu input faces, %zu elements, %zu form factors stored\n", st.input_faces,
+                st.elements, st.links);
+    std::printf("  time: load %.3fs, form factors %.3fs, solve %.3fs, render %.3fs, total %.3fs\n",
+                st.time_s.load, st.time_s.form_factors, st.time_s.solve, st.time_s.render,
+                st.time_s.total);
+  }
+  std::printf("  memory: solver %.1f MB, process peak %.1f MB; energy: emitted %.4g W, "
               "absorbed %.4g W, escaped %.4g W\n",
               double(st.solver_bytes) / 1e6, double(st.peak_memory_bytes) / 1e6,
               st.energy.emitted_w, st.energy.absorbed_w, st.energy.escaped_w);
   return result.status == hrad::SolveStatus::cancelled ? 3 : 0;
+}
+
+template <class Oracle>
+int run_hierarchical(const Options& o, const hrad::Scene& scene, double load_time,
+                     Oracle oracle) {
+  const auto t_start = clock_type::now();
+  if (o.eps > 0.0) oracle.eps = o.eps;
+  oracle.min_area = o.min_area;
+  hrad::HierarchicalOptions ho;
+  ho.tolerance = o.tolerance;
+  ho.max_iterations = o.max_iterations;
+  ho.visibility_samples = o.visibility_samples;
+
+  const hrad::Visibility vis(scene.faces());
+  hrad::HierarchicalSolver<hrad::DefaultTraits, Oracle, hrad::PointPolygonEstimator,
+                           hrad::Visibility, hrad::TbbExecutor>
+      solver(scene.faces(), scene.materials(), vis, oracle, ho, {}, hrad::TbbExecutor(o.threads));
+  Progress bar(o.quiet);
+  const hrad::SolveResult result = solver.solve([&](const hrad::SolveProgress& p) { return bar(p); });
+  bar.done();
+  return finish(o, scene, vis, solver, result, load_time, seconds_since(t_start),
+                {{"oracle", o.oracle},
+                 {"eps", std::to_string(oracle.eps)},
+                 {"min_area", std::to_string(o.min_area)},
+                 {"max_iterations", std::to_string(o.max_iterations)},
+                 {"visibility_samples", std::to_string(o.visibility_samples)}});
+}
+
+int run_classic(const Options& o, const hrad::Scene& scene, double load_time) {
+  const auto t_start = clock_type::now();
+  const hrad::Visibility vis(scene.faces());  // for the picture
+  const std::map<std::string, std::string> options = {
+      {"elements", std::to_string(o.elements)},
+      {"hemicube", std::to_string(o.hemicube)},
+      {"max_iterations", std::to_string(o.max_iterations)}};
+  if (o.method == "classic") {
+    hrad::GatheringOptions go;
+    go.elements = o.elements;
+    go.hemicube.resolution = o.hemicube;
+    go.tolerance = o.tolerance;
+    go.max_iterations = o.max_iterations;
+    go.max_matrix_bytes = std::size_t(o.max_memory_mb * 1e6);
+    // Refuses (throws) an N whose matrix would not fit, before anything large is allocated.
+    using Gathering = hrad::GatheringSolver<hrad::DefaultTraits, hrad::TbbExecutor>;
+    std::unique_ptr<Gathering> made;
+    try {
+      made = std::make_unique<Gathering>(scene.faces(), scene.materials(), go,
+                                         hrad::TbbExecutor(o.threads));
+    } catch (const hrad::Error& e) {
+      throw hrad::Error(o.scene + ": " + e.what());
+    }
+    Gathering& solver = *made;
+    if (!o.quiet)
+      std::fprintf(stderr, "classic: %zu elements, form-factor matrix %.1f MB (limit %.0f MB)\n",
+                   solver.size(), double(hrad::form_factor_matrix_bytes(solver.size())) / 1e6,
+                   o.max_memory_mb);
+    Progress bar(o.quiet);
+    const hrad::SolveResult result =
+        solver.solve([&](const hrad::SolveProgress& p) { return bar(p); });
+    bar.done();
+    auto all = options;
+    all["max_memory_mb"] = std::to_string(o.max_memory_mb);
+    return finish(o, scene, vis, solver, result, load_time, seconds_since(t_start), all);
+  }
+  hrad::ProgressiveOptions po;
+  po.elements = o.elements;
+  po.hemicube.resolution = o.hemicube;
+  po.tolerance = o.tolerance;
+  if (o.max_iterations_given) po.max_shots = o.max_iterations;  // else ProgressiveOptions' default
+
+  hrad::ProgressiveSolver<> solver(scene.faces(), scene.materials(), po);
+  if (!o.quiet) std::fprintf(stderr, "progressive: %zu elements\n", solver.size());
+  const bool tty = !o.quiet && isatty(STDERR_FILENO);
+  const hrad::SolveResult result =
+      solver.solve([&](const hrad::ProgressiveSolver<>&, const hrad::ShotProgress& p) {
+        if (tty && p.shot % 64 == 0)
+          std::fprintf(stderr, "\rshot %6d  unshot %.2e   ", p.shot, p.unshot);
+        return true;
+      });
+  if (tty) std::fprintf(stderr, "\n");
+  return finish(o, scene, vis, solver, result, load_time, seconds_since(t_start), options);
 }
 
 }  // namespace
@@ -192,7 +273,8 @@ int main(int argc, char** argv) {
   CLI::App* solve = app.add_subcommand("solve", "solve a scene and write images and statistics");
   solve->add_option("SCENE", o.scene, "a .gltf/.glb file, or 'cornell' for the built-in box")
       ->required();
-  solve->add_option("--method", o.method, "hierarchical (classic and progressive: not yet)")
+  solve->add_option("--method", o.method,
+                    "hierarchical, classic (full-matrix gathering) or progressive (shooting)")
       ->capture_default_str();
   solve->add_option("--oracle", o.oracle, "bf (energy-weighted) or f (form factor only)")
       ->capture_default_str();
@@ -202,12 +284,21 @@ int main(int argc, char** argv) {
            << hrad::BFOracle{}.eps << "; f: share of the scene's area, default "
            << hrad::FOracle{}.eps << ")";
   solve->add_option("--eps", o.eps, eps_help.str());
+  solve->add_option("--elements", o.elements, "classic and progressive: element count N")
+      ->capture_default_str();
+  solve->add_option("--hemicube", o.hemicube, "classic and progressive: hemicube resolution")
+      ->capture_default_str();
+  solve->add_option("--hemisphere-rays", o.hemisphere_rays,
+                    "classic: hemisphere form factors by rays (not available yet)");
+  solve->add_option("--max-memory", o.max_memory_mb,
+                    "classic: largest form-factor matrix allowed, in MB")
+      ->capture_default_str();
   solve->add_option("--min-area", o.min_area, "smallest element, relative to the scene's area")
       ->capture_default_str();
   solve->add_option("--tolerance", o.tolerance,
                     "converged when B changes by less than this (relative to the brightest emitter)")
       ->capture_default_str();
-  solve->add_option("--max-iterations", o.max_iterations, "gather iterations at most")
+  solve->add_option("--max-iterations", o.max_iterations, "gather iterations at most (progressive: shots)")
       ->capture_default_str();
   solve->add_option("--visibility-samples", o.visibility_samples, "ray pairs per link")
       ->capture_default_str();
@@ -222,14 +313,20 @@ int main(int argc, char** argv) {
   solve->add_option("--threads", o.threads, "threads (0: all cores)")->capture_default_str();
   solve->add_flag("--quiet", o.quiet, "no progress on stderr");
   CLI11_PARSE(app, argc, argv);
+  o.max_iterations_given = solve->count("--max-iterations") > 0;
 
   try {
     // Everything the options alone can show is checked before any work.
-    if (o.method == "classic" || o.method == "progressive")
-      throw hrad::Error("--method " + o.method +
-                        ": the classic back end is not available yet; use --method hierarchical");
-    if (o.method != "hierarchical")
+    if (o.method != "hierarchical" && o.method != "classic" && o.method != "progressive")
       throw hrad::Error("--method " + o.method + ": unknown (hierarchical, classic, progressive)");
+    if (o.elements < 1) throw hrad::Error("--elements must be at least 1");
+    if (o.hemicube < 2 || o.hemicube > 4096)
+      throw hrad::Error("--hemicube must be between 2 and 4096 pixels across");
+    if (solve->count("--hemisphere-rays"))
+      throw hrad::Error("--hemisphere-rays: hemisphere form factors are not available yet; use "
+                        "the hemicube (--hemicube R)");
+    if (!(o.max_memory_mb > 0.0) || !std::isfinite(o.max_memory_mb))
+      throw hrad::Error("--max-memory must be a positive number of MB");
     if (o.oracle != "bf" && o.oracle != "f")
       throw hrad::Error("--oracle " + o.oracle + ": unknown (bf or f)");
     if (!(o.eps >= 0.0) || !std::isfinite(o.eps) || (o.eps == 0.0 && solve->count("--eps")))
@@ -259,8 +356,9 @@ int main(int argc, char** argv) {
     if (!o.render.empty() && std::size_t(o.camera) >= scene.cameras().size())
       throw hrad::Error(o.scene + ": --camera " + std::to_string(o.camera) + ", but the scene has " +
                         std::to_string(scene.cameras().size()) + " cameras");
-    if (o.oracle == "f") return run(o, scene, load_time, hrad::FOracle{});
-    return run(o, scene, load_time, hrad::BFOracle{});
+    if (o.method != "hierarchical") return run_classic(o, scene, load_time);
+    if (o.oracle == "f") return run_hierarchical(o, scene, load_time, hrad::FOracle{});
+    return run_hierarchical(o, scene, load_time, hrad::BFOracle{});
   } catch (const std::exception& e) {
     std::fprintf(stderr, "hrad: error: %s\n", e.what());
     return 1;

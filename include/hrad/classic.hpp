@@ -6,4 +6,5 @@
 #include "hrad/classic/gathering.hpp"
 #include "hrad/classic/hemicube.hpp"
 #include "hrad/classic/progressive.hpp"
+#include "hrad/classic/statistics.hpp"
 #include "hrad/classic/uniform_mesh.hpp"

@@ -68,6 +68,7 @@ class ProgressiveSolver {
   /// iterations are the shots; its residual the unshot share.
   SolveResult solve(const ShotCallback& after_shot = {}) {
     const auto t0 = std::chrono::steady_clock::now();
+    const double form_factor_time_before = counts_.time_form_factors;
     SolveResult result;
     const std::size_t n = mesh_.size();
     std::vector<double> row(n);
@@ -88,7 +89,10 @@ class ProgressiveSolver {
           s = k;
         }
       }
+      const auto th = std::chrono::steady_clock::now();
       mesh_.form_factors(hemicube_, s, row);
+      counts_.time_form_factors +=
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - th).count();
       ++counts_.hemicubes;
       const Color shot = unshot_[s];
       unshot_[s] = Color{};
@@ -110,7 +114,10 @@ class ProgressiveSolver {
         break;
       }
     }
-    counts_.time_solve += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    // Solve time excludes the hemicubes (counted apart, as for gathering).
+    counts_.time_solve += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0)
+                              .count() -
+                          (counts_.time_form_factors - form_factor_time_before);
     mesh_.store(b_, h_);
     counts_.roots = forest().roots().size();
     counts_.elements = n;

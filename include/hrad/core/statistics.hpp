@@ -23,6 +23,7 @@ struct Statistics {
   double residual = 0.0;
   struct Times {
     double load = 0, link = 0, refine = 0, solve = 0, render = 0, total = 0;  ///< seconds
+    double form_factors = 0;  ///< the classic solvers' hemicubes (gathering: the whole matrix)
   } time_s;
   std::size_t peak_memory_bytes = 0;  ///< the process's peak resident set
   std::size_t solver_bytes = 0;       ///< what the hierarchy and links hold

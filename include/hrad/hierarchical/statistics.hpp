@@ -11,18 +11,29 @@
 
 namespace hrad {
 
+/// Fills st.energy from a forest's energy bookkeeping (PatchForest::Energy), channels averaged.
+template <class Energy>
+void set_energy(Statistics& st, const Energy& e) {
+  auto mean = [](const auto& v) {
+    double s = 0.0;
+    for (int c = 0; c < v.length(); ++c) s += v[c];
+    return s / double(v.length());
+  };
+  st.energy.emitted_w = mean(e.emitted);
+  st.energy.absorbed_w = mean(e.absorbed);
+  st.energy.escaped_w = mean(e.leaving - e.arriving);
+  st.energy.balance_error =
+      st.energy.emitted_w > 0.0
+          ? std::abs(st.energy.emitted_w - st.energy.absorbed_w - st.energy.escaped_w) /
+                st.energy.emitted_w
+          : 0.0;
+}
+
 /// Counts, times, memory and energy of `solver` after `result`. What the solver does not know is
 /// left for the caller: the scene's name, the input face count, load and render times, the
 /// process's peak memory, the options, and time_s.total (set here to link + refine + solve).
 template <class Solver>
 Statistics statistics_of(const Solver& solver, const SolveResult& result) {
-  using Accum = typename Solver::Accum;
-  constexpr int channels = ColorTraits<typename Solver::Color>::channels;
-  auto mean = [](const Accum& v) {
-    double s = 0.0;
-    for (int c = 0; c < channels; ++c) s += v[c];
-    return s / channels;
-  };
   const auto& c = solver.counts();
   Statistics st;
   st.method = "hierarchical";
@@ -40,15 +51,7 @@ Statistics statistics_of(const Solver& solver, const SolveResult& result) {
   st.time_s.total = c.time_link + c.time_refine + c.time_solve;
   st.solver_bytes = c.memory_bytes;
   st.bytes_per_link = sizeof(Link);
-  const auto e = solver.energy();
-  st.energy.emitted_w = mean(e.emitted);
-  st.energy.absorbed_w = mean(e.absorbed);
-  st.energy.escaped_w = mean(e.leaving - e.arriving);
-  st.energy.balance_error =
-      st.energy.emitted_w > 0.0
-          ? std::abs(st.energy.emitted_w - st.energy.absorbed_w - st.energy.escaped_w) /
-                st.energy.emitted_w
-          : 0.0;
+  set_energy(st, solver.energy());
   return st;
 }
 

@@ -28,7 +28,8 @@ inline nlohmann::json to_json(const Statistics& s) {
   j["residual"] = s.residual;
   j["time_s"] = {{"load", s.time_s.load},     {"link", s.time_s.link},
                  {"refine", s.time_s.refine}, {"solve", s.time_s.solve},
-                 {"render", s.time_s.render}, {"total", s.time_s.total}};
+                 {"render", s.time_s.render}, {"form_factors", s.time_s.form_factors},
+                 {"total", s.time_s.total}};
   j["peak_memory_bytes"] = s.peak_memory_bytes;
   j["solver_bytes"] = s.solver_bytes;
   j["bytes_per_link"] = s.bytes_per_link;
