@@ -35,6 +35,7 @@ test: build
 bench: build
 	$(BUILD)/benchmarks/bench_visibility
 	$(BUILD)/benchmarks/bench_hierarchical
+	$(BUILD)/benchmarks/bench_classic --quick
 
 clean:
 	rm -rf build

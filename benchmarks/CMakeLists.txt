@@ -16,3 +16,12 @@ if(HRAD_WITH_EMBREE AND HRAD_WITH_OPENMESH)
   target_compile_definitions(bench_hierarchical PRIVATE
     HRAD_BENCH_RESULTS_DIR="${CMAKE_CURRENT_BINARY_DIR}/results")
 endif()
+
+if(HRAD_WITH_EMBREE AND HRAD_WITH_OPENMESH)
+  # Classic (gathering, progressive) against hierarchical on the Cornell box: time and memory
+  # against N, lighting changes, log-log slopes.
+  add_executable(bench_classic classic_scaling.cpp)
+  target_link_libraries(bench_classic PRIVATE hrad::embree hrad::openmesh hrad_warnings)
+  target_compile_definitions(bench_classic PRIVATE
+    HRAD_BENCH_RESULTS_DIR="${CMAKE_CURRENT_BINARY_DIR}/results")
+endif()
