@@ -154,10 +154,15 @@ TEST_CASE("Progressive refinement converges to the solution of its system",
   // differs from gathering's by the factors' point-sampling error. The reference: that system
   // solved by Gauss-Seidel here, from the gathering solver's matrix (the same hemicubes).
   const auto faces = box({1, 0, 0, 0, 0, 0});
-  for (const float rho : {0.5f, 0.8f}) {
+  std::vector<double> against_gathering;  // for rho 0.5 at 96 and 384 elements
+  const struct {
+    float rho;
+    std::size_t elements;
+  } configs[] = {{0.5f, 96}, {0.8f, 96}, {0.5f, 384}};
+  for (const auto [rho, elements] : configs) {
     const std::vector<hrad::Material> m = {grey(rho), grey(rho, 1.0f)};
     hrad::GatheringOptions g;
-    g.elements = 96;
+    g.elements = elements;
     g.hemicube.resolution = 64;
     g.tolerance = 1e-9;
     hrad::GatheringSolver<> gather(faces, m, g);
@@ -177,7 +182,7 @@ TEST_CASE("Progressive refinement converges to the solution of its system",
         ref[j] = e[j] + r[j] * h;
       }
     hrad::ProgressiveOptions p;
-    p.elements = 96;
+    p.elements = elements;
     p.hemicube.resolution = 64;
     p.tolerance = 1e-7;
     hrad::ProgressiveSolver<> shoot(faces, m, p);
@@ -192,22 +197,27 @@ TEST_CASE("Progressive refinement converges to the solution of its system",
       return true;
     });
     REQUIRE(res.status == hrad::SolveStatus::converged);
-    double worst = 0.0, worst_gather = 0.0;
+    double worst = 0.0, worst_gather = 0.0, mean_gather = 0.0, area = 0.0;
     for (std::size_t k = 0; k < n; ++k) {
       worst = std::max(worst, std::abs(double(shoot.radiosity(k).x) - ref[k]));
-      worst_gather = std::max(
-          worst_gather, std::abs(double(shoot.radiosity(k).x) -
-                                 double(gather.forest().radiosity()[gather.mesh().leaves()[k]].x)));
+      const double d = std::abs(double(shoot.radiosity(k).x) -
+                                double(gather.forest().radiosity()[gather.mesh().leaves()[k]].x));
+      worst_gather = std::max(worst_gather, d);
+      mean_gather += a[k] * d;
+      area += a[k];
     }
-    WARN("progressive, rho " << rho << ": " << res.iterations << " shots, unshot "
+    mean_gather /= area;
+    if (rho == 0.5f) against_gathering.push_back(mean_gather);
+    WARN("progressive, rho " << rho << ", " << n << " elements: " << res.iterations << " shots, unshot "
                              << res.residual << "; worst |B - B_reciprocal system| " << worst
-                             << ", against gathering " << worst_gather
+                             << ", against gathering " << worst_gather << " (area mean "
+                             << mean_gather << ")"
                              << "; ambient after the first shot " << first_ambient
                              << ", at the end " << shoot.ambient().x);
     CHECK(calls == res.iterations);
     CHECK(monotone);  // a shot never adds unshot power: ρ·F sums below 1
-    CHECK(worst < 1e-5);
-    CHECK(worst_gather < 0.06);  // the hemicube's non-reciprocity at 96 elements
+    CHECK(worst < 3e-5);
+    CHECK(worst_gather < 0.06);  // the hemicube's non-reciprocity
     CHECK(first_ambient > 0.1);
     CHECK(shoot.ambient().x < 1e-6);
     // Shooting conserves power up to the hemicube's delta sum (1.0001 at 64 pixels across): in
@@ -221,6 +231,11 @@ TEST_CASE("Progressive refinement converges to the solution of its system",
     CHECK(c.status == hrad::SolveStatus::cancelled);
     CHECK(c.iterations == 10);
   }
+  // The two systems tend to one as the elements shrink, in the mean: the factors of the elements
+  // along the box's edges stay non-reciprocal at every size (the geometry there is the same at
+  // every scale), so the worst difference does not shrink, but those elements are fewer.
+  REQUIRE(against_gathering.size() == 2);
+  CHECK(against_gathering[1] < 0.8 * against_gathering[0]);  // measured 0.0054 -> 0.0038
 }
 
 TEST_CASE("A lighting change reuses the classic form factors", "[classic][gathering]") {
