@@ -1,6 +1,6 @@
 // bench_classic: classic against hierarchical radiosity on the built-in Cornell box, as issue 4
 // asks: time and memory of full-matrix gathering against N (hemicube form factors and solve
-// apart), progressive refinement to its tolerance, and the hierarchical solver at comparable
+// apart; hemicube and hemisphere-ray factors), progressive refinement to its tolerance, and the hierarchical solver at comparable
 // leaf counts; the time a lighting change costs each (the form factors, or the links, are kept);
 // and the fitted log-log slopes of time against element count. Prints and writes CSV; never
 // asserts.
@@ -77,14 +77,17 @@ int main(int argc, char** argv) {
 
   std::vector<std::size_t> ns = {250, 500, 1000, 2000, 4000};
   if (!quick) ns.push_back(8000);
+  const hrad::HemisphereFactors rays(vis, scene.faces(), 1024);
+  for (const bool hemisphere : {false, true})
   for (const std::size_t n : ns) {
     hrad::GatheringOptions o;
     o.elements = n;
     o.hemicube.resolution = 128;
     hrad::GatheringSolver<hrad::DefaultTraits, hrad::TbbExecutor> s(scene.faces(),
                                                                     scene.materials(), o);
+    if (hemisphere) s.set_form_factor_rows(rays);
     const hrad::SolveResult r = s.solve();
-    Row row{"classic", double(n), s.size(), s.matrix().size(), s.counts().time_form_factors,
+    Row row{hemisphere ? "classic-rays" : "classic", double(n), s.size(), s.matrix().size(), s.counts().time_form_factors,
             s.counts().time_solve, 0.0, s.counts().memory_bytes, r.iterations,
             s.energy().absorbed.x};
     const double before = s.counts().time_solve;
@@ -126,7 +129,7 @@ int main(int argc, char** argv) {
   }
 
   std::printf("Cornell box, 2 threads (progressive: 1); classic and progressive with a 128 "
-              "hemicube\n\n%-13s %9s %9s %11s %10s %9s %10s %10s %6s %10s\n",
+              "hemicube, classic-rays with 1024 hemisphere rays per element\n\n%-13s %9s %9s %11s %10s %9s %10s %10s %6s %10s\n",
               "method", "N|eps", "elements", "links|F", "setup_s", "solve_s", "relight_s", "MB",
               "iter", "absorbed_W");
   for (const Row& r : rows)
@@ -143,10 +146,12 @@ int main(int argc, char** argv) {
     return slope(x, y);
   };
   std::printf("\nlog-log slopes against elements: classic form factors %.2f, classic memory %.2f, "
-              "classic stored factors %.2f; hierarchical setup %.2f, links %.2f\n",
+              "classic stored factors %.2f; classic-rays form factors %.2f; hierarchical setup "
+              "%.2f, links %.2f\n",
               fit("classic", [](const Row& r) { return r.setup_s; }),
               fit("classic", [](const Row& r) { return double(r.bytes); }),
               fit("classic", [](const Row& r) { return double(r.links); }),
+              fit("classic-rays", [](const Row& r) { return r.setup_s; }),
               fit("hierarchical", [](const Row& r) { return r.setup_s; }),
               fit("hierarchical", [](const Row& r) { return double(r.links); }));
 

@@ -62,6 +62,11 @@ if(TARGET hrad_cli)
                    --stats ${CMAKE_CURRENT_BINARY_DIR}/cornell_classic.json)
   set_tests_properties("hrad solve cornell --method classic" PROPERTIES
     PASS_REGULAR_EXPRESSION "cornell \\(classic\\): converged after [0-9]+ iterations")
+  add_test(NAME "hrad solve cornell --method classic --hemisphere-rays 256"
+           COMMAND hrad_cli solve cornell --quiet --method classic --elements 300
+                   --hemisphere-rays 256)
+  set_tests_properties("hrad solve cornell --method classic --hemisphere-rays 256" PROPERTIES
+    PASS_REGULAR_EXPRESSION "cornell \\(classic\\): converged after [0-9]+ iterations")
   add_test(NAME "hrad solve cornell --method progressive"
            COMMAND hrad_cli solve cornell --quiet --method progressive --elements 100
                    --hemicube 32 --tolerance 1e-3)
@@ -77,7 +82,7 @@ if(TARGET hrad_cli)
       "--method magic|--method magic: unknown"
       "--elements 0|--elements must be at least 1"
       "--hemicube 1|--hemicube must be between 2 and 4096"
-      "--hemisphere-rays 64|--hemisphere-rays: hemisphere form factors are not available yet"
+      "--hemisphere-rays 0|--hemisphere-rays must be at least 1"
       "--max-memory 0|--max-memory must be a positive number"
       "--method classic --elements 30000 --max-memory 100|elements need a form-factor matrix of"
       "--render /no/such/dir/x.png|directory '/no/such/dir' does not exist"

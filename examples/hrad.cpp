@@ -215,6 +215,7 @@ int run_classic(const Options& o, const hrad::Scene& scene, double load_time) {
   const std::map<std::string, std::string> options = {
       {"elements", std::to_string(o.elements)},
       {"hemicube", std::to_string(o.hemicube)},
+      {"hemisphere_rays", std::to_string(o.hemisphere_rays)},
       {"max_iterations", std::to_string(o.max_iterations)}};
   if (o.method == "classic") {
     hrad::GatheringOptions go;
@@ -233,6 +234,8 @@ int run_classic(const Options& o, const hrad::Scene& scene, double load_time) {
       throw hrad::Error(o.scene + ": " + e.what());
     }
     Gathering& solver = *made;
+    if (o.hemisphere_rays > 0)
+      solver.set_form_factor_rows(hrad::HemisphereFactors(vis, scene.faces(), o.hemisphere_rays));
     if (!o.quiet)
       std::fprintf(stderr, "classic: %zu elements, form-factor matrix %.1f MB (limit %.0f MB)\n",
                    solver.size(), double(hrad::form_factor_matrix_bytes(solver.size())) / 1e6,
@@ -252,6 +255,8 @@ int run_classic(const Options& o, const hrad::Scene& scene, double load_time) {
   if (o.max_iterations_given) po.max_shots = o.max_iterations;  // else ProgressiveOptions' default
 
   hrad::ProgressiveSolver<> solver(scene.faces(), scene.materials(), po);
+  if (o.hemisphere_rays > 0)
+    solver.set_form_factor_rows(hrad::HemisphereFactors(vis, scene.faces(), o.hemisphere_rays));
   if (!o.quiet) std::fprintf(stderr, "progressive: %zu elements\n", solver.size());
   const bool tty = !o.quiet && isatty(STDERR_FILENO);
   const hrad::SolveResult result =
@@ -289,7 +294,8 @@ int main(int argc, char** argv) {
   solve->add_option("--hemicube", o.hemicube, "classic and progressive: hemicube resolution")
       ->capture_default_str();
   solve->add_option("--hemisphere-rays", o.hemisphere_rays,
-                    "classic: hemisphere form factors by rays (not available yet)");
+                    "classic and progressive: form factors by this many rays per element "
+                    "instead of the hemicube");
   solve->add_option("--max-memory", o.max_memory_mb,
                     "classic: largest form-factor matrix allowed, in MB")
       ->capture_default_str();
@@ -322,9 +328,8 @@ int main(int argc, char** argv) {
     if (o.elements < 1) throw hrad::Error("--elements must be at least 1");
     if (o.hemicube < 2 || o.hemicube > 4096)
       throw hrad::Error("--hemicube must be between 2 and 4096 pixels across");
-    if (solve->count("--hemisphere-rays"))
-      throw hrad::Error("--hemisphere-rays: hemisphere form factors are not available yet; use "
-                        "the hemicube (--hemicube R)");
+    if (solve->count("--hemisphere-rays") && o.hemisphere_rays < 1)
+      throw hrad::Error("--hemisphere-rays must be at least 1 (rays per element)");
     if (!(o.max_memory_mb > 0.0) || !std::isfinite(o.max_memory_mb))
       throw hrad::Error("--max-memory must be a positive number of MB");
     if (o.oracle != "bf" && o.oracle != "f")

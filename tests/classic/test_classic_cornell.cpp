@@ -3,12 +3,15 @@
 // discretisation errors (which differ: constant elements of equal size against refined ones,
 // hemicube factors with z-buffer visibility against contour integrals with shadow rays).
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <numbers>
 #include <vector>
 
 #include <catch2/catch.hpp>
 
 #include "hrad/classic.hpp"
+#include "hrad/embree/hemisphere_factors.hpp"
 #include "hrad/embree/tbb_executor.hpp"
 #include "hrad/embree/visibility.hpp"
 #include "hrad/hierarchical.hpp"
@@ -65,4 +68,58 @@ TEST_CASE("Cornell box: classic gathering at a fine mesh agrees with hierarchica
   // The two bookkeepings of the power agree too.
   const auto eh = h.energy(), ec = c.energy();
   CHECK(std::abs(ec.absorbed.x - eh.absorbed.x) / eh.emitted.x < 0.01);
+}
+
+TEST_CASE("Hemisphere form factors by rays: rows of a closed box sum to 1, the furnace holds, and "
+          "they agree with the hemicube's",
+          "[classic][hemisphere]") {
+  // The unit box, normals into it (as in test_gathering.cpp).
+  using glm::vec3;
+  const std::array<std::array<vec3, 4>, 6> q = {{
+      {{{0, 0, 1}, {1, 0, 1}, {1, 0, 0}, {0, 0, 0}}},
+      {{{1, 1, 0}, {1, 1, 1}, {0, 1, 1}, {0, 1, 0}}},
+      {{{0, 1, 0}, {0, 1, 1}, {0, 0, 1}, {0, 0, 0}}},
+      {{{1, 0, 1}, {1, 1, 1}, {1, 1, 0}, {1, 0, 0}}},
+      {{{1, 0, 0}, {1, 1, 0}, {0, 1, 0}, {0, 0, 0}}},
+      {{{0, 1, 1}, {1, 1, 1}, {1, 0, 1}, {0, 0, 1}}},
+  }};
+  std::vector<hrad::InputFace> faces;
+  for (const auto& c : q) faces.push_back(hrad::make_input_face({c[0], c[1], c[2], c[3]}, 0));
+  const float rho = 0.9f;
+  const std::vector<hrad::Material> m = {
+      {"white", glm::vec3(rho), glm::vec3(1.0f / std::numbers::pi_v<float>), false}};
+  const hrad::Visibility vis(faces);
+  const hrad::HemisphereFactors rays(vis, faces, 4096);
+  hrad::GatheringOptions o;
+  o.elements = 96;
+  o.tolerance = 1e-7;
+  hrad::GatheringSolver<> by_rays(faces, m, o), by_cube(faces, m, o);
+  by_rays.set_form_factor_rows(rays);
+  REQUIRE(by_rays.solve().status == hrad::SolveStatus::converged);
+  REQUIRE(by_cube.solve().status == hrad::SolveStatus::converged);
+  const std::size_t n = by_rays.size();
+  double worst_sum = 0.0, worst_b = 0.0, sq = 0.0, worst_z = 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    double sum = 0.0;
+    for (std::size_t j = 0; j < n; ++j) {
+      const double f = by_rays.matrix()[i * n + j], g = by_cube.matrix()[i * n + j];
+      sum += f;
+      sq += (f - g) * (f - g);
+      // Against its own standard error √(F(1-F)/n), with the hemicube as the truth.
+      const double sigma = std::sqrt(std::max(g * (1.0 - g), 1e-4) / rays.rays());
+      worst_z = std::max(worst_z, std::abs(f - g) / sigma);
+    }
+    worst_sum = std::max(worst_sum, std::abs(sum - 1.0));
+    worst_b = std::max(worst_b, std::abs(double(by_rays.forest().radiosity()[by_rays.mesh().leaves()[i]].x) *
+                                             (1.0 - rho) - 1.0));
+  }
+  const double rms = std::sqrt(sq / double(n * n));
+  WARN("hemisphere rays (" << rays.rays() << " per element, 96 elements): worst |row sum - 1| "
+                           << worst_sum << ", furnace worst |B (1 - rho) / E - 1| " << worst_b
+                           << "; against the hemicube: RMS " << rms << ", worst " << worst_z
+                           << " standard errors");
+  CHECK(worst_sum < 1e-9);     // every ray meets the box, and not its own element
+  CHECK(worst_b < 1e-5);       // so the furnace is exact
+  CHECK(worst_z < 4.0);  // 9216 factors (measured 2.2: stratified rays beat independent ones)
+  CHECK(rms < 2e-3);
 }

@@ -4,6 +4,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <span>
 #include <vector>
 
@@ -32,6 +33,8 @@ class ElementMesh {
       : forest_(faces, materials) {
     leaves_ = mesh_uniformly(forest_, elements);
     polygons_.reserve(leaves_.size());
+    element_of_.assign(forest_.nodes().size(), none);
+    for (std::uint32_t k = 0; k < leaves_.size(); ++k) element_of_[leaves_[k]] = k;
     for (const std::uint32_t i : leaves_) {
       const PatchNode& n = forest_.node(i);
       HemicubeElement e;
@@ -48,6 +51,10 @@ class ElementMesh {
   /// Element k is leaf leaves()[k] of the forest.
   std::span<const std::uint32_t> leaves() const { return leaves_; }
   std::span<const HemicubeElement> polygons() const { return polygons_; }
+
+  /// The element that is leaf `node` of the forest (none for an inner node).
+  std::uint32_t element_of(std::uint32_t node) const { return element_of_[node]; }
+  static constexpr std::uint32_t none = PatchNode::none;
 
   const PatchNode& node(std::size_t k) const { return forest_.node(leaves_[k]); }
   const RootPatch<Color>& root(std::size_t k) const { return forest_.root_of(leaves_[k]); }
@@ -89,6 +96,14 @@ class ElementMesh {
   PatchForest<Traits> forest_;
   std::vector<std::uint32_t> leaves_;
   std::vector<HemicubeElement> polygons_;
+  std::vector<std::uint32_t> element_of_;
 };
+
+/// A source of form-factor rows other than the hemicube (hrad/embree/hemisphere_factors.hpp has
+/// one): `rows(mesh, k, row)` sets row[j] to the factor from element k to element j. Called from
+/// several threads at once by the gathering solver.
+template <class Traits>
+using FormFactorRows =
+    std::function<void(const ElementMesh<Traits>&, std::size_t, std::span<double>)>;
 
 }  // namespace hrad

@@ -113,7 +113,9 @@ class GatheringSolver {
       f_.assign(n * n, 0.0f);
       exec_.for_each(n, [&](std::size_t i) {
         std::vector<double> row(n, 0.0);
-        if (options_.factors == ClassicFactors::hemicube) {
+        if (rows_) {
+          rows_(mesh_, i, row);
+        } else if (options_.factors == ClassicFactors::hemicube) {
           mesh_.form_factors(hemicube_, i, row);
         } else {
           for (std::size_t j = 0; j < n; ++j)
@@ -125,7 +127,7 @@ class GatheringSolver {
         }
         for (std::size_t j = 0; j < n; ++j) f_[i * n + j] = float(row[j]);
       });
-      if (options_.factors == ClassicFactors::hemicube) counts_.hemicubes += n;
+      if (!rows_ && options_.factors == ClassicFactors::hemicube) counts_.hemicubes += n;
       counts_.time_form_factors += std::chrono::duration<double>(clock::now() - t0).count();
       if (!report("form factors")) return finish(result, SolveStatus::cancelled);
     }
@@ -175,6 +177,13 @@ class GatheringSolver {
     return finish(result, status);
   }
 
+  /// Computes the form factors with `rows` instead of options.factors (before the first solve):
+  /// hemisphere rays, say (hrad/embree/hemisphere_factors.hpp).
+  void set_form_factor_rows(FormFactorRows<Traits> rows) {
+    HRAD_CHECK_MSG(f_.empty(), "set_form_factor_rows after the form factors were computed");
+    rows_ = std::move(rows);
+  }
+
   /// Takes the emission of every root from `materials` (indexed like the scene's); the form
   /// factors are kept.
   void set_emission(std::span<const Material> materials) {
@@ -215,6 +224,7 @@ class GatheringSolver {
   GatheringOptions options_;
   Hemicube hemicube_;
   Exec exec_;
+  FormFactorRows<Traits> rows_;
   std::vector<float> f_;
   std::vector<Color> b_, h_;
   ClassicCounts counts_;

@@ -90,10 +90,13 @@ class ProgressiveSolver {
         }
       }
       const auto th = std::chrono::steady_clock::now();
-      mesh_.form_factors(hemicube_, s, row);
+      if (rows_)
+        rows_(mesh_, s, row);
+      else
+        mesh_.form_factors(hemicube_, s, row);
       counts_.time_form_factors +=
           std::chrono::duration<double>(std::chrono::steady_clock::now() - th).count();
-      ++counts_.hemicubes;
+      counts_.hemicubes += rows_ ? 0 : 1;
       const Color shot = unshot_[s];
       unshot_[s] = Color{};
       const double as = mesh_.area(s);
@@ -125,6 +128,9 @@ class ProgressiveSolver {
     result.status = status;
     return result;
   }
+
+  /// Shoots with factors from `rows` instead of the hemicube (hemisphere rays, say).
+  void set_form_factor_rows(FormFactorRows<Traits> rows) { rows_ = std::move(rows); }
 
   /// B of element k so far, without the ambient term.
   const Color& radiosity(std::size_t k) const { return b_[k]; }
@@ -188,6 +194,7 @@ class ProgressiveSolver {
   ElementMesh<Traits> mesh_;
   ProgressiveOptions options_;
   Hemicube hemicube_;
+  FormFactorRows<Traits> rows_;
   std::vector<Color> b_, unshot_, h_;
   double emitted_ = 0.0;
   int shots_ = 0;
