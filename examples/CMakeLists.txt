@@ -81,6 +81,8 @@ if(TARGET hrad_cli)
       "--threads -2|--threads must be 0"
       "--method magic|--method magic: unknown"
       "--elements 0|--elements must be at least 1"
+      "--reconstruction cubic|--reconstruction cubic: unknown"
+      "--crease 200|--crease must be between 0 and 180"
       "--hemicube 1|--hemicube must be between 2 and 4096"
       "--hemisphere-rays 0|--hemisphere-rays must be at least 1"
       "--max-memory 0|--max-memory must be a positive number"

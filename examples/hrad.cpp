@@ -56,6 +56,8 @@ struct Options {
   int hemisphere_rays = 0;
   double max_memory_mb = 4096.0;
   std::vector<std::string> render;
+  std::string reconstruction = "smooth";
+  double crease = 30.0;
   int width = 512, height = 0, spp = 16;
   int camera = 0;
   std::string stats;
@@ -120,12 +122,18 @@ int finish(const Options& o, const hrad::Scene& scene, const hrad::Visibility& v
     ro.height = o.height;
     ro.spp = o.spp;
     const float inv_pi = 1.0f / std::numbers::pi_v<float>;
-    // Constant elements: each pixel shows the leaf it hits; images store radiance B/π. The back of
-    // a one-sided face neither emits nor reflects: black.
+    // Images store radiance B/π: smooth (corner radiosities interpolated over each leaf) or
+    // constant (each pixel shows the leaf it hits). The back of a one-sided face neither emits
+    // nor reflects: black.
+    std::unique_ptr<hrad::VertexRadiosity<>> smooth;
+    if (o.reconstruction == "smooth")
+      smooth = std::make_unique<hrad::VertexRadiosity<>>(solver.forest(), scene.faces(),
+                                                         hrad::ReconstructionOptions{o.crease});
     auto radiance = [&](std::uint32_t face, glm::vec3 p, bool front) -> glm::vec3 {
       const hrad::Material& m = scene.materials()[scene.faces()[face].material];
       if (!front && !m.double_sided) return glm::vec3(0.0f);
-      return solver.radiosity_at(solver.root_of_face(face, !front), p) * inv_pi;
+      const std::uint32_t root = solver.root_of_face(face, !front);
+      return (smooth ? smooth->at(root, p) : solver.radiosity_at(root, p)) * inv_pi;
     };
     const hrad::Image image = hrad::render(vis, scene.faces(), cam, radiance, ro);
     for (const std::string& path : o.render) {
@@ -146,6 +154,8 @@ int finish(const Options& o, const hrad::Scene& scene, const hrad::Visibility& v
   st.time_s.total = load_time + solve_total + render_time;
   st.peak_memory_bytes = peak_rss_bytes();
   options.insert({{"method", o.method},
+                  {"reconstruction", o.reconstruction},
+                  {"crease", std::to_string(o.crease)},
                   {"tolerance", std::to_string(o.tolerance)},
                   {"width", std::to_string(o.width)},
                   {"height", std::to_string(o.height)},
@@ -310,6 +320,13 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   solve->add_option("--render", o.render, "image from the scene camera: OUT.exr (linear B/π) or "
                                           "OUT.png (tone-mapped); may be given more than once");
+  solve->add_option("--reconstruction", o.reconstruction,
+                    "images: smooth (corner radiosities interpolated over each element) or "
+                    "constant (each element flat)")
+      ->capture_default_str();
+  solve->add_option("--crease", o.crease,
+                    "smooth: normals further apart than this many degrees are not smoothed across")
+      ->capture_default_str();
   solve->add_option("--width", o.width, "image width")->capture_default_str();
   solve->add_option("--height", o.height, "image height (0: from the camera's aspect)")
       ->capture_default_str();
@@ -326,6 +343,10 @@ int main(int argc, char** argv) {
     if (o.method != "hierarchical" && o.method != "classic" && o.method != "progressive")
       throw hrad::Error("--method " + o.method + ": unknown (hierarchical, classic, progressive)");
     if (o.elements < 1) throw hrad::Error("--elements must be at least 1");
+    if (o.reconstruction != "smooth" && o.reconstruction != "constant")
+      throw hrad::Error("--reconstruction " + o.reconstruction + ": unknown (smooth or constant)");
+    if (!(o.crease >= 0.0 && o.crease <= 180.0))
+      throw hrad::Error("--crease must be between 0 and 180 degrees");
     if (o.hemicube < 2 || o.hemicube > 4096)
       throw hrad::Error("--hemicube must be between 2 and 4096 pixels across");
     if (solve->count("--hemisphere-rays") && o.hemisphere_rays < 1)

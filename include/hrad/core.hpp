@@ -21,3 +21,4 @@
 #include "hrad/form_factor.hpp"
 #include "hrad/classic.hpp"
 #include "hrad/hierarchical.hpp"
+#include "hrad/reconstruction.hpp"

@@ -1,0 +1,287 @@
+// Smooth reconstruction of a constant-element radiosity solution (Cohen & Wallace, "Radiosity and
+// Realistic Image Synthesis", 1993, ch. 9): a radiosity per leaf corner, then bilinear (Gouraud)
+// interpolation of the corner values over each leaf.
+//
+// Corner values. The value at corner v of leaf L is a least-squares linear fit, weighted by area,
+// of the B of the leaves around v (those with v as a corner, and the leaves around their corners:
+// two rings, so that a vertex on a boundary, whose first ring of centroids lies on a line, is
+// extrapolated rather than averaged), evaluated at v. It reproduces a linear field exactly and
+// is the plain area-weighted average where the neighbourhood is symmetric. Only leaves of the
+// same material whose normals lie within `crease_degrees` of L's take part, so light does not
+// bleed across a crease or between materials; values are clamped at 0 (a fit can overshoot
+// below it at a sharp shadow).
+//
+// T-vertices. A corner v that lies inside an edge (a, b) of a larger compatible leaf N (quadtrees
+// of different depths side by side, within a face or across a shared edge of two faces) takes
+// the value N's interpolation gives there, lerp(value_N(a), value_N(b), t), larger edges first,
+// so the reconstructed surface has no cracks.
+//
+// Sampling: value(leaf, p) interpolates over the leaf: barycentric on a triangle, inverse bilinear
+// on a quad.
+#pragma once
+
+#include <algorithm>
+#include <array>
+#include <bit>
+#include <cmath>
+#include <cstdint>
+#include <numbers>
+#include <unordered_map>
+#include <vector>
+
+#include <glm/geometric.hpp>
+#include <glm/vec2.hpp>
+#include <glm/vec3.hpp>
+
+#include "hrad/core/check.hpp"
+#include "hrad/core/color.hpp"
+#include "hrad/core/input_face.hpp"
+#include "hrad/hierarchical/patch_forest.hpp"
+
+namespace hrad {
+
+struct ReconstructionOptions {
+  double crease_degrees = 30.0;  ///< normals further apart than this are not smoothed across
+};
+
+template <class Traits = DefaultTraits>
+class VertexRadiosity {
+ public:
+  using Color = typename Traits::Color;
+  using Accum = typename ColorTraits<Color>::Accum;
+
+  /// Computes the corner values of every leaf of `forest` from its leaves' B. `faces` are those
+  /// the forest was built from (for the materials).
+  VertexRadiosity(const PatchForest<Traits>& forest, std::span<const InputFace> faces,
+                  ReconstructionOptions options = {})
+      : forest_(&forest), faces_(faces), options_(options) {
+    build();
+  }
+
+  /// The value at corner k of leaf `node`.
+  const Color& corner(std::uint32_t node, std::uint32_t k) const {
+    return values_[std::size_t(index_[node]) * 4 + k];
+  }
+
+  /// The reconstructed radiosity at point p of leaf `node` (p on the leaf's plane).
+  Color value(std::uint32_t node, const glm::vec3& p) const {
+    const PatchNode& n = forest_->node(node);
+    const std::array<double, 4> w = weights(n, p);
+    Accum s{};
+    for (std::uint32_t k = 0; k < n.count; ++k) s += w[k] * Accum(corner(node, k));
+    return Color(glm::max(s, Accum(0.0)));
+  }
+
+  /// The reconstructed radiosity at point p of root `root` (its leaf found by locate).
+  Color at(std::uint32_t root, const glm::vec3& p) const {
+    return value(forest_->locate(root, p), p);
+  }
+
+  /// Interpolation weights of the corners of node n at p (they sum to 1): barycentric on a
+  /// triangle, the inverse of the bilinear map on a convex quad.
+  static std::array<double, 4> weights(const PatchNode& n, const glm::vec3& p) {
+    std::array<double, 4> w{};
+    const glm::dvec3 c0(n.corner[0]), c1(n.corner[1]), c2(n.corner[2]), q(p);
+    const glm::dvec3 normal = glm::cross(c1 - c0, c2 - c0);
+    const glm::dvec3 e1 = glm::normalize(c1 - c0), e2 = glm::normalize(glm::cross(normal, e1));
+    auto flat = [&](const glm::dvec3& x) {
+      return glm::dvec2(glm::dot(x - c0, e1), glm::dot(x - c0, e2));
+    };
+    if (n.count == 3) {
+      const glm::dvec2 a = flat(c0), b = flat(c1), c = flat(c2), x = flat(q);
+      const double d = (b.x - a.x) * (c.y - a.y) - (c.x - a.x) * (b.y - a.y);
+      w[1] = ((x.x - a.x) * (c.y - a.y) - (c.x - a.x) * (x.y - a.y)) / d;
+      w[2] = ((b.x - a.x) * (x.y - a.y) - (x.x - a.x) * (b.y - a.y)) / d;
+      w[0] = 1.0 - w[1] - w[2];
+      return w;
+    }
+    // p = (1-u)(1-v) a + u(1-v) b + u v c + (1-u) v d: solve for (u, v) (Quilez's inverse
+    // bilinear), then clamp to the quad.
+    const glm::dvec2 a = flat(c0), b = flat(c1), c = flat(c2), d = flat(glm::dvec3(n.corner[3]));
+    const glm::dvec2 x = flat(q);
+    const glm::dvec2 e = b - a, f = d - a, g = a - b + c - d, h = x - a;
+    auto cross2 = [](glm::dvec2 s, glm::dvec2 t) { return s.x * t.y - s.y * t.x; };
+    const double k2 = cross2(g, f), k1 = cross2(e, f) + cross2(h, g), k0 = cross2(h, e);
+    double v;
+    if (std::abs(k2) < 1e-12 * std::max(1.0, std::abs(k1))) {
+      v = -k0 / k1;
+    } else {
+      const double disc = std::sqrt(std::max(0.0, k1 * k1 - 4.0 * k0 * k2));
+      v = (-k1 - disc) / (2.0 * k2);
+      if (v < -1e-9 || v > 1.0 + 1e-9) v = (-k1 + disc) / (2.0 * k2);
+    }
+    const glm::dvec2 den = e + g * v;
+    const double u = std::abs(den.x) > std::abs(den.y) ? (h.x - f.x * v) / den.x
+                                                        : (h.y - f.y * v) / den.y;
+    const double uu = std::clamp(u, 0.0, 1.0), vv = std::clamp(v, 0.0, 1.0);
+    w = {(1 - uu) * (1 - vv), uu * (1 - vv), uu * vv, (1 - uu) * vv};
+    return w;
+  }
+
+ private:
+  struct Key {
+    std::uint32_t x, y, z;
+    bool operator==(const Key&) const = default;
+  };
+  struct KeyHash {
+    std::size_t operator()(const Key& k) const {
+      std::uint64_t h = k.x * 0x9e3779b97f4a7c15ull;
+      h ^= (k.y + 0x7f4a7c15ull) * 0xbf58476d1ce4e5b9ull;
+      h ^= (k.z + 0x1ce4e5b9ull) * 0x94d049bb133111ebull;
+      return std::size_t(h ^ (h >> 31));
+    }
+  };
+  // Corner positions of leaves meet bit for bit: subdivision takes midpoints as 0.5f · (a + b),
+  // the same for either order of a and b, and faces that share an edge share its vertices.
+  static Key key(const glm::vec3& p) {
+    auto bits = [](float f) { return std::bit_cast<std::uint32_t>(f == 0.0f ? 0.0f : f); };
+    return {bits(p.x), bits(p.y), bits(p.z)};
+  }
+
+  bool compatible(std::uint32_t a, std::uint32_t b) const {
+    const auto& ra = forest_->root_of(a);
+    const auto& rb = forest_->root_of(b);
+    if (faces_[ra.face].material != faces_[rb.face].material) return false;
+    return double(glm::dot(ra.normal, rb.normal)) >= cos_crease_;
+  }
+
+  void build() {
+    cos_crease_ = std::cos(options_.crease_degrees * std::numbers::pi / 180.0);
+    const auto& f = *forest_;
+    index_.assign(f.nodes().size(), PatchNode::none);
+    f.for_each_leaf([&](std::uint32_t i) {
+      index_[i] = static_cast<std::uint32_t>(leaves_.size());
+      leaves_.push_back(i);
+    });
+    // Which leaves have each position as a corner.
+    std::unordered_map<Key, std::vector<std::uint32_t>, KeyHash> star;
+    for (const std::uint32_t i : leaves_) {
+      const PatchNode& n = f.node(i);
+      for (std::uint32_t k = 0; k < n.count; ++k) star[key(n.corner[k])].push_back(i);
+    }
+    values_.assign(leaves_.size() * 4, Color{});
+    std::vector<std::uint32_t> ring;
+    for (const std::uint32_t i : leaves_) {
+      const PatchNode& n = f.node(i);
+      for (std::uint32_t k = 0; k < n.count; ++k) {
+        // Two rings of compatible leaves around the corner.
+        ring.clear();
+        for (const std::uint32_t j : star[key(n.corner[k])])
+          if (compatible(i, j)) ring.push_back(j);
+        const std::size_t first = ring.size();
+        for (std::size_t r = 0; r < first; ++r) {
+          const PatchNode& m = f.node(ring[r]);
+          for (std::uint32_t c = 0; c < m.count; ++c)
+            for (const std::uint32_t j : star[key(m.corner[c])])
+              if (compatible(i, j)) ring.push_back(j);
+        }
+        std::sort(ring.begin(), ring.end());
+        ring.erase(std::unique(ring.begin(), ring.end()), ring.end());
+        values_[std::size_t(index_[i]) * 4 + k] = fit(i, n.corner[k], ring);
+      }
+    }
+    fix_t_vertices(star);
+  }
+
+  // The area-weighted least-squares plane B = a + g·(x − v) through the leaves' centroids, in
+  // the tangent plane of leaf i, evaluated at v (a); the weighted mean when the centroids do not
+  // span the plane.
+  Color fit(std::uint32_t i, const glm::vec3& v, const std::vector<std::uint32_t>& ring) const {
+    const auto& f = *forest_;
+    const glm::dvec3 normal(f.root_of(i).normal);
+    const glm::dvec3 t0 = glm::normalize(glm::cross(
+        std::abs(normal.x) > 0.5 ? glm::dvec3(0, 1, 0) : glm::dvec3(1, 0, 0), normal));
+    const glm::dvec3 t1 = glm::cross(normal, t0);
+    // Normal equations of [1 x y] with weights w.
+    double m[3][3] = {};
+    Accum r[3] = {};
+    for (const std::uint32_t j : ring) {
+      const PatchNode& n = f.node(j);
+      const glm::dvec3 d = glm::dvec3(n.centre) - glm::dvec3(v);
+      const double row[3] = {1.0, glm::dot(d, t0), glm::dot(d, t1)};
+      const double w = n.area;
+      const Accum b(f.radiosity()[j]);
+      for (int a = 0; a < 3; ++a) {
+        for (int c = 0; c < 3; ++c) m[a][c] += w * row[a] * row[c];
+        r[a] += w * row[a] * b;
+      }
+    }
+    HRAD_CHECK(m[0][0] > 0.0);
+    const Accum mean = r[0] / m[0][0];
+    // Solve by Cramer's rule; fall back to the mean when the system is near singular.
+    auto det3 = [](const double a[3][3]) {
+      return a[0][0] * (a[1][1] * a[2][2] - a[1][2] * a[2][1]) -
+             a[0][1] * (a[1][0] * a[2][2] - a[1][2] * a[2][0]) +
+             a[0][2] * (a[1][0] * a[2][1] - a[1][1] * a[2][0]);
+    };
+    const double det = det3(m);
+    const double scale = m[0][0] * m[1][1] * m[2][2];
+    if (!(std::abs(det) > 1e-9 * std::abs(scale)) || !(scale > 0.0))
+      return Color(glm::max(mean, Accum(0.0)));
+    // a = det(M with column 0 replaced by r) / det, per channel.
+    Accum a{};
+    for (int ch = 0; ch < Accum::length(); ++ch) {
+      double mc[3][3];
+      for (int p = 0; p < 3; ++p) {
+        mc[p][0] = r[p][ch];
+        mc[p][1] = m[p][1];
+        mc[p][2] = m[p][2];
+      }
+      a[ch] = det3(mc) / det;
+    }
+    return Color(glm::max(a, Accum(0.0)));
+  }
+
+  // A corner of a leaf that lies inside an edge of a larger compatible leaf takes that leaf's
+  // interpolated value there: found by walking each leaf edge's midpoints (the positions the
+  // finer neighbour's subdivision made) while they are some leaf's corner; larger edges first.
+  template <class Star>
+  void fix_t_vertices(const Star& star) {
+    const auto& f = *forest_;
+    std::vector<std::uint32_t> order = leaves_;
+    std::stable_sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) {
+      return f.node(a).area > f.node(b).area;
+    });
+    struct Segment {
+      glm::vec3 a, b;
+      Color va, vb;
+    };
+    std::vector<Segment> stack;
+    for (const std::uint32_t big : order) {
+      const PatchNode& n = f.node(big);
+      for (std::uint32_t k = 0; k < n.count; ++k) {
+        const std::uint32_t k1 = (k + 1) % n.count;
+        stack.clear();
+        stack.push_back({n.corner[k], n.corner[k1], corner(big, k), corner(big, k1)});
+        while (!stack.empty()) {
+          const Segment s = stack.back();
+          stack.pop_back();
+          const glm::vec3 mid = 0.5f * (s.a + s.b);
+          const auto it = star.find(key(mid));
+          if (it == star.end()) continue;
+          const Color vm = Color(0.5 * (Accum(s.va) + Accum(s.vb)));
+          bool any = false;
+          for (const std::uint32_t j : it->second) {
+            if (j == big || !compatible(big, j) || f.node(j).area >= n.area) continue;
+            const PatchNode& m = f.node(j);
+            for (std::uint32_t c = 0; c < m.count; ++c)
+              if (key(m.corner[c]) == key(mid)) values_[std::size_t(index_[j]) * 4 + c] = vm;
+            any = true;
+          }
+          if (!any) continue;
+          stack.push_back({s.a, mid, s.va, vm});
+          stack.push_back({mid, s.b, vm, s.vb});
+        }
+      }
+    }
+  }
+
+  const PatchForest<Traits>* forest_;
+  std::span<const InputFace> faces_;
+  ReconstructionOptions options_;
+  double cos_crease_ = 0.0;
+  std::vector<std::uint32_t> leaves_, index_;
+  std::vector<Color> values_;  ///< 4 per leaf, in leaf order
+};
+
+}  // namespace hrad

@@ -1,0 +1,139 @@
+// Tests of the smooth reconstruction (reconstruction/vertex_radiosity.hpp): a linear field is
+// reproduced exactly on a mesh with T-vertices, within a face and across faces; the reconstructed
+// surface is continuous for any field (no cracks at T-vertices); a constant field stays constant;
+// and nothing is smoothed across a crease or between materials.
+#include <cmath>
+#include <cstdint>
+#include <vector>
+
+#include <catch2/catch.hpp>
+#include <glm/geometric.hpp>
+#include <glm/vec3.hpp>
+
+#include "hrad/core/random.hpp"
+#include "hrad/hierarchical/patch_forest.hpp"
+#include "hrad/reconstruction/vertex_radiosity.hpp"
+
+namespace {
+
+using Forest = hrad::PatchForest<>;
+
+// A 2 x 2 floor of unit quads at z = 0 (normal +z, material 0) and a wall at x = 2 (normal -x,
+// material `wall_material`) sharing the floor's edge x = 2.
+std::vector<hrad::InputFace> scene(std::uint32_t wall_material) {
+  std::vector<hrad::InputFace> f;
+  for (int i = 0; i < 2; ++i)
+    for (int j = 0; j < 2; ++j) {
+      const float x = float(i), y = float(j);
+      f.push_back(hrad::make_input_face({{x, y, 0}, {x + 1, y, 0}, {x + 1, y + 1, 0}, {x, y + 1, 0}}, 0));
+    }
+  f.push_back(hrad::make_input_face({{2, 0, 0}, {2, 2, 0}, {2, 2, 1}, {2, 0, 1}}, wall_material));
+  return f;
+}
+
+const std::vector<hrad::Material> materials = {{"a", glm::vec3(0.5f), glm::vec3(0.0f), false},
+                                               {"b", glm::vec3(0.5f), glm::vec3(0.0f), false}};
+
+// Subdivides unevenly: root 0 to depth 2, root 1 to depth 1, one child of root 2 twice more, root
+// 3 and the wall left whole, so quadtrees of different depths meet within the floor.
+void refine(Forest& f) {
+  auto split_all = [&](std::uint32_t node, int depth, auto&& self) -> void {
+    if (depth == 0) return;
+    const std::uint32_t c = f.subdivide(node);
+    for (std::uint32_t k = 0; k < 4; ++k) self(c + k, depth - 1, self);
+  };
+  split_all(0, 2, split_all);
+  split_all(1, 1, split_all);
+  const std::uint32_t c = f.subdivide(2);
+  split_all(c + 1, 2, split_all);
+}
+
+double linear(const glm::vec3& p) { return 1.0 + 2.0 * p.x + 3.0 * p.y; }
+
+}  // namespace
+
+TEST_CASE("Reconstruction reproduces a linear field exactly, T-vertices and boundaries included",
+          "[reconstruction]") {
+  for (const std::uint32_t wall_material : {0u, 1u}) {
+    const auto faces = scene(wall_material);
+    Forest f(faces, materials);
+    refine(f);
+    f.for_each_leaf([&](std::uint32_t i) {
+      const bool wall = f.node(i).root == 4;
+      f.radiosity()[i] = glm::vec3(float(wall ? 100.0 : linear(f.node(i).centre)));
+    });
+    const hrad::VertexRadiosity<> r(f, faces);
+    hrad::Pcg32 rng(7);
+    double worst = 0.0;
+    for (std::uint32_t root = 0; root < 4; ++root) {
+      const auto& n = f.node(root);
+      for (int s = 0; s < 500; ++s) {
+        const float u = rng.uniform_float(), v = rng.uniform_float();
+        const glm::vec3 p = n.corner[0] + u * (n.corner[1] - n.corner[0]) + v * (n.corner[3] - n.corner[0]);
+        worst = std::max(worst, std::abs(double(r.at(root, p).x) - linear(p)) / linear(p));
+      }
+    }
+    WARN("linear field over 4 faces with T-vertices (wall material " << wall_material
+                                                                      << "): worst relative error "
+                                                                      << worst);
+    CHECK(worst < 1e-5);  // the wall (B = 100, across a 90-degree crease) never bleeds in
+  }
+}
+
+TEST_CASE("Reconstruction is continuous across T-vertices for any field", "[reconstruction]") {
+  const auto faces = scene(1);
+  Forest f(faces, materials);
+  refine(f);
+  hrad::Pcg32 rng(11);
+  f.for_each_leaf([&](std::uint32_t i) { f.radiosity()[i] = glm::vec3(rng.uniform_float()); });
+  const hrad::VertexRadiosity<> r(f, faces);
+  // Every point on the boundary of a floor leaf, interpolated by each floor leaf whose boundary
+  // holds it, gives one value.
+  std::vector<std::uint32_t> floor;
+  f.for_each_leaf([&](std::uint32_t i) {
+    if (f.node(i).root < 4) floor.push_back(i);
+  });
+  auto on_boundary = [&](const hrad::PatchNode& n, const glm::vec3& p) {
+    for (std::uint32_t k = 0; k < 4; ++k) {
+      const glm::vec3 a = n.corner[k], b = n.corner[(k + 1) % 4];
+      const glm::vec3 ab = b - a;
+      const float t = glm::dot(p - a, ab) / glm::dot(ab, ab);
+      if (t >= -1e-6f && t <= 1.0f + 1e-6f && glm::length(a + t * ab - p) < 1e-6f) return true;
+    }
+    return false;
+  };
+  double worst = 0.0;
+  std::size_t pairs = 0;
+  for (const std::uint32_t i : floor) {
+    const auto& n = f.node(i);
+    for (std::uint32_t k = 0; k < 4; ++k)
+      for (const float t : {0.0f, 0.25f, 0.5f, 0.75f}) {
+        const glm::vec3 p = n.corner[k] + t * (n.corner[(k + 1) % 4] - n.corner[k]);
+        const double here = r.value(i, p).x;
+        for (const std::uint32_t j : floor) {
+          if (j == i || !on_boundary(f.node(j), p)) continue;
+          worst = std::max(worst, std::abs(double(r.value(j, p).x) - here));
+          ++pairs;
+        }
+      }
+  }
+  WARN("continuity: " << pairs << " pairs of leaves sharing a boundary point; worst jump " << worst);
+  CHECK(pairs > 100);
+  CHECK(worst < 1e-6);
+}
+
+TEST_CASE("Reconstruction keeps a constant field constant", "[reconstruction]") {
+  const auto faces = scene(0);
+  Forest f(faces, materials);
+  refine(f);
+  f.for_each_leaf([&](std::uint32_t i) { f.radiosity()[i] = glm::vec3(0.7f, 0.2f, 0.1f); });
+  const hrad::VertexRadiosity<> r(f, faces);
+  double worst = 0.0;
+  f.for_each_leaf([&](std::uint32_t i) {
+    for (std::uint32_t k = 0; k < f.node(i).count; ++k)
+      worst = std::max(worst, double(glm::length(r.corner(i, k) - glm::vec3(0.7f, 0.2f, 0.1f))));
+    worst = std::max(worst, double(glm::length(r.value(i, f.node(i).centre) -
+                                               glm::vec3(0.7f, 0.2f, 0.1f))));
+  });
+  CHECK(worst < 1e-6);
+}
