@@ -15,7 +15,9 @@
 #include "hrad/embree/tbb_executor.hpp"
 #include "hrad/embree/visibility.hpp"
 #include "hrad/hierarchical.hpp"
+#include "hrad/embree/render.hpp"
 #include "hrad/openmesh/cornell_box.hpp"
+#include "hrad/reconstruction/vertex_radiosity.hpp"
 
 namespace {
 
@@ -68,6 +70,44 @@ TEST_CASE("Cornell box: classic gathering at a fine mesh agrees with hierarchica
   // The two bookkeepings of the power agree too.
   const auto eh = h.energy(), ec = c.energy();
   CHECK(std::abs(ec.absorbed.x - eh.absorbed.x) / eh.emitted.x < 0.01);
+
+  // Issue 5: their pictures from the scene's camera, smooth (reconstruction/vertex_radiosity.hpp)
+  // and constant, agree within a stated tolerance: the relative RMS difference of the pixels'
+  // mean of the channels, over the pixels that do not see the light (whose B is its E in both,
+  // and would make any difference look small).
+  for (const bool smooth : {true, false}) {
+    const hrad::VertexRadiosity<> sh(h.forest(), scene.faces()), sc(c.forest(), scene.faces());
+    auto image = [&](const auto& solver, const hrad::VertexRadiosity<>& r) {
+      auto radiance = [&](std::uint32_t face, glm::vec3 p, bool front) -> glm::vec3 {
+        if (!front) return glm::vec3(0.0f);
+        const std::uint32_t root = solver.root_of_face(face, false);
+        return smooth ? r.at(root, p) : solver.radiosity_at(root, p);
+      };
+      hrad::RenderOptions ro;
+      ro.width = 96;
+      ro.spp = 4;
+      return hrad::render(vis, scene.faces(), scene.cameras()[0], radiance, ro);
+    };
+    const hrad::Image ih = image(h, sh), ic = image(c, sc);
+    double num = 0.0, den = 0.0;
+    for (int y = 0; y < ih.height(); ++y)
+      for (int x = 0; x < ih.width(); ++x) {
+        const glm::vec3 a = ih.at(x, y), b = ic.at(x, y);
+        const double la = (a.x + a.y + a.z) / 3.0, lb = (b.x + b.y + b.z) / 3.0;
+        if (la > 5.0) continue;  // the light: B ≈ 40 W/m² against at most 1 on the walls
+        num += (la - lb) * (la - lb);
+        den += la * la;
+      }
+    const double rmse = std::sqrt(num / den);
+    WARN("Cornell box images, " << (smooth ? "smooth" : "constant")
+                                << " reconstruction: relative RMS difference, hierarchical (eps "
+                                   "1e-6) against classic (2192 elements) "
+                                << rmse);
+    // Measured 6.3 % smooth, 5.4 % constant: the classic mesh's 2192 even elements are coarse at
+    // the contact shadows, and its dark leaks at the blocks' bases (floor elements whose centre
+    // lies under a block) smear into their neighbours when smoothed.
+    CHECK(rmse < 0.08);
+  }
 }
 
 TEST_CASE("Hemisphere form factors by rays: rows of a closed box sum to 1, the furnace holds, and "
