@@ -66,7 +66,7 @@ TEST_CASE("Cornell box: classic gathering at a fine mesh agrees with hierarchica
   }
   WARN("hierarchical eps 1e-6: " << h.counts().leaves << " leaves; classic: " << c.size()
                                  << " elements, hemicube 128; worst surface difference " << worst);
-  CHECK(worst < 0.015);  // measured 0.73 % (the floor)
+  CHECK(worst < 0.015);  // measured 0.96 % with 2960 elements
   // The two bookkeepings of the power agree too.
   const auto eh = h.energy(), ec = c.energy();
   CHECK(std::abs(ec.absorbed.x - eh.absorbed.x) / eh.emitted.x < 0.01);
@@ -101,9 +101,9 @@ TEST_CASE("Cornell box: classic gathering at a fine mesh agrees with hierarchica
     const double rmse = std::sqrt(num / den);
     WARN("Cornell box images, " << (smooth ? "smooth" : "constant")
                                 << " reconstruction: relative RMS difference, hierarchical (eps "
-                                   "1e-6) against classic (2192 elements) "
-                                << rmse);
-    // Measured 6.3 % smooth, 5.4 % constant: the classic mesh's 2192 even elements are coarse at
+                                   "1e-6) against classic ("
+                                << c.size() << " elements) " << rmse);
+    // Measured 5.8 % smooth, 4.7 % constant: the classic mesh's 2960 even elements are coarse at
     // the contact shadows, and its dark leaks at the blocks' bases (floor elements whose centre
     // lies under a block) smear into their neighbours when smoothed.
     CHECK(rmse < 0.08);

@@ -51,10 +51,10 @@ TEST_CASE("Uniform meshing: about N elements of about the same size", "[classic]
     CHECK(mesh.size() == n);  // 6 · 4^d
     for (std::size_t k = 0; k < mesh.size(); ++k) CHECK(mesh.area(k) == Approx(6.0 / double(n)));
   }
-  // A target between two levels rounds in log scale: the face area over 1/200 of the total is
-  // 33.3 = 4^2.53, so each face gets depth 3, 64 elements.
+  // A target between two levels: every face to depth 2 (96), then faces one level deeper (+48
+  // each) while that brings the count nearer 200: 192.
   const hrad::ElementMesh<> mesh(faces, m, 200);
-  CHECK(mesh.size() == 384);
+  CHECK(mesh.size() == 192);
 }
 
 TEST_CASE("Classic furnace: B = E / (1 - rho sum F), the hemicube's row sums its delta sum",

@@ -15,24 +15,47 @@
 
 namespace hrad {
 
-/// Subdivides every root of `forest` (whose roots must still be leaves) to the depth d that puts
-/// its leaf area A_root / 4^d nearest, in log scale, to total_area / `target`. Returns the leaves,
-/// in for_each_leaf order. A root smaller than the target area stays one element, so the count
-/// is about `target`, not exactly.
+/// Subdivides every root of `forest` (whose roots must still be leaves) so that its leaves are of
+/// about one size and number about `target` in all: each root first to the depth whose leaf area
+/// is at most total_area / target's four times over (⌊log₄(A_root / a)⌋), then, while it brings
+/// the count nearer the target, the root with the largest leaves one level deeper (ties to the
+/// lower root). Leaf areas then differ by a factor of 4 at most between roots of equal area.
+/// Returns the leaves, in for_each_leaf order.
 template <class Traits>
 std::vector<std::uint32_t> mesh_uniformly(PatchForest<Traits>& forest, std::size_t target) {
   HRAD_CHECK_GT(target, 0u);
   const double element_area = forest.total_area() / double(target);
   const auto roots = static_cast<std::uint32_t>(forest.roots().size());
+  constexpr int max_depth = PatchForest<Traits>::max_depth;
+  std::vector<int> depth(roots, 0);
+  double count = 0.0;
   for (std::uint32_t r = 0; r < roots; ++r) {
-    const std::uint32_t root = forest.root_node(r);
-    HRAD_CHECK_MSG(forest.node(root).is_leaf(), "mesh_uniformly needs an unrefined forest");
-    const double ratio = double(forest.node(root).area) / element_area;
-    const int depth = ratio > 1.0 ? std::min(PatchForest<Traits>::max_depth,
-                                             int(std::lround(std::log(ratio) / std::log(4.0))))
-                                  : 0;
-    std::vector<std::uint32_t> level = {root}, next;
-    for (int d = 0; d < depth; ++d) {
+    HRAD_CHECK_MSG(forest.node(forest.root_node(r)).is_leaf(),
+                   "mesh_uniformly needs an unrefined forest");
+    const double ratio = double(forest.node(forest.root_node(r)).area) / element_area;
+    depth[r] = ratio > 1.0 ? std::min(max_depth, int(std::floor(std::log(ratio) / std::log(4.0))))
+                           : 0;
+    count += std::pow(4.0, depth[r]);
+  }
+  for (;;) {
+    std::uint32_t best = roots;
+    double largest = 0.0;
+    for (std::uint32_t r = 0; r < roots; ++r) {
+      const double leaf = double(forest.node(forest.root_node(r)).area) / std::pow(4.0, depth[r]);
+      if (depth[r] < max_depth && leaf > largest) {
+        largest = leaf;
+        best = r;
+      }
+    }
+    if (best == roots) break;
+    const double more = count + 3.0 * std::pow(4.0, depth[best]);
+    if (!(std::abs(more - double(target)) < std::abs(count - double(target)))) break;
+    count = more;
+    ++depth[best];
+  }
+  for (std::uint32_t r = 0; r < roots; ++r) {
+    std::vector<std::uint32_t> level = {forest.root_node(r)}, next;
+    for (int d = 0; d < depth[r]; ++d) {
       next.clear();
       for (const std::uint32_t i : level) {
         const std::uint32_t first = forest.subdivide(i);
