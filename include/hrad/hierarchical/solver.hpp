@@ -411,6 +411,9 @@ class HierarchicalSolver {
   // a sweep refines none: the result is a fixed point, and refining again without new radiosities
   // changes nothing. Returns whether any link was refined.
   bool refine_all() {
+    // The links as the last round left them: sorted by receiver, offsets_ indexing them.
+    bool sorted = !links_.empty() && offsets_.size() == forest_.nodes().size() + 1 &&
+                  offsets_.back() == links_.size();
     std::vector<Link> pending = std::move(links_), done;
     links_.clear();
     bool changed = false;
@@ -448,8 +451,18 @@ class HierarchicalSolver {
       kept.resize(forest_.nodes().size());
       kept_count.resize(forest_.nodes().size(), 0);
       revisit.resize(forest_.nodes().size(), 0);
-      // (Added to `kept` now, and taken out again below for the links that do not stay.)
-      for (const Link& l : pending) add(kept[l.receiver], weighted_deviation(l));
+      // (Added to `kept` now, and taken out again below for the links that do not stay.) A
+      // round's first pass holds the last round's links, still sorted by receiver with their
+      // offsets: each receiver's sum is then made on its own, in parallel, in the same order.
+      if (sorted) {
+        exec_.for_each(offsets_.size() - 1, [&](std::size_t r) {
+          for (std::uint32_t k = offsets_[r]; k < offsets_[r + 1]; ++k)
+            add(kept[r], weighted_deviation(pending[k]));
+        });
+        sorted = false;
+      } else {
+        for (const Link& l : pending) add(kept[l.receiver], weighted_deviation(l));
+      }
       std::vector<Refine> decision(pending.size());
       exec_.for_each(pending.size(), [&](std::size_t i) {
         const Link& l = pending[i];
