@@ -35,6 +35,10 @@ if(HRAD_WITH_OPENMESH AND HRAD_WITH_EMBREE)
     PASS_REGULAR_EXPRESSION "converged after [0-9]+ iterations")
   hrad_add_example(04_custom_oracle LIBS hrad::embree hrad::openmesh)
   add_test(NAME "example: 04_custom_oracle" COMMAND 04_custom_oracle)
+  hrad_add_example(05_classic_vs_hierarchical LIBS hrad::embree hrad::openmesh)
+  add_test(NAME "example: 05_classic_vs_hierarchical" COMMAND 05_classic_vs_hierarchical)
+  set_tests_properties("example: 05_classic_vs_hierarchical" PROPERTIES
+    PASS_REGULAR_EXPRESSION "floor mean B differs by [0-9.]+ %")
 endif()
 
 # The command line, `hrad solve SCENE ...` (DESIGN.md).
