@@ -9,7 +9,6 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -18,6 +17,8 @@
 #include <hrad/core.hpp>
 #include <hrad/embree.hpp>
 #include <hrad/openmesh.hpp>
+
+#include "bench_options.hpp"
 
 namespace {
 
@@ -58,18 +59,10 @@ double slope(const std::vector<double>& x, const std::vector<double>& y) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  bool quick = false;
-  std::string out = HRAD_BENCH_RESULTS_DIR "/classic_cornell.csv";
-  for (int i = 1; i < argc; ++i) {
-    if (std::strcmp(argv[i], "--quick") == 0) {
-      quick = true;
-    } else if (std::strcmp(argv[i], "--out") == 0 && i + 1 < argc) {
-      out = argv[++i];
-    } else {
-      std::fprintf(stderr, "usage: %s [--quick] [--out FILE]\n", argv[0]);
-      return 2;
-    }
-  }
+  const bench::Options options = bench::parse_options(argc, argv, HRAD_BENCH_RESULTS_DIR "/classic_cornell.csv");
+  if (!options.ok) return 2;
+  const bool quick = options.quick;
+  const std::string& out = options.out;
   const hrad::Scene scene = hrad::cornell_box();
   const hrad::Visibility vis(scene.faces());
   const std::vector<hrad::Material> relit = doubled(scene);

@@ -8,7 +8,6 @@
 
 #include <cstdio>
 #include <cstdlib>
-#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -18,6 +17,8 @@
 #include <hrad/core.hpp>
 #include <hrad/embree.hpp>
 #include <hrad/openmesh.hpp>
+
+#include "bench_options.hpp"
 
 namespace {
 
@@ -42,18 +43,10 @@ Row run(const hrad::Scene& scene, const hrad::Visibility& vis, double eps, int t
 }  // namespace
 
 int main(int argc, char** argv) {
-  bool quick = false;
-  std::string out = HRAD_BENCH_RESULTS_DIR "/hierarchical_cornell.csv";
-  for (int i = 1; i < argc; ++i) {
-    if (std::strcmp(argv[i], "--quick") == 0) {
-      quick = true;
-    } else if (std::strcmp(argv[i], "--out") == 0 && i + 1 < argc) {
-      out = argv[++i];
-    } else {
-      std::fprintf(stderr, "usage: %s [--quick] [--out FILE]\n", argv[0]);
-      return 2;
-    }
-  }
+  const bench::Options options = bench::parse_options(argc, argv, HRAD_BENCH_RESULTS_DIR "/hierarchical_cornell.csv");
+  if (!options.ok) return 2;
+  const bool quick = options.quick;
+  const std::string& out = options.out;
   const int cores = int(std::thread::hardware_concurrency());
   std::printf("machine: %d hardware threads; Cornell box, BF-oracle, point-to-polygon, Embree\n", cores);
 

@@ -226,6 +226,7 @@ int run_classic(const Options& o, const hrad::Scene& scene, double load_time) {
       {"elements", std::to_string(o.elements)},
       {"hemicube", std::to_string(o.hemicube)},
       {"hemisphere_rays", std::to_string(o.hemisphere_rays)},
+      {"max_memory_mb", std::to_string(o.max_memory_mb)},
       {"max_iterations", std::to_string(o.max_iterations)}};
   if (o.method == "classic") {
     hrad::GatheringOptions go;
@@ -254,17 +255,21 @@ int run_classic(const Options& o, const hrad::Scene& scene, double load_time) {
     const hrad::SolveResult result =
         solver.solve([&](const hrad::SolveProgress& p) { return bar(p); });
     bar.done();
-    auto all = options;
-    all["max_memory_mb"] = std::to_string(o.max_memory_mb);
-    return finish(o, scene, vis, solver, result, load_time, seconds_since(t_start), all);
+    return finish(o, scene, vis, solver, result, load_time, seconds_since(t_start), options);
   }
   hrad::ProgressiveOptions po;
   po.elements = o.elements;
   po.hemicube.resolution = o.hemicube;
   po.tolerance = o.tolerance;
+  po.max_bytes = std::size_t(o.max_memory_mb * 1e6);
   if (o.max_iterations_given) po.max_shots = o.max_iterations;  // else ProgressiveOptions' default
-
-  hrad::ProgressiveSolver<> solver(scene.faces(), scene.materials(), po);
+  std::unique_ptr<hrad::ProgressiveSolver<>> made;
+  try {
+    made = std::make_unique<hrad::ProgressiveSolver<>>(scene.faces(), scene.materials(), po);
+  } catch (const hrad::Error& e) {
+    throw hrad::Error(o.scene + ": " + e.what());
+  }
+  hrad::ProgressiveSolver<>& solver = *made;
   if (o.hemisphere_rays > 0)
     solver.set_form_factor_rows(hrad::HemisphereFactors(vis, scene.faces(), o.hemisphere_rays));
   if (!o.quiet) std::fprintf(stderr, "progressive: %zu elements\n", solver.size());
@@ -307,7 +312,8 @@ int main(int argc, char** argv) {
                     "classic and progressive: form factors by this many rays per element "
                     "instead of the hemicube");
   solve->add_option("--max-memory", o.max_memory_mb,
-                    "classic: largest form-factor matrix allowed, in MB")
+                    "classic: largest form-factor matrix allowed, in MB; progressive: most the "
+                    "elements may take")
       ->capture_default_str();
   solve->add_option("--min-area", o.min_area, "smallest element, relative to the scene's area")
       ->capture_default_str();

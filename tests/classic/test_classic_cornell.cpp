@@ -3,13 +3,12 @@
 // discretisation errors (which differ: constant elements of equal size against refined ones,
 // hemicube factors with z-buffer visibility against contour integrals with shadow rays).
 #include <algorithm>
-#include <array>
 #include <cmath>
-#include <numbers>
 #include <vector>
 
 #include <catch2/catch.hpp>
 
+#include "classic_test.hpp"
 #include "hrad/classic.hpp"
 #include "hrad/embree/hemisphere_factors.hpp"
 #include "hrad/embree/tbb_executor.hpp"
@@ -113,21 +112,9 @@ TEST_CASE("Cornell box: classic gathering at a fine mesh agrees with hierarchica
 TEST_CASE("Hemisphere form factors by rays: rows of a closed box sum to 1, the furnace holds, and "
           "they agree with the hemicube's",
           "[classic][hemisphere]") {
-  // The unit box, normals into it (as in test_gathering.cpp).
-  using glm::vec3;
-  const std::array<std::array<vec3, 4>, 6> q = {{
-      {{{0, 0, 1}, {1, 0, 1}, {1, 0, 0}, {0, 0, 0}}},
-      {{{1, 1, 0}, {1, 1, 1}, {0, 1, 1}, {0, 1, 0}}},
-      {{{0, 1, 0}, {0, 1, 1}, {0, 0, 1}, {0, 0, 0}}},
-      {{{1, 0, 1}, {1, 1, 1}, {1, 1, 0}, {1, 0, 0}}},
-      {{{1, 0, 0}, {1, 1, 0}, {0, 1, 0}, {0, 0, 0}}},
-      {{{0, 1, 1}, {1, 1, 1}, {1, 0, 1}, {0, 0, 1}}},
-  }};
-  std::vector<hrad::InputFace> faces;
-  for (const auto& c : q) faces.push_back(hrad::make_input_face({c[0], c[1], c[2], c[3]}, 0));
+  const std::vector<hrad::InputFace> faces = classic_test::box({0, 0, 0, 0, 0, 0});
   const float rho = 0.9f;
-  const std::vector<hrad::Material> m = {
-      {"white", glm::vec3(rho), glm::vec3(1.0f / std::numbers::pi_v<float>), false}};
+  const std::vector<hrad::Material> m = {classic_test::grey(rho, 1.0f)};
   const hrad::Visibility vis(faces);
   const hrad::HemisphereFactors rays(vis, faces, 4096);
   hrad::GatheringOptions o;

@@ -3,44 +3,19 @@
 // the 6-patch cube (case 5), progressive refinement against gathering, a lighting change that
 // keeps the form factors, and the memory limit. The scenes are built from InputFaces (core only).
 #include <algorithm>
-#include <array>
 #include <cmath>
-#include <numbers>
+#include <limits>
 #include <string>
 #include <vector>
 
 #include <catch2/catch.hpp>
 #include <glm/vec3.hpp>
 
+#include "classic_test.hpp"
 #include "hrad/classic.hpp"
 
-namespace {
-
-constexpr float kPi = std::numbers::pi_v<float>;
-
-hrad::Material grey(float rho, float e = 0.0f) {
-  return {"grey", glm::vec3(rho), glm::vec3(e / kPi), false};
-}
-
-// The unit box, normals into it; face f gets material face_material[f]: floor (y = 0), ceiling,
-// x = 0, x = 1, z = 0, z = 1.
-std::vector<hrad::InputFace> box(const std::array<std::uint32_t, 6>& face_material) {
-  using glm::vec3;
-  const std::array<std::array<vec3, 4>, 6> q = {{
-      {{{0, 0, 1}, {1, 0, 1}, {1, 0, 0}, {0, 0, 0}}},
-      {{{1, 1, 0}, {1, 1, 1}, {0, 1, 1}, {0, 1, 0}}},
-      {{{0, 1, 0}, {0, 1, 1}, {0, 0, 1}, {0, 0, 0}}},
-      {{{1, 0, 1}, {1, 1, 1}, {1, 1, 0}, {1, 0, 0}}},
-      {{{1, 0, 0}, {1, 1, 0}, {0, 1, 0}, {0, 0, 0}}},
-      {{{0, 1, 1}, {1, 1, 1}, {1, 0, 1}, {0, 0, 1}}},
-  }};
-  std::vector<hrad::InputFace> faces;
-  for (std::size_t f = 0; f < 6; ++f)
-    faces.push_back(hrad::make_input_face({q[f][0], q[f][1], q[f][2], q[f][3]}, face_material[f]));
-  return faces;
-}
-
-}  // namespace
+using classic_test::box;
+using classic_test::grey;
 
 TEST_CASE("Uniform meshing: about N elements of about the same size", "[classic][mesh]") {
   const auto faces = box({0, 0, 0, 0, 0, 0});
@@ -264,7 +239,7 @@ TEST_CASE("A lighting change reuses the classic form factors", "[classic][gather
   CHECK(worst < 1e-5);
 }
 
-TEST_CASE("The classic solver refuses a matrix larger than its memory limit",
+TEST_CASE("The classic solvers refuse an N larger than their memory limits",
           "[classic][gathering]") {
   const auto faces = box({0, 0, 0, 0, 0, 0});
   const std::vector<hrad::Material> m = {grey(0.5f, 1.0f)};
@@ -282,4 +257,17 @@ TEST_CASE("The classic solver refuses a matrix larger than its memory limit",
     CHECK(what.find("1073.7") != std::string::npos);
   }
   CHECK(hrad::form_factor_matrix_bytes(1000) == 4000000u);
+  CHECK(hrad::form_factor_matrix_bytes(std::size_t(1) << 37) ==
+        std::numeric_limits<std::size_t>::max());  // 2^76 bytes: saturates, does not wrap
+  // An absurd N is refused from the plan, before the mesh is made (it would need 10^11 nodes).
+  o.elements = std::size_t(1) << 37;
+  CHECK_THROWS_WITH(hrad::GatheringSolver<>(faces, m, o),
+                    Catch::Contains("need a form-factor matrix of"));
+  hrad::ProgressiveOptions p;
+  p.elements = std::size_t(1) << 37;
+  CHECK_THROWS_WITH(hrad::ProgressiveSolver<>(faces, m, p),
+                    Catch::Contains("progressive solver: ") && Catch::Contains("elements need about"));
+  // The plan is the mesh: its count is what meshing gives.
+  const hrad::PatchForest<> f(faces, m);
+  CHECK(hrad::plan_uniform_mesh(f, 200).elements == hrad::ElementMesh<>(faces, m, 200).size());
 }

@@ -28,10 +28,14 @@ class ElementMesh {
   using Accum = typename ColorTraits<Color>::Accum;
 
   /// About `elements` leaves of equal size over the faces (both sides of a double-sided face).
+  /// `check`, when given, is called with the planned element count before anything is
+  /// subdivided, and may throw to refuse it (a count whose storage would not fit).
   ElementMesh(std::span<const InputFace> faces, std::span<const Material> materials,
-              std::size_t elements)
+              std::size_t elements, const std::function<void(std::size_t)>& check = {})
       : forest_(faces, materials) {
-    leaves_ = mesh_uniformly(forest_, elements);
+    const UniformMeshPlan plan = plan_uniform_mesh(forest_, elements);
+    if (check) check(plan.elements);
+    leaves_ = mesh_uniformly(forest_, plan);
     polygons_.reserve(leaves_.size());
     element_of_.assign(forest_.nodes().size(), none);
     for (std::uint32_t k = 0; k < leaves_.size(); ++k) element_of_[leaves_[k]] = k;
@@ -46,6 +50,11 @@ class ElementMesh {
   }
 
   std::size_t size() const { return leaves_.size(); }
+  /// About what one element costs: its node and its parents' share (a third more), its colours
+  /// in the forest, its polygon and index, and a solver's three colour vectors.
+  static constexpr std::size_t bytes_per_element =
+      (sizeof(PatchNode) + 3 * sizeof(Color)) * 4 / 3 + sizeof(HemicubeElement) +
+      2 * sizeof(std::uint32_t) + 3 * sizeof(Color);
   const PatchForest<Traits>& forest() const { return forest_; }
   PatchForest<Traits>& forest() { return forest_; }
   /// Element k is leaf leaves()[k] of the forest.

@@ -13,6 +13,7 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <limits>
 #include <span>
 #include <sstream>
 #include <utility>
@@ -50,8 +51,12 @@ struct GatheringOptions {
   std::size_t max_matrix_bytes = std::size_t(4) << 30;
 };
 
-/// Bytes of the dense float form-factor matrix of n elements.
-inline std::size_t form_factor_matrix_bytes(std::size_t n) { return n * n * sizeof(float); }
+/// Bytes of the dense float form-factor matrix of n elements (the largest size_t when that does
+/// not fit in one).
+inline std::size_t form_factor_matrix_bytes(std::size_t n) {
+  const double bytes = double(n) * double(n) * double(sizeof(float));
+  return bytes < 0x1p63 ? n * n * sizeof(float) : std::numeric_limits<std::size_t>::max();
+}
 
 struct ClassicCounts {
   std::size_t roots = 0, elements = 0, hemicubes = 0;
@@ -65,25 +70,16 @@ class GatheringSolver {
   using Color = typename Traits::Color;
   using Accum = typename ColorTraits<Color>::Accum;
 
-  /// Meshes the scene; throws Error when the matrix of the resulting N would exceed
-  /// options.max_matrix_bytes (the message gives N, the size and the limit).
+  /// Meshes the scene; throws Error, before anything large is allocated, when the matrix of the
+  /// planned N would exceed options.max_matrix_bytes (the message gives N, the size and the limit).
   GatheringSolver(std::span<const InputFace> faces, std::span<const Material> materials,
                   GatheringOptions options = {}, Exec exec = {})
       : faces_(faces),
-        mesh_(faces, materials, options.elements),
+        mesh_(faces, materials, options.elements,
+              [&](std::size_t n) { check_matrix(n, options.max_matrix_bytes); }),
         options_(options),
         hemicube_(options.hemicube),
-        exec_(std::move(exec)) {
-    const std::size_t n = mesh_.size();
-    if (form_factor_matrix_bytes(n) > options_.max_matrix_bytes) {
-      std::ostringstream m;
-      m << "classic solver: " << n << " elements need a form-factor matrix of "
-        << double(form_factor_matrix_bytes(n)) / 1e6 << " MB (N² floats), more than the limit of "
-        << double(options_.max_matrix_bytes) / 1e6 << " MB; ask for fewer elements or allow more "
-        << "memory";
-      throw Error(m.str());
-    }
-  }
+        exec_(std::move(exec)) {}
 
   std::size_t size() const { return mesh_.size(); }
   const ElementMesh<Traits>& mesh() const { return mesh_; }
@@ -201,6 +197,16 @@ class GatheringSolver {
   Energy energy() const { return forest().energy(); }
 
  private:
+  static void check_matrix(std::size_t n, std::size_t limit) {
+    if (form_factor_matrix_bytes(n) <= limit) return;
+    std::ostringstream m;
+    m << "classic solver: " << n << " elements need a form-factor matrix of "
+      << double(n) * double(n) * double(sizeof(float)) / 1e6
+      << " MB (N² floats), more than the limit of "
+      << double(limit) / 1e6 << " MB; ask for fewer elements or allow more memory";
+    throw Error(m.str());
+  }
+
   Color gather(std::size_t i) const {
     const std::size_t n = mesh_.size();
     const float* row = f_.data() + i * n;

@@ -18,12 +18,14 @@
 #include <cstdint>
 #include <functional>
 #include <span>
+#include <sstream>
 #include <vector>
 
 #include "hrad/classic/element_mesh.hpp"
 #include "hrad/classic/gathering.hpp"
 #include "hrad/classic/hemicube.hpp"
 #include "hrad/core/color.hpp"
+#include "hrad/core/error.hpp"
 #include "hrad/core/solve_status.hpp"
 #include "hrad/core/traits.hpp"
 
@@ -35,6 +37,9 @@ struct ProgressiveOptions {
   /// Converged when the unshot power (largest channel) is below this share of the emitted.
   double tolerance = 1e-4;
   int max_shots = 1000000;
+  /// The most the elements may take, in bytes (ElementMesh::bytes_per_element each): a larger
+  /// N is refused with an Error before anything large is allocated.
+  std::size_t max_bytes = std::size_t(4) << 30;
 };
 
 /// What a shot callback is told; it returns false to stop.
@@ -53,7 +58,10 @@ class ProgressiveSolver {
 
   ProgressiveSolver(std::span<const InputFace> faces, std::span<const Material> materials,
                     ProgressiveOptions options = {})
-      : faces_(faces), mesh_(faces, materials, options.elements), options_(options),
+      : faces_(faces),
+        mesh_(faces, materials, options.elements,
+              [&](std::size_t n) { check_memory(n, options.max_bytes); }),
+        options_(options),
         hemicube_(options.hemicube) {
     reset();
   }
@@ -180,6 +188,16 @@ class ProgressiveSolver {
     }
     shots_ = 0;
     mesh_.store(b_, h_);
+  }
+
+  static void check_memory(std::size_t n, std::size_t limit) {
+    const double bytes = double(n) * double(ElementMesh<Traits>::bytes_per_element);
+    if (bytes <= double(limit)) return;
+    std::ostringstream m;
+    m << "progressive solver: " << n << " elements need about " << bytes / 1e6
+      << " MB, more than the limit of " << double(limit) / 1e6
+      << " MB; ask for fewer elements or allow more memory";
+    throw Error(m.str());
   }
 
   double unshot_share() const {

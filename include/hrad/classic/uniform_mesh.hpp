@@ -15,23 +15,31 @@
 
 namespace hrad {
 
-/// Subdivides every root of `forest` (whose roots must still be leaves) so that its leaves are of
-/// about one size and number about `target` in all: each root first to the depth whose leaf area
-/// is at most total_area / target's four times over (⌊log₄(A_root / a)⌋), then, while it brings
-/// the count nearer the target, the root with the largest leaves one level deeper (ties to the
-/// lower root). Leaf areas then differ by a factor of 4 at most between roots of equal area.
-/// Returns the leaves, in for_each_leaf order.
+/// The depth mesh_uniformly gives each root of a forest, and the element count they make: known
+/// before anything is subdivided, so a caller can refuse a count that would not fit.
+struct UniformMeshPlan {
+  std::vector<int> depth;  ///< per root
+  std::size_t elements = 0;
+};
+
+/// Plans a uniform mesh of about `target` elements of about one size: each root first to the
+/// depth whose leaf area is at most total_area / target's four times over (⌊log₄(A_root / a)⌋),
+/// then, while it brings the count nearer the target, the root with the largest leaves one level
+/// deeper (ties to the lower root). Leaf areas then differ by a factor of 4 at most between roots
+/// of equal area.
 template <class Traits>
-std::vector<std::uint32_t> mesh_uniformly(PatchForest<Traits>& forest, std::size_t target) {
+UniformMeshPlan plan_uniform_mesh(const PatchForest<Traits>& forest, std::size_t target) {
   HRAD_CHECK_GT(target, 0u);
   const double element_area = forest.total_area() / double(target);
   const auto roots = static_cast<std::uint32_t>(forest.roots().size());
   constexpr int max_depth = PatchForest<Traits>::max_depth;
-  std::vector<int> depth(roots, 0);
+  UniformMeshPlan plan;
+  plan.depth.assign(roots, 0);
+  std::vector<int>& depth = plan.depth;
   double count = 0.0;
   for (std::uint32_t r = 0; r < roots; ++r) {
     HRAD_CHECK_MSG(forest.node(forest.root_node(r)).is_leaf(),
-                   "mesh_uniformly needs an unrefined forest");
+                   "a uniform mesh needs an unrefined forest");
     const double ratio = double(forest.node(forest.root_node(r)).area) / element_area;
     depth[r] = ratio > 1.0 ? std::min(max_depth, int(std::floor(std::log(ratio) / std::log(4.0))))
                            : 0;
@@ -53,9 +61,19 @@ std::vector<std::uint32_t> mesh_uniformly(PatchForest<Traits>& forest, std::size
     count = more;
     ++depth[best];
   }
-  for (std::uint32_t r = 0; r < roots; ++r) {
+  plan.elements = static_cast<std::size_t>(count);
+  return plan;
+}
+
+/// Subdivides every root of `forest` (still unrefined) as `plan` says. Returns the leaves, in
+/// for_each_leaf order.
+template <class Traits>
+std::vector<std::uint32_t> mesh_uniformly(PatchForest<Traits>& forest,
+                                          const UniformMeshPlan& plan) {
+  HRAD_CHECK_EQ(plan.depth.size(), forest.roots().size());
+  for (std::uint32_t r = 0; r < plan.depth.size(); ++r) {
     std::vector<std::uint32_t> level = {forest.root_node(r)}, next;
-    for (int d = 0; d < depth[r]; ++d) {
+    for (int d = 0; d < plan.depth[r]; ++d) {
       next.clear();
       for (const std::uint32_t i : level) {
         const std::uint32_t first = forest.subdivide(i);
@@ -68,6 +86,12 @@ std::vector<std::uint32_t> mesh_uniformly(PatchForest<Traits>& forest, std::size
   leaves.reserve(forest.leaf_count());
   forest.for_each_leaf([&](std::uint32_t i) { leaves.push_back(i); });
   return leaves;
+}
+
+/// plan_uniform_mesh, then mesh_uniformly: about `target` elements of about one size.
+template <class Traits>
+std::vector<std::uint32_t> mesh_uniformly(PatchForest<Traits>& forest, std::size_t target) {
+  return mesh_uniformly(forest, plan_uniform_mesh(forest, target));
 }
 
 }  // namespace hrad
