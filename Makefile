@@ -1,7 +1,8 @@
 # The README's two commands, and the few others a developer wants.
 #   make demo   install what is missing, build (release), solve the built-in Cornell box and write
 #               out/cornell.exr, out/cornell.png and out/cornell.json
-#   make test   install what is missing, build, run every test through CTest
+#   make test   install what is missing (and the glTF validator the tests run), build, run every
+#               test through CTest
 #   make bench  build and run the benchmarks (figures printed and saved, never asserted)
 # Everything is built under build/ by the CMake presets of CMakePresets.json.
 
@@ -27,7 +28,9 @@ demo: build
 	$(BUILD)/examples/hrad solve cornell --render out/cornell.exr --render out/cornell.png \
 	    --stats out/cornell.json
 
+# The glTF export tests run the Khronos validator, which cmake/test-tools.sh installs (npm).
 test: build
+	@bash cmake/test-tools.sh build/tools
 	ctest --preset $(PRESET) -j $(JOBS)
 
 # Speed lives here, never in the tests: each benchmark prints its table and saves it under

@@ -95,7 +95,10 @@ if(TARGET hrad_cli)
       "--method progressive --elements 1000000000000|cornell: progressive solver: [0-9]+ elements need about"
       "--render /no/such/dir/x.png|directory '/no/such/dir' does not exist"
       "--render out.jpg|writes .exr or .png"
-      "--camera 3 --render x.png|the scene has 1 cameras")
+      "--camera 3 --render x.png|the scene has 1 cameras"
+      "--export out.obj|--export writes .gltf or .glb"
+      "--export /no/such/dir/x.glb|directory '/no/such/dir' does not exist"
+      "--exposure -1 --export x.glb|--exposure must be a positive number")
   foreach(case IN LISTS _bad_options)
     string(REGEX MATCH "^([^|]*)\\|(.*)$" _ "${case}")
     set(label "${CMAKE_MATCH_1}")
@@ -108,4 +111,38 @@ if(TARGET hrad_cli)
   add_test(NAME "hrad solve refuses a missing scene file"
            COMMAND ${CMAKE_COMMAND} "-DCOMMAND=$<TARGET_FILE:hrad_cli>;solve;missing.glb"
                    "-DEXPECT=missing.glb: no such file" -P ${PROJECT_SOURCE_DIR}/tests/expect_failure.cmake)
+
+  # The glTF export, checked by the Khronos glTF Validator (cmake/test-tools.sh installs it; make
+  # test runs that first). Without Node.js or the validator these tests fail, saying so: a check
+  # that is silently skipped cannot fail.
+  set(HRAD_TEST_TOOLS_DIR "${PROJECT_SOURCE_DIR}/build/tools/node_modules" CACHE PATH
+      "node_modules with gltf-validator (cmake/test-tools.sh DIR installs it in DIR/node_modules)")
+  find_program(HRAD_NODE node)
+  set(_exports ${CMAKE_CURRENT_BINARY_DIR}/cornell_export.glb
+               ${CMAKE_CURRENT_BINARY_DIR}/cornell_export.gltf)
+  add_test(NAME "hrad solve cornell --export .glb"
+           COMMAND hrad_cli solve cornell --quiet
+                   --export ${CMAKE_CURRENT_BINARY_DIR}/cornell_export.glb)
+  add_test(NAME "hrad solve cornell --export .gltf, constant"
+           COMMAND hrad_cli solve cornell --quiet --eps 1e-4 --reconstruction constant
+                   --export ${CMAKE_CURRENT_BINARY_DIR}/cornell_export.gltf)
+  set_tests_properties("hrad solve cornell --export .glb"
+                       "hrad solve cornell --export .gltf, constant"
+                       PROPERTIES FIXTURES_SETUP cornell_export)
+  if(HRAD_NODE)
+    add_test(NAME "gltf-validator: the Cornell box exports have no errors or warnings"
+             COMMAND ${HRAD_NODE} ${PROJECT_SOURCE_DIR}/tests/tools/validate_gltf.mjs
+                     ${HRAD_TEST_TOOLS_DIR} ${_exports})
+    set_tests_properties("gltf-validator: the Cornell box exports have no errors or warnings"
+                         PROPERTIES FIXTURES_REQUIRED cornell_export)
+    # The validator, and our reading of its report, must be able to fail.
+    add_test(NAME "gltf-validator rejects a broken file"
+             COMMAND ${HRAD_NODE} ${PROJECT_SOURCE_DIR}/tests/tools/validate_gltf.mjs
+                     ${HRAD_TEST_TOOLS_DIR} ${PROJECT_SOURCE_DIR}/tests/tools/broken.gltf)
+    set_tests_properties("gltf-validator rejects a broken file" PROPERTIES
+      PASS_REGULAR_EXPRESSION "3 errors, 0 warnings.*ACCESSOR_NON_CLAMPED")
+  else()
+    add_test(NAME "gltf-validator: Node.js not found (run cmake/test-tools.sh)"
+             COMMAND ${CMAKE_COMMAND} -E false)
+  endif()
 endif()

@@ -61,6 +61,8 @@ struct Options {
   int width = 512, height = 0, spp = 16;
   int camera = 0;
   std::string stats;
+  std::string export_path;
+  float exposure = 0.0f;  // 0: automatic
   int threads = 0;
   bool quiet = false;
 };
@@ -115,6 +117,11 @@ int finish(const Options& o, const hrad::Scene& scene, const hrad::Visibility& v
            const Solver& solver, const hrad::SolveResult& result, double load_time,
            double solve_total, std::map<std::string, std::string> options) {
   const auto t_render = clock_type::now();
+  // Smooth (corner radiosities interpolated over each leaf) or constant (each leaf flat).
+  std::unique_ptr<hrad::VertexRadiosity<>> smooth;
+  if (o.reconstruction == "smooth" && (!o.render.empty() || !o.export_path.empty()))
+    smooth = std::make_unique<hrad::VertexRadiosity<>>(solver.forest(), scene.faces(),
+                                                       hrad::ReconstructionOptions{o.crease});
   if (!o.render.empty()) {
     const hrad::Camera& cam = scene.cameras()[std::size_t(o.camera)];
     hrad::RenderOptions ro;
@@ -122,13 +129,7 @@ int finish(const Options& o, const hrad::Scene& scene, const hrad::Visibility& v
     ro.height = o.height;
     ro.spp = o.spp;
     const float inv_pi = 1.0f / std::numbers::pi_v<float>;
-    // Images store radiance B/π: smooth (corner radiosities interpolated over each leaf) or
-    // constant (each pixel shows the leaf it hits). The back of a one-sided face neither emits
-    // nor reflects: black.
-    std::unique_ptr<hrad::VertexRadiosity<>> smooth;
-    if (o.reconstruction == "smooth")
-      smooth = std::make_unique<hrad::VertexRadiosity<>>(solver.forest(), scene.faces(),
-                                                         hrad::ReconstructionOptions{o.crease});
+    // Images store radiance B/π. The back of a one-sided face neither emits nor reflects: black.
     auto radiance = [&](std::uint32_t face, glm::vec3 p, bool front) -> glm::vec3 {
       const hrad::Material& m = scene.materials()[scene.faces()[face].material];
       if (!front && !m.double_sided) return glm::vec3(0.0f);
@@ -143,6 +144,18 @@ int finish(const Options& o, const hrad::Scene& scene, const hrad::Visibility& v
         hrad::write_png(image, path);
       if (!o.quiet) std::fprintf(stderr, "wrote %s\n", path.c_str());
     }
+  }
+  if (!o.export_path.empty()) {
+    hrad::GltfExportOptions eo;
+    if (o.exposure > 0.0f) eo.exposure = o.exposure;
+    const auto& forest = solver.forest();
+    auto corner = [&](std::uint32_t leaf, std::uint32_t k) {
+      return smooth ? smooth->corner(leaf, k) : forest.radiosity()[leaf];
+    };
+    const hrad::GltfExportReport r = hrad::export_gltf(scene, forest, corner, o.export_path, eo);
+    if (!o.quiet)
+      std::fprintf(stderr, "wrote %s: %zu triangles, %zu vertices, exposure %.4g\n",
+                   o.export_path.c_str(), r.triangles, r.vertices, double(r.exposure));
   }
   const double render_time = seconds_since(t_render);
 
@@ -161,6 +174,8 @@ int finish(const Options& o, const hrad::Scene& scene, const hrad::Visibility& v
                   {"height", std::to_string(o.height)},
                   {"spp", std::to_string(o.spp)},
                   {"camera", std::to_string(o.camera)},
+                  {"export", o.export_path},
+                  {"exposure", o.exposure > 0.0f ? std::to_string(o.exposure) : "auto"},
                   {"threads", std::to_string(o.threads)}});
   st.options = std::move(options);
   if (!o.stats.empty()) {
@@ -338,6 +353,10 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   solve->add_option("--spp", o.spp, "samples per pixel")->capture_default_str();
   solve->add_option("--camera", o.camera, "which of the scene's cameras")->capture_default_str();
+  solve->add_option("--export", o.export_path,
+                    "the solved scene as OUT.gltf or OUT.glb, radiosity per vertex (COLOR_0)");
+  solve->add_option("--exposure", o.exposure,
+                    "--export: COLOR_0 = exposure * B/pi, clamped to [0, 1] (default: automatic)");
   solve->add_option("--stats", o.stats, "statistics JSON to write");
   solve->add_option("--threads", o.threads, "threads (0: all cores)")->capture_default_str();
   solve->add_flag("--quiet", o.quiet, "no progress on stderr");
@@ -379,6 +398,14 @@ int main(int argc, char** argv) {
       check_output(r, "image");
     }
     if (!o.stats.empty()) check_output(o.stats, "statistics");
+    if (!o.export_path.empty()) {
+      const std::string ext = fs::path(o.export_path).extension().string();
+      if (ext != ".gltf" && ext != ".glb")
+        throw hrad::Error(o.export_path + ": --export writes .gltf or .glb files");
+      check_output(o.export_path, "glTF export");
+    }
+    if (solve->count("--exposure") && !(o.exposure > 0.0f && std::isfinite(o.exposure)))
+      throw hrad::Error("--exposure must be a positive number");
 
     const auto t0 = clock_type::now();
     const hrad::Scene scene = hrad::load_scene(o.scene);

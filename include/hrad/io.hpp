@@ -4,6 +4,7 @@
 #include "hrad/io/atomic_file.hpp"
 #include "hrad/io/exr.hpp"
 #include "hrad/io/gltf.hpp"
+#include "hrad/io/gltf_export.hpp"
 #include "hrad/io/image.hpp"
 #include "hrad/io/load_scene.hpp"
 #include "hrad/io/png.hpp"

@@ -1,2 +1,3 @@
 # tests of hrad/io
-hrad_add_test(test_io SOURCES test_gltf.cpp test_atomic_file.cpp test_image.cpp LIBS hrad::io)
+hrad_add_test(test_io SOURCES test_gltf.cpp test_gltf_export.cpp test_atomic_file.cpp test_image.cpp
+              LIBS hrad::io)

@@ -1,0 +1,416 @@
+// Exporting a solved scene as glTF 2.0 (DESIGN.md, "outputs: vertex colours"): the leaves of the
+// patch forest become the exported triangles, each vertex carrying the reconstructed radiosity as
+// COLOR_0, under KHR_materials_unlit materials so that a viewer shows the baked light as it is.
+#pragma once
+
+#include <algorithm>
+#include <array>
+#include <bit>
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <filesystem>
+#include <limits>
+#include <numbers>
+#include <optional>
+#include <span>
+#include <string>
+#include <string_view>
+#include <unordered_map>
+#include <utility>
+#include <vector>
+
+#include <glm/geometric.hpp>
+#include <glm/gtc/quaternion.hpp>
+#include <glm/mat3x3.hpp>
+#include <glm/vec2.hpp>
+#include <glm/vec3.hpp>
+#include <nlohmann/json.hpp>
+
+#include "hrad/core/color.hpp"
+#include "hrad/core/error.hpp"
+#include "hrad/core/version.hpp"
+#include "hrad/hierarchical/patch_forest.hpp"
+#include "hrad/io/atomic_file.hpp"
+#include "hrad/openmesh/scene.hpp"
+#include "hrad/reconstruction/vertex_radiosity.hpp"
+
+namespace hrad {
+
+/// What export_gltf() writes.
+///
+/// | field    | type                  | default | meaning                                        |
+/// |----------|-----------------------|---------|------------------------------------------------|
+/// | exposure | std::optional<float>  | (auto)  | COLOR_0 = exposure · B/π, clamped; absent: auto |
+/// | normals  | bool                  | true    | a NORMAL per vertex (the face's normal)         |
+struct GltfExportOptions {
+  std::optional<float> exposure;
+  bool normals = true;
+};
+
+/// What export_gltf() wrote.
+struct GltfExportReport {
+  float exposure = 1.0f;
+  std::size_t vertices = 0;
+  std::size_t triangles = 0;
+  std::size_t bytes = 0;  ///< the file's size
+};
+
+namespace detail {
+
+inline std::string base64_encode(std::span<const unsigned char> in) {
+  static constexpr char table[] =
+      "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  std::string out;
+  out.reserve((in.size() + 2) / 3 * 4);
+  std::size_t i = 0;
+  for (; i + 2 < in.size(); i += 3) {
+    const std::uint32_t v = (std::uint32_t(in[i]) << 16) | (std::uint32_t(in[i + 1]) << 8) | in[i + 2];
+    for (int s = 18; s >= 0; s -= 6) out += table[(v >> s) & 63u];
+  }
+  if (i < in.size()) {
+    std::uint32_t v = std::uint32_t(in[i]) << 16;
+    if (i + 1 < in.size()) v |= std::uint32_t(in[i + 1]) << 8;
+    out += table[(v >> 18) & 63u];
+    out += table[(v >> 12) & 63u];
+    out += i + 1 < in.size() ? table[(v >> 6) & 63u] : '=';
+    out += '=';
+  }
+  return out;
+}
+
+/// One primitive being built: deduplicated vertices (a corner shared by neighbouring leaves, with
+/// the same value, is written once) and triangle indices.
+struct ExportPrimitive {
+  std::uint32_t material = 0;
+  std::vector<glm::vec3> positions, normals, colors, radiance;
+  std::vector<glm::vec2> uv1;
+  std::vector<std::uint32_t> indices;
+  std::unordered_map<std::string, std::uint32_t> index_of;  // the vertex's bytes → its index
+
+  /// A vertex at p with normal n, radiance l (B/π) and display colour c.
+  std::uint32_t vertex(const glm::vec3& p, const glm::vec3& n, const glm::vec3& l,
+                       const glm::vec3& c, const std::optional<glm::vec2>& uv) {
+    std::string key(sizeof(float) * 11, '\0');
+    const float v[11] = {p.x, p.y, p.z, n.x, n.y, n.z, l.x, l.y, l.z, uv ? uv->x : 0.0f,
+                         uv ? uv->y : 0.0f};
+    std::memcpy(key.data(), v, sizeof v);
+    const auto [it, added] = index_of.try_emplace(std::move(key), std::uint32_t(positions.size()));
+    if (added) {
+      positions.push_back(p);
+      normals.push_back(n);
+      colors.push_back(c);
+      radiance.push_back(l);
+      if (uv) uv1.push_back(*uv);
+    }
+    return it->second;
+  }
+};
+
+/// The binary buffer and its views and accessors, as glTF JSON.
+class ExportBuffer {
+ public:
+  explicit ExportBuffer(nlohmann::json& doc) : doc_(doc) {
+    doc_["bufferViews"] = nlohmann::json::array();
+    doc_["accessors"] = nlohmann::json::array();
+  }
+
+  /// A float VEC2/VEC3 accessor over `data` (tightly packed), with its min and max (which glTF
+  /// requires for POSITION, and the validator checks against the data).
+  template <class Vec>
+  int floats(const std::vector<Vec>& data, bool bounds) {
+    constexpr int n = Vec::length();
+    const int view = add_view(data.data(), data.size() * sizeof(Vec), 34962);  // ARRAY_BUFFER
+    nlohmann::json a = {{"bufferView", view},
+                        {"componentType", 5126},
+                        {"count", data.size()},
+                        {"type", n == 2 ? "VEC2" : "VEC3"}};
+    if (bounds && !data.empty()) {
+      Vec lo = data[0], hi = data[0];
+      for (const Vec& v : data) {
+        lo = glm::min(lo, v);
+        hi = glm::max(hi, v);
+      }
+      a["min"] = nlohmann::json::array();
+      a["max"] = nlohmann::json::array();
+      for (int k = 0; k < n; ++k) {
+        a["min"].push_back(lo[k]);
+        a["max"].push_back(hi[k]);
+      }
+    }
+    doc_["accessors"].push_back(a);
+    return int(doc_["accessors"].size()) - 1;
+  }
+
+  int indices(const std::vector<std::uint32_t>& data) {
+    const int view = add_view(data.data(), data.size() * 4, 34963);  // ELEMENT_ARRAY_BUFFER
+    doc_["accessors"].push_back({{"bufferView", view},
+                                 {"componentType", 5125},
+                                 {"count", data.size()},
+                                 {"type", "SCALAR"}});
+    return int(doc_["accessors"].size()) - 1;
+  }
+
+  std::vector<unsigned char>& bytes() { return bytes_; }
+
+ private:
+  int add_view(const void* data, std::size_t size, int target) {
+    const std::size_t offset = bytes_.size();  // always a multiple of 4: every element is
+    bytes_.resize(offset + size);
+    if (size > 0) std::memcpy(bytes_.data() + offset, data, size);
+    doc_["bufferViews"].push_back(
+        {{"buffer", 0}, {"byteOffset", offset}, {"byteLength", size}, {"target", target}});
+    return int(doc_["bufferViews"].size()) - 1;
+  }
+
+  nlohmann::json& doc_;
+  std::vector<unsigned char> bytes_;
+};
+
+}  // namespace detail
+
+/// The automatic export exposure: 1 / (the area-weighted 0.99 quantile of the luminance of B/π
+/// over the leaves that do not emit), so that the brightest lit surfaces show near white in a
+/// viewer that displays COLOR_0 unchanged; 1 when nothing is lit.
+template <class Traits>
+float auto_export_exposure(const PatchForest<Traits>& forest) {
+  using CT = ColorTraits<typename Traits::Color>;
+  std::vector<std::pair<double, double>> lum;  // (luminance, area)
+  double total = 0.0;
+  forest.for_each_leaf([&](std::uint32_t i) {
+    if (CT::max_channel(forest.root_of(i).emission) > 0.0f) return;
+    const glm::vec3 c = CT::to_rgb(forest.radiosity()[i]);
+    const double l = (0.2126 * c.x + 0.7152 * c.y + 0.0722 * c.z) / std::numbers::pi;
+    lum.emplace_back(l, forest.node(i).area);
+    total += forest.node(i).area;
+  });
+  std::sort(lum.begin(), lum.end());
+  double acc = 0.0;
+  for (const auto& [l, a] : lum) {
+    acc += a;
+    if (acc >= 0.99 * total) return l > 0.0 && std::isfinite(l) ? float(1.0 / l) : 1.0f;
+  }
+  return 1.0f;
+}
+
+/// Writes the solved `scene` to `path` as glTF 2.0: `.glb` (binary, one BIN chunk) or `.gltf`
+/// (JSON with the buffer as a base64 data URI, one self-contained file).
+///
+/// What the file holds:
+/// - one node and mesh per Surface of the scene (world coordinates, so no transforms), named as
+///   the surface; one primitive per material used on it;
+/// - the leaves of `forest` as the triangles (a quad leaf as two, along its 0-2 diagonal); the
+///   back side of a double-sided face as its own triangles, wound about the back's normal;
+/// - per vertex: POSITION, NORMAL (the face's, unless options.normals is false), the radiance
+///   value(leaf, k)/π in W/(m²·sr) as the application-specific float VEC3 attribute `_RADIANCE`
+///   (HDR, linear, never clamped), COLOR_0 = clamp(exposure · radiance, 0, 1) as float VEC3 for
+///   display (glTF 2.0 §3.7.2.1 and the Khronos validator require COLOR_0 in [0, 1], so the HDR
+///   values cannot live there), and TEXCOORD_1 (interpolated at the leaf corners) where the
+///   surface has lightmap coordinates; vertices shared by neighbouring leaves with equal values
+///   are written once;
+/// - one material per scene material, baseColorFactor white and KHR_materials_unlit (so a viewer
+///   shows COLOR_0 as it is), named as the scene's, with its reflectance and emitted radiance in
+///   extras (`hrad_reflectance`, `hrad_emitted_radiance`);
+/// - the scene's cameras as perspective camera nodes;
+/// - in asset.extras: `hrad_exposure` (the exposure used) and `hrad_color_0` (what COLOR_0 holds).
+///
+/// `value(leaf, k)` is the radiosity at corner k of leaf node `leaf`: VertexRadiosity::corner for
+/// smooth shading, the leaf's B for constant. `forest` must have been built from scene.faces().
+/// The write is atomic. Throws hrad::Error naming `path` when its extension is neither .gltf nor
+/// .glb, when the file cannot be written, or when the mesh is beyond what glTF indexes (2³² vertices).
+template <class Traits, class CornerValue>
+GltfExportReport export_gltf(const Scene& scene, const PatchForest<Traits>& forest,
+                             const CornerValue& value, const std::filesystem::path& path,
+                             const GltfExportOptions& options = {}) {
+  using Color = typename Traits::Color;
+  using CT = ColorTraits<Color>;
+  const std::string ext = path.extension().string();
+  if (ext != ".glb" && ext != ".gltf")
+    throw Error(path.string() + ": cannot export: the file must end in .gltf or .glb");
+  const bool binary = ext == ".glb";
+  const std::span<const InputFace> faces = scene.faces();
+  HRAD_CHECK_MSG(forest.roots().empty() || forest.roots().back().face < faces.size(),
+                 "export_gltf: the forest was not built from this scene's faces");
+
+  GltfExportReport report;
+  report.exposure = options.exposure ? *options.exposure : auto_export_exposure(forest);
+  HRAD_CHECK_MSG(std::isfinite(report.exposure) && report.exposure > 0.0f,
+                 "the export exposure must be positive and finite, not " << report.exposure);
+  const float inv_pi = 1.0f / std::numbers::pi_v<float>;
+
+  // Leaves by root, in depth-first order.
+  std::vector<std::vector<std::uint32_t>> leaves(forest.roots().size());
+  forest.for_each_leaf([&](std::uint32_t i) { leaves[forest.node(i).root].push_back(i); });
+  std::vector<std::vector<std::uint32_t>> roots_of_face(faces.size());
+  for (std::uint32_t r = 0; r < forest.roots().size(); ++r)
+    roots_of_face[forest.roots()[r].face].push_back(r);
+
+  nlohmann::json doc;
+  doc["asset"] = {{"version", "2.0"},
+                  {"generator", std::string("hrad ") + version_string},
+                  {"extras",
+                   {{"hrad_exposure", report.exposure},
+                    {"hrad_radiance", "_RADIANCE: B / pi, the radiance in W/(m^2 sr) of the "
+                                      "solved radiosity B (W/m^2), linear, not clamped"},
+                    {"hrad_color_0", "COLOR_0: clamp(hrad_exposure * _RADIANCE, 0, 1), for "
+                                     "display (glTF requires COLOR_0 in [0, 1])"}}}};
+  doc["extensionsUsed"] = {"KHR_materials_unlit"};
+  doc["materials"] = nlohmann::json::array();
+  for (const Material& m : scene.materials()) {
+    const glm::vec3 rho = m.reflectance, le = m.emission() / std::numbers::pi_v<float>;
+    nlohmann::json mj = {{"pbrMetallicRoughness",
+                          {{"baseColorFactor", {1.0, 1.0, 1.0, 1.0}},
+                           {"metallicFactor", 0.0},
+                           {"roughnessFactor", 1.0}}},
+                         {"extensions", {{"KHR_materials_unlit", nlohmann::json::object()}}},
+                         {"extras",
+                          {{"hrad_reflectance", {rho.x, rho.y, rho.z}},
+                           {"hrad_emitted_radiance", {le.x, le.y, le.z}}}}};
+    if (!m.name.empty()) mj["name"] = m.name;
+    doc["materials"].push_back(mj);
+  }
+  detail::ExportBuffer buffer(doc);
+  doc["meshes"] = nlohmann::json::array();
+  doc["nodes"] = nlohmann::json::array();
+  nlohmann::json scene_nodes = nlohmann::json::array();
+
+  std::size_t face_index = 0;  // scene.faces() is in surface order, then mesh face order
+  for (std::uint32_t si = 0; si < scene.surfaces().size(); ++si) {
+    const Surface& s = scene.surfaces()[si];
+    std::vector<detail::ExportPrimitive> prims;
+    auto prim_of = [&](std::uint32_t material) -> detail::ExportPrimitive& {
+      for (auto& p : prims)
+        if (p.material == material) return p;
+      prims.emplace_back().material = material;
+      return prims.back();
+    };
+    for (; face_index < faces.size() && faces[face_index].surface == si; ++face_index) {
+      const InputFace& f = faces[face_index];
+      // The face's lightmap coordinates, in its corner order.
+      std::array<glm::vec2, 4> uv{};
+      if (s.has_uv1) {
+        std::uint32_t k = 0;
+        for (Mesh::VertexHandle v : s.mesh.fv_range(s.mesh.face_handle(int(f.face)))) {
+          const auto& t = s.mesh.property(s.uv1, v);
+          if (k < 4) uv[k++] = glm::vec2(t[0], t[1]);
+        }
+      }
+      const PatchNode& face_node = forest.node(PatchForest<Traits>::root_node(
+          forest.root_of_face(std::uint32_t(face_index), false)));
+      for (const std::uint32_t r : roots_of_face[face_index]) {
+        const glm::vec3 n = forest.roots()[r].normal;
+        detail::ExportPrimitive& prim = prim_of(f.material);
+        for (const std::uint32_t leaf : leaves[r]) {
+          const PatchNode& node = forest.node(leaf);
+          std::array<std::uint32_t, 4> idx{};
+          for (std::uint32_t k = 0; k < node.count; ++k) {
+            std::optional<glm::vec2> t;
+            if (s.has_uv1) {
+              // Weights over the front root's corners, which are the face's own corners.
+              const std::array<double, 4> w =
+                  VertexRadiosity<Traits>::weights(face_node, node.corner[k]);
+              glm::dvec2 sum(0.0);
+              for (std::uint32_t c = 0; c < f.vertex_count; ++c) sum += w[c] * glm::dvec2(uv[c]);
+              t = glm::vec2(sum);
+            }
+            const glm::vec3 l = CT::to_rgb(Color(value(leaf, k))) * inv_pi;
+            const glm::vec3 c = glm::clamp(l * report.exposure, 0.0f, 1.0f);
+            idx[k] = prim.vertex(node.corner[k], n, l, c, t);
+          }
+          for (std::uint32_t k = 1; k + 1 < node.count; ++k)
+            prim.indices.insert(prim.indices.end(), {idx[0], idx[k], idx[k + 1]});
+        }
+      }
+    }
+    if (prims.empty()) continue;
+    nlohmann::json mesh = {{"name", s.name}, {"primitives", nlohmann::json::array()}};
+    for (const detail::ExportPrimitive& p : prims) {
+      if (p.positions.size() > std::numeric_limits<std::uint32_t>::max())
+        throw Error(path.string() + ": cannot export: surface '" + s.name + "' has " +
+                    std::to_string(p.positions.size()) + " vertices, more than glTF indexes");
+      nlohmann::json attributes = {{"POSITION", buffer.floats(p.positions, true)},
+                                   {"COLOR_0", buffer.floats(p.colors, false)},
+                                   {"_RADIANCE", buffer.floats(p.radiance, false)}};
+      if (options.normals) attributes["NORMAL"] = buffer.floats(p.normals, false);
+      if (!p.uv1.empty()) attributes["TEXCOORD_1"] = buffer.floats(p.uv1, false);
+      mesh["primitives"].push_back({{"attributes", attributes},
+                                    {"indices", buffer.indices(p.indices)},
+                                    {"material", p.material},
+                                    {"mode", 4}});
+      report.vertices += p.positions.size();
+      report.triangles += p.indices.size() / 3;
+    }
+    doc["meshes"].push_back(mesh);
+    scene_nodes.push_back(doc["nodes"].size());
+    doc["nodes"].push_back({{"name", s.name}, {"mesh", doc["meshes"].size() - 1}});
+  }
+
+  // Cameras: glTF's camera looks down its local −Z with +Y up.
+  if (!scene.cameras().empty()) doc["cameras"] = nlohmann::json::array();
+  for (const Camera& c : scene.cameras()) {
+    const glm::vec3 z = -glm::normalize(c.direction);
+    const glm::vec3 x = glm::normalize(glm::cross(c.up, z));
+    const glm::vec3 y = glm::cross(z, x);
+    const glm::quat q = glm::normalize(glm::quat_cast(glm::mat3(x, y, z)));
+    nlohmann::json cam = {{"type", "perspective"},
+                          {"perspective",
+                           {{"yfov", c.yfov},
+                            {"znear", std::max(1e-6f, 1e-4f * scene.size())},
+                            {"aspectRatio", c.aspect}}}};
+    if (!c.name.empty()) cam["name"] = c.name;
+    doc["cameras"].push_back(cam);
+    nlohmann::json node = {{"camera", doc["cameras"].size() - 1},
+                           {"translation", {c.position.x, c.position.y, c.position.z}},
+                           {"rotation", {q.x, q.y, q.z, q.w}}};
+    if (!c.name.empty()) node["name"] = c.name;
+    scene_nodes.push_back(doc["nodes"].size());
+    doc["nodes"].push_back(node);
+  }
+  doc["scenes"] = {{{"name", scene.name()}, {"nodes", scene_nodes}}};
+  doc["scene"] = 0;
+
+  std::vector<unsigned char>& bin = buffer.bytes();
+  nlohmann::json buf = {{"byteLength", bin.size()}};
+  if (!binary)
+    buf["uri"] = "data:application/octet-stream;base64," + detail::base64_encode(bin);
+  doc["buffers"] = {buf};
+
+  std::string text = doc.dump(binary ? -1 : 1);
+  if (binary) {
+    // glTF 2.0 §4.4: a 12-byte header, then the JSON chunk padded with spaces and the BIN chunk
+    // padded with zeros, each to a multiple of 4 bytes.
+    while (text.size() % 4 != 0) text += ' ';
+    while (bin.size() % 4 != 0) bin.push_back(0);
+    const std::uint64_t total = 12 + 8 + text.size() + 8 + bin.size();
+    if (total > std::numeric_limits<std::uint32_t>::max())
+      throw Error(path.string() + ": cannot export: " + std::to_string(total) +
+                  " bytes is more than a .glb can hold (4 GiB); write a .gltf instead");
+    auto u32 = [](std::string& out, std::uint32_t v) {
+      for (int b = 0; b < 4; ++b) out += char((v >> (8 * b)) & 0xffu);
+    };
+    std::string head;
+    u32(head, 0x46546C67u);  // "glTF"
+    u32(head, 2);
+    u32(head, std::uint32_t(total));
+    u32(head, std::uint32_t(text.size()));
+    u32(head, 0x4E4F534Au);  // "JSON"
+    std::string bin_head;
+    u32(bin_head, std::uint32_t(bin.size()));
+    u32(bin_head, 0x004E4942u);  // "BIN\0"
+    write_file_atomically(
+        path,
+        [&](std::ostream& out) {
+          out << head << text << bin_head;
+          out.write(reinterpret_cast<const char*>(bin.data()), std::streamsize(bin.size()));
+        },
+        std::ios::binary);
+    report.bytes = std::size_t(total);
+  } else {
+    text += '\n';
+    write_file_atomically(path, [&](std::ostream& out) { out << text; });
+    report.bytes = text.size();
+  }
+  return report;
+}
+
+}  // namespace hrad
