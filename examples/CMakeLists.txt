@@ -98,7 +98,11 @@ if(TARGET hrad_cli)
       "--camera 3 --render x.png|the scene has 1 cameras"
       "--export out.obj|--export writes .gltf or .glb"
       "--export /no/such/dir/x.glb|directory '/no/such/dir' does not exist"
-      "--exposure -1 --export x.glb|--exposure must be a positive number")
+      "--exposure -1 --export x.glb|--exposure must be a positive number"
+      "--lightmaps /no/such/dir/maps|directory '/no/such/dir' does not exist"
+      "--lightmaps ${PROJECT_SOURCE_DIR}/README.md|needs a directory, and this is a file"
+      "--texel-size 0 --lightmaps maps|--texel-size must be a positive length"
+      "--lightmap-samples 0 --lightmaps maps|--lightmap-samples must be between 1 and 64")
   foreach(case IN LISTS _bad_options)
     string(REGEX MATCH "^([^|]*)\\|(.*)$" _ "${case}")
     set(label "${CMAKE_MATCH_1}")
@@ -119,15 +123,24 @@ if(TARGET hrad_cli)
       "node_modules with gltf-validator (cmake/test-tools.sh DIR installs it in DIR/node_modules)")
   find_program(HRAD_NODE node)
   set(_exports ${CMAKE_CURRENT_BINARY_DIR}/cornell_export.glb
-               ${CMAKE_CURRENT_BINARY_DIR}/cornell_export.gltf)
+               ${CMAKE_CURRENT_BINARY_DIR}/cornell_export.gltf
+               ${CMAKE_CURRENT_BINARY_DIR}/wall_on_floor_export.glb)
   add_test(NAME "hrad solve cornell --export .glb"
            COMMAND hrad_cli solve cornell --quiet
                    --export ${CMAKE_CURRENT_BINARY_DIR}/cornell_export.glb)
   add_test(NAME "hrad solve cornell --export .gltf, constant"
            COMMAND hrad_cli solve cornell --quiet --eps 1e-4 --reconstruction constant
                    --export ${CMAKE_CURRENT_BINARY_DIR}/cornell_export.gltf)
+  # A glTF scene with lightmap coordinates, through every output: the picture, the export (with
+  # TEXCOORD_1) and the lightmaps with their index (tests/bake checks the lightmaps' numbers).
+  add_test(NAME "hrad solve wall_on_floor.gltf: picture, export and lightmaps"
+           COMMAND ${CMAKE_COMMAND}
+                   "-DCOMMAND=$<TARGET_FILE:hrad_cli>;solve;${PROJECT_SOURCE_DIR}/tests/data/gltf/wall_on_floor.gltf;--quiet;--width;64;--spp;1;--render;${CMAKE_CURRENT_BINARY_DIR}/wall_on_floor.png;--export;${CMAKE_CURRENT_BINARY_DIR}/wall_on_floor_export.glb;--lightmaps;${CMAKE_CURRENT_BINARY_DIR}/wall_on_floor_lightmaps;--stats;${CMAKE_CURRENT_BINARY_DIR}/wall_on_floor.json"
+                   "-DOUTPUTS=${CMAKE_CURRENT_BINARY_DIR}/wall_on_floor.png;${CMAKE_CURRENT_BINARY_DIR}/wall_on_floor_export.glb;${CMAKE_CURRENT_BINARY_DIR}/wall_on_floor_lightmaps/lightmaps.json;${CMAKE_CURRENT_BINARY_DIR}/wall_on_floor_lightmaps/lightmap_000_floor_floor.exr;${CMAKE_CURRENT_BINARY_DIR}/wall_on_floor_lightmaps/lightmap_001_box_box.exr"
+                   -P ${PROJECT_SOURCE_DIR}/tests/expect_outputs.cmake)
   set_tests_properties("hrad solve cornell --export .glb"
                        "hrad solve cornell --export .gltf, constant"
+                       "hrad solve wall_on_floor.gltf: picture, export and lightmaps"
                        PROPERTIES FIXTURES_SETUP cornell_export)
   if(HRAD_NODE)
     add_test(NAME "gltf-validator: the Cornell box exports have no errors or warnings"

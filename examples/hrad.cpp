@@ -62,6 +62,9 @@ struct Options {
   int camera = 0;
   std::string stats;
   std::string export_path;
+  std::string lightmaps;
+  double texel_size = 0.0;  // 0: the scene's size / 256
+  int lightmap_samples = 4;
   float exposure = 0.0f;  // 0: automatic
   int threads = 0;
   bool quiet = false;
@@ -116,13 +119,25 @@ template <class Solver>
 int finish(const Options& o, const hrad::Scene& scene, const hrad::Visibility& vis,
            const Solver& solver, const hrad::SolveResult& result, double load_time,
            double solve_total, std::map<std::string, std::string> options) {
-  const auto t_render = clock_type::now();
   // Smooth (corner radiosities interpolated over each leaf) or constant (each leaf flat).
+  auto t = clock_type::now();
+  double reconstruction_time = 0.0, render_time = 0.0, export_time = 0.0, lightmap_time = 0.0;
+  // What of each leaf lies inside a solid (the floor under a box): smoothing and baking keep it
+  // apart, so that neither light nor shadow leaks across a contact.
+  const auto& forest = solver.forest();
+  const hrad::Enclosure enclosure(vis, scene.faces());
+  std::vector<hrad::LeafEnclosure> enclosed;
+  const bool smoothing = o.reconstruction == "smooth" &&
+                         (!o.render.empty() || !o.export_path.empty() || !o.lightmaps.empty());
+  if (smoothing || !o.lightmaps.empty())
+    enclosed = enclosure.leaf_enclosure(forest, hrad::TbbExecutor(o.threads));
   std::unique_ptr<hrad::VertexRadiosity<>> smooth;
-  if (o.reconstruction == "smooth" && (!o.render.empty() || !o.export_path.empty()))
-    smooth = std::make_unique<hrad::VertexRadiosity<>>(solver.forest(), scene.faces(),
-                                                       hrad::ReconstructionOptions{o.crease});
+  if (smoothing)
+    smooth = std::make_unique<hrad::VertexRadiosity<>>(
+        forest, scene.faces(), hrad::ReconstructionOptions{o.crease}, enclosed);
+  reconstruction_time = seconds_since(t);
   if (!o.render.empty()) {
+    t = clock_type::now();
     const hrad::Camera& cam = scene.cameras()[std::size_t(o.camera)];
     hrad::RenderOptions ro;
     ro.width = o.width;
@@ -144,11 +159,12 @@ int finish(const Options& o, const hrad::Scene& scene, const hrad::Visibility& v
         hrad::write_png(image, path);
       if (!o.quiet) std::fprintf(stderr, "wrote %s\n", path.c_str());
     }
+    render_time = seconds_since(t);
   }
   if (!o.export_path.empty()) {
+    t = clock_type::now();
     hrad::GltfExportOptions eo;
     if (o.exposure > 0.0f) eo.exposure = o.exposure;
-    const auto& forest = solver.forest();
     auto corner = [&](std::uint32_t leaf, std::uint32_t k) {
       return smooth ? smooth->corner(leaf, k) : forest.radiosity()[leaf];
     };
@@ -156,15 +172,38 @@ int finish(const Options& o, const hrad::Scene& scene, const hrad::Visibility& v
     if (!o.quiet)
       std::fprintf(stderr, "wrote %s: %zu triangles, %zu vertices, exposure %.4g\n",
                    o.export_path.c_str(), r.triangles, r.vertices, double(r.exposure));
+    export_time = seconds_since(t);
   }
-  const double render_time = seconds_since(t_render);
+  if (!o.lightmaps.empty()) {
+    t = clock_type::now();
+    hrad::LightmapsOptions lo;
+    lo.texel_size = o.texel_size;
+    lo.bake.samples_per_axis = o.lightmap_samples;
+    const auto sample = hrad::enclosure_aware_sampler(
+        enclosure, forest, enclosed, [&](std::uint32_t leaf, const glm::vec3& p) {
+          return smooth ? smooth->value(leaf, p) : forest.radiosity()[leaf];
+        });
+    const hrad::LightmapsReport r = hrad::write_lightmaps(scene, o.lightmaps, sample, lo);
+    if (r.maps.empty())
+      std::fprintf(stderr, "warning: %s: no mesh has lightmap coordinates (TEXCOORD_1): "
+                           "%s/lightmaps.json lists no maps\n",
+                   o.scene.c_str(), o.lightmaps.c_str());
+    else if (!o.quiet)
+      std::fprintf(stderr, "wrote %zu lightmaps and lightmaps.json to %s (texel %.3g)\n",
+                   r.maps.size(), o.lightmaps.c_str(), r.texel_size);
+    lightmap_time = seconds_since(t);
+  }
 
   hrad::Statistics st = hrad::statistics_of(solver, result);
   st.scene = scene.name();
   st.input_faces = scene.faces().size();
   st.time_s.load = load_time;
+  st.time_s.reconstruction = reconstruction_time;
   st.time_s.render = render_time;
-  st.time_s.total = load_time + solve_total + render_time;
+  st.time_s.export_gltf = export_time;
+  st.time_s.lightmaps = lightmap_time;
+  st.time_s.total =
+      load_time + solve_total + reconstruction_time + render_time + export_time + lightmap_time;
   st.peak_memory_bytes = peak_rss_bytes();
   options.insert({{"method", o.method},
                   {"reconstruction", o.reconstruction},
@@ -175,6 +214,9 @@ int finish(const Options& o, const hrad::Scene& scene, const hrad::Visibility& v
                   {"spp", std::to_string(o.spp)},
                   {"camera", std::to_string(o.camera)},
                   {"export", o.export_path},
+                  {"lightmaps", o.lightmaps},
+                  {"texel_size", std::to_string(o.texel_size)},
+                  {"lightmap_samples", std::to_string(o.lightmap_samples)},
                   {"exposure", o.exposure > 0.0f ? std::to_string(o.exposure) : "auto"},
                   {"threads", std::to_string(o.threads)}});
   st.options = std::move(options);
@@ -185,21 +227,24 @@ int finish(const Options& o, const hrad::Scene& scene, const hrad::Visibility& v
   std::printf("%s (%s): %s after %d %s, residual %.2e\n", scene.name().c_str(), st.method.c_str(),
               st.status.c_str(), st.iterations,
               st.method == "progressive" ? "shots" : "iterations", st.residual);
+  // Smoothing (enclosure tests and corner fits), the glTF export and the lightmaps.
+  const double outputs = st.time_s.reconstruction + st.time_s.export_gltf + st.time_s.lightmaps;
   if (st.method == "hierarchical") {
     std::printf("  %zu input faces, %zu elements, %zu leaves, %zu links (%zu bytes each), %llu "
                 "shadow rays, %d refinement rounds\n",
                 st.input_faces, st.elements, st.leaves, st.links, st.bytes_per_link,
                 static_cast<unsigned long long>(st.shadow_rays), st.rounds);
-    std::printf("  time: load %.3fs, link %.3fs, refine %.3fs, solve %.3fs, render %.3fs, total "
-                "%.3fs\n",
+    std::printf("  time: load %.3fs, link %.3fs, refine %.3fs, solve %.3fs, render %.3fs, other "
+                "outputs %.3fs, total %.3fs\n",
                 st.time_s.load, st.time_s.link, st.time_s.refine, st.time_s.solve,
-                st.time_s.render, st.time_s.total);
+                st.time_s.render, outputs, st.time_s.total);
   } else {
     std::printf("  %zu input faces, %zu elements, %zu form factors stored\n", st.input_faces,
                 st.elements, st.links);
-    std::printf("  time: load %.3fs, form factors %.3fs, solve %.3fs, render %.3fs, total %.3fs\n",
+    std::printf("  time: load %.3fs, form factors %.3fs, solve %.3fs, render %.3fs, other outputs "
+                "%.3fs, total %.3fs\n",
                 st.time_s.load, st.time_s.form_factors, st.time_s.solve, st.time_s.render,
-                st.time_s.total);
+                outputs, st.time_s.total);
   }
   std::printf("  memory: solver %.1f MB, process peak %.1f MB; energy: emitted %.4g W, "
               "absorbed %.4g W, escaped %.4g W\n",
@@ -357,6 +402,14 @@ int main(int argc, char** argv) {
                     "the solved scene as OUT.gltf or OUT.glb, radiosity per vertex (COLOR_0)");
   solve->add_option("--exposure", o.exposure,
                     "--export: COLOR_0 = exposure * B/pi, clamped to [0, 1] (default: automatic)");
+  solve->add_option("--lightmaps", o.lightmaps,
+                    "a float EXR lightmap of radiosity per mesh with TEXCOORD_1, and "
+                    "lightmaps.json, into this directory (made if missing)");
+  solve->add_option("--texel-size", o.texel_size,
+                    "--lightmaps: texel edge in scene units (default: the scene's size / 256)");
+  solve->add_option("--lightmap-samples", o.lightmap_samples,
+                    "--lightmaps: samples per texel along each axis")
+      ->capture_default_str();
   solve->add_option("--stats", o.stats, "statistics JSON to write");
   solve->add_option("--threads", o.threads, "threads (0: all cores)")->capture_default_str();
   solve->add_flag("--quiet", o.quiet, "no progress on stderr");
@@ -404,6 +457,22 @@ int main(int argc, char** argv) {
         throw hrad::Error(o.export_path + ": --export writes .gltf or .glb files");
       check_output(o.export_path, "glTF export");
     }
+    if (!o.lightmaps.empty()) {
+      const fs::path d(o.lightmaps);
+      std::error_code ec;
+      const fs::path parent = d.parent_path().empty() ? fs::path(".") : d.parent_path();
+      if (fs::exists(d, ec) && !fs::is_directory(d, ec))
+        throw hrad::Error(o.lightmaps + ": --lightmaps needs a directory, and this is a file");
+      if (!fs::exists(d, ec) && !fs::is_directory(parent, ec))
+        throw hrad::Error(o.lightmaps + ": cannot write the lightmaps: directory '" +
+                          parent.string() + "' does not exist");
+      if (::access((fs::exists(d, ec) ? d : parent).c_str(), W_OK) != 0)
+        throw hrad::Error(o.lightmaps + ": cannot write the lightmaps: not writable");
+    }
+    if (solve->count("--texel-size") && !(o.texel_size > 0.0 && std::isfinite(o.texel_size)))
+      throw hrad::Error("--texel-size must be a positive length in scene units");
+    if (o.lightmap_samples < 1 || o.lightmap_samples > 64)
+      throw hrad::Error("--lightmap-samples must be between 1 and 64");
     if (solve->count("--exposure") && !(o.exposure > 0.0f && std::isfinite(o.exposure)))
       throw hrad::Error("--exposure must be a positive number");
 

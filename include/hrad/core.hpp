@@ -22,3 +22,4 @@
 #include "hrad/classic.hpp"
 #include "hrad/hierarchical.hpp"
 #include "hrad/reconstruction.hpp"
+#include "hrad/bake.hpp"

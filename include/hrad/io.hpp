@@ -6,6 +6,7 @@
 #include "hrad/io/gltf.hpp"
 #include "hrad/io/gltf_export.hpp"
 #include "hrad/io/image.hpp"
+#include "hrad/io/lightmaps.hpp"
 #include "hrad/io/load_scene.hpp"
 #include "hrad/io/png.hpp"
 #include "hrad/io/statistics_json.hpp"

@@ -1,2 +1,3 @@
 # tests of hrad/embree
-hrad_add_test(test_embree_visibility SOURCES test_visibility.cpp test_render.cpp LIBS hrad::embree hrad::openmesh)
+hrad_add_test(test_embree_visibility SOURCES test_visibility.cpp test_render.cpp test_enclosure.cpp
+              LIBS hrad::embree hrad::openmesh)

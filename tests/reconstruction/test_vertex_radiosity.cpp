@@ -2,6 +2,7 @@
 // reproduced exactly on a mesh with T-vertices, within a face and across faces; the reconstructed
 // surface is continuous for any field (no cracks at T-vertices); a constant field stays constant;
 // and nothing is smoothed across a crease or between materials.
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <vector>
@@ -136,4 +137,68 @@ TEST_CASE("Reconstruction keeps a constant field constant", "[reconstruction]") 
                                                glm::vec3(0.7f, 0.2f, 0.1f))));
   });
   CHECK(worst < 1e-6);
+}
+
+TEST_CASE("Reconstruction with enclosure: inside and outside apart, open parts at their own B",
+          "[reconstruction][enclosure]") {
+  // The linear field on the floor, as if a solid stood on the part x > 1.5 of the floor: the
+  // leaves there are inside (B = 0), and the leaves that the line x = 1.5 crosses carry the open
+  // part's light spread over the whole leaf, B = a·field(open centroid) for open fraction a.
+  const auto faces = scene(1);
+  Forest f(faces, materials);
+  refine(f);
+  std::vector<hrad::LeafEnclosure> enc(f.nodes().size());
+  std::size_t crossed = 0;
+  f.for_each_leaf([&](std::uint32_t i) {
+    const hrad::PatchNode& n = f.node(i);
+    if (n.root == 4) {
+      f.radiosity()[i] = glm::vec3(100.0f);
+      return;
+    }
+    float x0 = n.corner[0].x, x1 = n.corner[0].x;
+    for (const glm::vec3& c : n.polygon()) {
+      x0 = std::min(x0, c.x);
+      x1 = std::max(x1, c.x);
+    }
+    hrad::LeafEnclosure& e = enc[i];
+    if (x0 >= 1.5f) {
+      e.open_fraction = 0.0f;
+      f.radiosity()[i] = glm::vec3(0.0f);
+    } else if (x1 > 1.5f) {  // an axis-aligned square leaf: the open part is [x0, 1.5] wide
+      e.open_fraction = (1.5f - x0) / (x1 - x0);
+      e.open_centre = n.centre;
+      e.open_centre.x = 0.5f * (x0 + 1.5f);
+      e.mixed = true;
+      f.radiosity()[i] = glm::vec3(float(e.open_fraction * linear(e.open_centre)));
+      ++crossed;
+    } else {
+      f.radiosity()[i] = glm::vec3(float(linear(n.centre)));
+    }
+  });
+  REQUIRE(crossed > 0);
+  const hrad::VertexRadiosity<> with(f, faces, {}, enc);
+  const hrad::VertexRadiosity<> without(f, faces);
+  // On the open floor away from the crossed leaves (x < 1), the field is exact with the
+  // enclosure, and pulled down without it.
+  double worst_with = 0.0, worst_without = 0.0, worst_inside = 0.0;
+  hrad::Pcg32 rng(3);
+  for (int s = 0; s < 2000; ++s) {
+    const glm::vec3 p(2.0f * rng.uniform_float(), 2.0f * rng.uniform_float(), 0.0f);
+    const std::uint32_t root = p.x < 1.0f ? (p.y < 1.0f ? 0u : 1u) : (p.y < 1.0f ? 2u : 3u);
+    const std::uint32_t leaf = f.locate(root, p);
+    if (enc[leaf].open_fraction == 0.0f) {
+      worst_inside = std::max(worst_inside, double(with.value(leaf, p).x));
+      continue;
+    }
+    if (p.x >= 1.0f) continue;
+    worst_with = std::max(worst_with, std::abs(double(with.value(leaf, p).x) - linear(p)) / linear(p));
+    worst_without =
+        std::max(worst_without, std::abs(double(without.value(leaf, p).x) - linear(p)) / linear(p));
+  }
+  WARN(crossed << " crossed leaves; worst relative error on the open floor " << worst_with
+               << " (without the enclosure " << worst_without << "); brightest point inside "
+               << worst_inside);
+  CHECK(worst_with < 1e-5);
+  CHECK(worst_without > 0.01);
+  CHECK(worst_inside < 1e-6);
 }

@@ -24,6 +24,9 @@ struct Statistics {
   struct Times {
     double load = 0, link = 0, refine = 0, solve = 0, render = 0, total = 0;  ///< seconds
     double form_factors = 0;  ///< the classic solvers' hemicubes (gathering: the whole matrix)
+    double reconstruction = 0;  ///< smoothing: enclosure tests and corner fits
+    double export_gltf = 0;     ///< writing the glTF export
+    double lightmaps = 0;       ///< baking and writing the lightmaps
   } time_s;
   std::size_t peak_memory_bytes = 0;  ///< the process's peak resident set
   std::size_t solver_bytes = 0;       ///< what the hierarchy and links hold

@@ -18,7 +18,6 @@
 #include <span>
 #include <vector>
 
-#include <embree3/rtcore.h>
 #include <glm/geometric.hpp>
 #include <glm/vec3.hpp>
 
@@ -72,27 +71,14 @@ class HemisphereFactors {
   template <class Traits>
   std::uint32_t first_hit(const ElementMesh<Traits>& mesh, const glm::vec3& o,
                           const glm::vec3& d) const {
-    RTCIntersectContext context;
-    rtcInitIntersectContext(&context);
-    RTCRayHit rh{};
-    rh.ray.org_x = o.x;
-    rh.ray.org_y = o.y;
-    rh.ray.org_z = o.z;
-    rh.ray.dir_x = d.x;
-    rh.ray.dir_y = d.y;
-    rh.ray.dir_z = d.z;
-    rh.ray.tnear = vis_->ray_offset();
-    rh.ray.tfar = std::numeric_limits<float>::infinity();
-    rh.ray.mask = 0xffffffffu;
-    rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
-    rtcIntersect1(vis_->embree_scene(), &context, &rh);
-    if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return ElementMesh<Traits>::none;
-    const std::uint32_t face = soup_.face_of_triangle[rh.hit.primID];
+    const auto hit = vis_->nearest_hit(o, d, vis_->ray_offset());
+    if (!hit) return ElementMesh<Traits>::none;
+    const std::uint32_t face = soup_.face_of_triangle[hit->triangle];
     const bool back = glm::dot(faces_[face].normal, d) > 0.0f;
     const auto& forest = mesh.forest();
     const std::uint32_t root = forest.root_of_face(face, back);
     if (forest.roots()[root].back != back) return ElementMesh<Traits>::none;  // a one-sided back
-    const glm::vec3 p = o + rh.ray.tfar * d;
+    const glm::vec3 p = o + hit->t * d;
     return mesh.element_of(forest.locate(root, p));
   }
 

@@ -15,7 +15,6 @@
 #include <type_traits>
 #include <vector>
 
-#include <embree3/rtcore.h>
 #include <glm/geometric.hpp>
 #include <glm/vec2.hpp>
 #include <glm/vec3.hpp>
@@ -116,7 +115,7 @@ inline PinholeFrame pinhole_frame(const Camera& camera, int width, int height) {
 }  // namespace detail
 
 /// Renders the faces that `visibility` holds as seen by `camera`: for each pixel, options.spp
-/// primary rays (rtcIntersect1 on visibility.embree_scene(), the nearest hit, either side of a
+/// primary rays (Visibility::nearest_hit: rtcIntersect1, the nearest hit, either side of a
 /// face), each shaded by `radiance(face, point, front)` or options.background on a miss, averaged
 /// in double.
 ///
@@ -167,7 +166,6 @@ Image render(const Visibility& visibility, std::span<const InputFace> faces, con
                                 << " triangles, the Visibility holds "
                                 << visibility.triangle_count()
                                 << " (pass the faces it was built from)");
-  const RTCScene scene = visibility.embree_scene();
   const auto spp = static_cast<std::uint32_t>(options.spp);
 
   Image image(width, height);
@@ -176,8 +174,6 @@ Image render(const Visibility& visibility, std::span<const InputFace> faces, con
   int rows_done = 0;
 
   tbb::parallel_for(tbb::blocked_range<int>(0, height), [&](const tbb::blocked_range<int>& rows) {
-    RTCIntersectContext context;
-    rtcInitIntersectContext(&context);
     for (int y = rows.begin(); y != rows.end(); ++y) {
       if (cancelled.load(std::memory_order_relaxed)) return;
       for (int x = 0; x < width; ++x) {
@@ -192,27 +188,10 @@ Image render(const Visibility& visibility, std::span<const InputFace> faces, con
           const glm::vec2 s = RegionSampler::stratum(i, spp, jitter);
           const glm::vec3 dir =
               frame.direction((float(x) + s.x) / float(width), (float(y) + s.y) / float(height));
-          RTCRayHit rh;
-          rh.ray.org_x = frame.position.x;
-          rh.ray.org_y = frame.position.y;
-          rh.ray.org_z = frame.position.z;
-          rh.ray.dir_x = dir.x;
-          rh.ray.dir_y = dir.y;
-          rh.ray.dir_z = dir.z;
-          rh.ray.tnear = 0.0f;
-          rh.ray.tfar = std::numeric_limits<float>::infinity();
-          rh.ray.time = 0.0f;
-          rh.ray.mask = 0xffffffffu;
-          rh.ray.id = 0;
-          rh.ray.flags = 0;
-          rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
-          rh.hit.primID = RTC_INVALID_GEOMETRY_ID;
-          rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
-          rtcIntersect1(scene, &context, &rh);
           glm::vec3 value = options.background;
-          if (rh.hit.geomID != RTC_INVALID_GEOMETRY_ID) {
-            const std::uint32_t face = face_of_triangle[rh.hit.primID];
-            const glm::vec3 point = frame.position + rh.ray.tfar * dir;
+          if (const auto hit = visibility.nearest_hit(frame.position, dir)) {
+            const std::uint32_t face = face_of_triangle[hit->triangle];
+            const glm::vec3 point = frame.position + hit->t * dir;
             const bool front = glm::dot(dir, faces[face].normal) < 0.0f;
             value = radiance(face, point, front);
           }

@@ -7,7 +7,9 @@
 #include <cfloat>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <memory>
+#include <optional>
 #include <span>
 #include <string>
 #include <type_traits>
@@ -230,6 +232,39 @@ class Visibility {
   VisibilityEstimate fraction(const InputFace& a, const InputFace& b, int samples,
                               std::uint64_t seed) const {
     return fraction(a.vertices(), b.vertices(), samples, seed);
+  }
+
+  /// The nearest triangle a ray from `origin` along `direction` meets at a distance in (tnear,
+  /// tfar) (in units of |direction|), either side, with Embree's raw answer (no endpoint-plane
+  /// test): its index in the soup (hrad::triangulate's order) and the distance. None on a miss.
+  /// For primary rays (images) and for rays leaving a surface (pass tnear = ray_offset()).
+  /// Thread-safe, noexcept.
+  struct RayHit {
+    std::uint32_t triangle = 0;
+    float t = 0.0f;
+  };
+  std::optional<RayHit> nearest_hit(const glm::vec3& origin, const glm::vec3& direction,
+                                    float tnear = 0.0f,
+                                    float tfar = std::numeric_limits<float>::infinity()) const
+      noexcept {
+    RTCIntersectContext context;
+    rtcInitIntersectContext(&context);
+    RTCRayHit rh{};
+    rh.ray.org_x = origin.x;
+    rh.ray.org_y = origin.y;
+    rh.ray.org_z = origin.z;
+    rh.ray.dir_x = direction.x;
+    rh.ray.dir_y = direction.y;
+    rh.ray.dir_z = direction.z;
+    rh.ray.tnear = tnear;
+    rh.ray.tfar = tfar;
+    rh.ray.mask = 0xffffffffu;
+    rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+    rh.hit.primID = RTC_INVALID_GEOMETRY_ID;
+    rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+    rtcIntersect1(scene_, &context, &rh);
+    if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return std::nullopt;
+    return RayHit{rh.hit.primID, rh.ray.tfar};
   }
 
   /// The distance ε by which rays are shortened at both ends, and within which of a point a plane

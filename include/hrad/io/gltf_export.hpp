@@ -206,7 +206,8 @@ float auto_export_exposure(const PatchForest<Traits>& forest) {
 ///   (HDR, linear, never clamped), COLOR_0 = clamp(exposure · radiance, 0, 1) as float VEC3 for
 ///   display (glTF 2.0 §3.7.2.1 and the Khronos validator require COLOR_0 in [0, 1], so the HDR
 ///   values cannot live there), and TEXCOORD_1 (interpolated at the leaf corners) where the
-///   surface has lightmap coordinates; vertices shared by neighbouring leaves with equal values
+///   surface has lightmap coordinates, repeated as TEXCOORD_0 (glTF numbers the sets from 0; the
+///   input's own TEXCOORD_0 is not kept); vertices shared by neighbouring leaves with equal values
 ///   are written once;
 /// - one material per scene material, baseColorFactor white and KHR_materials_unlit (so a viewer
 ///   shows COLOR_0 as it is), named as the scene's, with its reflectance and emitted radiance in
@@ -332,7 +333,13 @@ GltfExportReport export_gltf(const Scene& scene, const PatchForest<Traits>& fore
                                    {"COLOR_0", buffer.floats(p.colors, false)},
                                    {"_RADIANCE", buffer.floats(p.radiance, false)}};
       if (options.normals) attributes["NORMAL"] = buffer.floats(p.normals, false);
-      if (!p.uv1.empty()) attributes["TEXCOORD_1"] = buffer.floats(p.uv1, false);
+      if (!p.uv1.empty()) {
+        // glTF numbers texture coordinate sets from 0 without gaps (the validator checks it), so
+        // the lightmap coordinates are set 0 as well as set 1: one accessor, two names.
+        const int uv = buffer.floats(p.uv1, false);
+        attributes["TEXCOORD_0"] = uv;
+        attributes["TEXCOORD_1"] = uv;
+      }
       mesh["primitives"].push_back({{"attributes", attributes},
                                     {"indices", buffer.indices(p.indices)},
                                     {"material", p.material},

@@ -29,6 +29,8 @@ inline nlohmann::json to_json(const Statistics& s) {
   j["time_s"] = {{"load", s.time_s.load},     {"link", s.time_s.link},
                  {"refine", s.time_s.refine}, {"solve", s.time_s.solve},
                  {"render", s.time_s.render}, {"form_factors", s.time_s.form_factors},
+                 {"reconstruction", s.time_s.reconstruction},
+                 {"export", s.time_s.export_gltf}, {"lightmaps", s.time_s.lightmaps},
                  {"total", s.time_s.total}};
   j["peak_memory_bytes"] = s.peak_memory_bytes;
   j["solver_bytes"] = s.solver_bytes;

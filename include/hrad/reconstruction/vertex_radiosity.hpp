@@ -26,6 +26,7 @@
 #include <cmath>
 #include <cstdint>
 #include <numbers>
+#include <span>
 #include <unordered_map>
 #include <vector>
 
@@ -44,6 +45,18 @@ struct ReconstructionOptions {
   double crease_degrees = 30.0;  ///< normals further apart than this are not smoothed across
 };
 
+/// What is known of the part of a leaf that lies inside a solid, such as the floor under a box
+/// standing on it (hrad/embree/enclosure.hpp measures it): no light reaches that part, so the
+/// leaf's B, an area average, spreads the light of its open part over the whole leaf.
+struct LeafEnclosure {
+  float open_fraction = 1.0f;   ///< the share of the leaf's area outside every solid
+  glm::vec3 open_centre{0.0f};  ///< the centroid of that share (when open_fraction > 0)
+  bool mixed = false;  ///< a solid's edge crosses the leaf: a sampler tests its points one by one
+
+  /// The leaf counts as inside a solid (and is smoothed only with such leaves).
+  bool enclosed() const { return open_fraction < 0.5f; }
+};
+
 template <class Traits = DefaultTraits>
 class VertexRadiosity {
  public:
@@ -51,10 +64,24 @@ class VertexRadiosity {
   using Accum = typename ColorTraits<Color>::Accum;
 
   /// Computes the corner values of every leaf of `forest` from its leaves' B. `faces` are those
-  /// the forest was built from (for the materials).
+  /// the forest was built from (for the materials). `enclosure`, when not empty, has one entry per
+  /// node of the forest (Enclosure::leaf_enclosure gives it), and stops leaks at solids standing
+  /// on a surface:
+  /// - leaves inside a solid (LeafEnclosure::enclosed) are smoothed only among themselves, so
+  ///   their darkness does not leak into the lit leaves beside them, nor the light into them;
+  /// - a lit leaf that a solid's edge crosses takes part in its neighbours' fits with the B of
+  ///   its open part, (B − (1 − a)·E) / a for open fraction a, placed at that part's centroid
+  ///   and weighted by its area: its light lands on the open part only.
   VertexRadiosity(const PatchForest<Traits>& forest, std::span<const InputFace> faces,
-                  ReconstructionOptions options = {})
-      : forest_(&forest), faces_(faces), options_(options) {
+                  ReconstructionOptions options = {},
+                  std::span<const LeafEnclosure> enclosure = {})
+      : forest_(&forest),
+        faces_(faces),
+        options_(options),
+        enclosure_(enclosure.begin(), enclosure.end()) {
+    HRAD_CHECK_MSG(enclosure.empty() || enclosure.size() == forest.nodes().size(),
+                   "VertexRadiosity: " << enclosure.size() << " enclosure entries for "
+                                       << forest.nodes().size() << " nodes");
     build();
   }
 
@@ -139,6 +166,7 @@ class VertexRadiosity {
   }
 
   bool compatible(std::uint32_t a, std::uint32_t b) const {
+    if (!enclosure_.empty() && enclosure_[a].enclosed() != enclosure_[b].enclosed()) return false;
     const auto& ra = forest_->root_of(a);
     const auto& rb = forest_->root_of(b);
     if (faces_[ra.face].material != faces_[rb.face].material) return false;
@@ -197,10 +225,19 @@ class VertexRadiosity {
     Accum r[3] = {};
     for (const std::uint32_t j : ring) {
       const PatchNode& n = f.node(j);
-      const glm::dvec3 d = glm::dvec3(n.centre) - glm::dvec3(v);
+      glm::vec3 centre = n.centre;
+      double w = n.area;
+      Accum b(f.radiosity()[j]);
+      if (!enclosure_.empty() && !enclosure_[j].enclosed() && enclosure_[j].open_fraction < 1.0f) {
+        // Only the open part of the leaf is lit (LeafEnclosure).
+        const double a = enclosure_[j].open_fraction;
+        const Accum e(f.root_of(j).emission);
+        b = glm::max((b - (1.0 - a) * e) / a, Accum(0.0));
+        centre = enclosure_[j].open_centre;
+        w *= a;
+      }
+      const glm::dvec3 d = glm::dvec3(centre) - glm::dvec3(v);
       const double row[3] = {1.0, glm::dot(d, t0), glm::dot(d, t1)};
-      const double w = n.area;
-      const Accum b(f.radiosity()[j]);
       for (int a = 0; a < 3; ++a) {
         for (int c = 0; c < 3; ++c) m[a][c] += w * row[a] * row[c];
         r[a] += w * row[a] * b;
@@ -279,6 +316,7 @@ class VertexRadiosity {
   const PatchForest<Traits>* forest_;
   std::span<const InputFace> faces_;
   ReconstructionOptions options_;
+  std::vector<LeafEnclosure> enclosure_;  ///< per node, or empty
   double cos_crease_ = 0.0;
   std::vector<std::uint32_t> leaves_, index_;
   std::vector<Color> values_;  ///< 4 per leaf, in leaf order

@@ -1,0 +1,136 @@
+// Which points of a surface lie inside a closed solid: the floor under a box that stands on it,
+// the part of a wall behind another wall that touches it. Light cannot reach such a point, and a
+// reconstruction or a lightmap that mixes it with its lit neighbours leaks shadow into the light
+// (and light into the shadow): the classic light and shadow leaks of radiosity meshes (Cohen &
+// Wallace 1993, ch. 8; Baum, Mann, Smith, Winget, "Making radiosity usable", SIGGRAPH 1991).
+#pragma once
+
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include <glm/geometric.hpp>
+#include <glm/vec3.hpp>
+
+#include "hrad/core/check.hpp"
+#include "hrad/core/color.hpp"
+#include "hrad/core/executor.hpp"
+#include "hrad/core/input_face.hpp"
+#include "hrad/core/region_sampler.hpp"
+#include "hrad/hierarchical/patch_forest.hpp"
+#include "hrad/reconstruction/vertex_radiosity.hpp"
+#include "hrad/embree/visibility.hpp"
+
+namespace hrad {
+
+/// The enclosure test: a point p on a face with normal n is enclosed when most of a few rays
+/// leaving it into its hemisphere (along n, and tilted 60° from n towards four tangent
+/// directions) first meet the back of a face. From inside a closed, outward-facing solid every
+/// ray meets a back face; from a lit floor beside it, the rays meet front faces or escape. So a
+/// box standing on a floor encloses the floor under it (with or without a bottom face: the bottom,
+/// coplanar with the floor, lies within the ray offset and is not met), while a floor point next
+/// to the box, or in a corner of a room, is not enclosed.
+///
+/// The rays start ray_offset() along the ray (Visibility's relative offset), so the answer does
+/// not change when the scene is scaled. Five rays, majority vote: a single grazing ray that slips
+/// along a face does not decide.
+///
+/// Thread-safe: const queries on a committed Visibility.
+class Enclosure {
+ public:
+  /// `faces` must be those `visibility` was built from (for the triangles' faces and normals).
+  Enclosure(const Visibility& visibility, std::span<const InputFace> faces)
+      : vis_(&visibility), faces_(faces), face_of_triangle_(triangulate(faces).face_of_triangle) {
+    HRAD_CHECK_MSG(face_of_triangle_.size() == visibility.triangle_count(),
+                   "Enclosure: the faces make " << face_of_triangle_.size()
+                                                << " triangles, the Visibility holds "
+                                                << visibility.triangle_count());
+  }
+
+  /// Whether p (on a surface whose receiving side faces the unit normal n) is enclosed.
+  bool enclosed(const glm::vec3& p, const glm::vec3& n) const {
+    const glm::vec3 t0 = glm::normalize(glm::cross(
+        std::abs(n.x) > 0.5f ? glm::vec3(0.0f, 1.0f, 0.0f) : glm::vec3(1.0f, 0.0f, 0.0f), n));
+    const glm::vec3 t1 = glm::cross(n, t0);
+    const float c = 0.5f, s = 0.8660254f;  // cos and sin of 60°
+    const std::array<glm::vec3, 5> dirs = {n, c * n + s * t0, c * n - s * t0, c * n + s * t1,
+                                           c * n - s * t1};
+    int backs = 0;
+    for (const glm::vec3& d : dirs) {
+      const auto hit = vis_->nearest_hit(p, d, vis_->ray_offset());
+      if (hit && glm::dot(faces_[face_of_triangle_[hit->triangle]].normal, d) > 0.0f) ++backs;
+    }
+    return backs >= 3;
+  }
+
+  /// Per node of `forest` (built from the same faces), what is enclosed of each leaf (interior
+  /// nodes keep the default, open): the open fraction and its centroid from the enclosure test at
+  /// the centres of a 4 × 4 grid of equal-area strata of the leaf (RegionSampler), and `mixed`
+  /// when those 16 points and the leaf's corners do not all agree. 21 points of five rays per
+  /// leaf; `exec` runs the leaves in parallel.
+  template <class Traits, class Exec = SerialExecutor>
+  std::vector<LeafEnclosure> leaf_enclosure(const PatchForest<Traits>& forest,
+                                            const Exec& exec = {}) const {
+    std::vector<std::uint32_t> leaves;
+    forest.for_each_leaf([&](std::uint32_t i) { leaves.push_back(i); });
+    std::vector<LeafEnclosure> out(forest.nodes().size());
+    exec.for_each(leaves.size(), [&](std::size_t k) {
+      const std::uint32_t i = leaves[k];
+      const PatchNode& node = forest.node(i);
+      const glm::vec3 n = forest.root_of(i).normal;
+      const RegionSampler region(node.polygon());
+      constexpr std::uint32_t grid = 16;
+      glm::dvec3 open_sum(0.0);
+      std::uint32_t open = 0;
+      for (std::uint32_t s = 0; s < grid; ++s) {
+        const glm::vec3 p = region.map(RegionSampler::stratum(s, grid, glm::vec2(0.5f)));
+        if (!enclosed(p, n)) {
+          open_sum += glm::dvec3(p);
+          ++open;
+        }
+      }
+      bool mixed = open != 0 && open != grid;
+      for (std::uint32_t c = 0; c < node.count && !mixed; ++c)
+        mixed = enclosed(node.corner[c], n) != (open == 0);
+      LeafEnclosure& e = out[i];
+      e.open_fraction = float(open) / float(grid);
+      e.open_centre = open > 0 ? glm::vec3(open_sum / double(open)) : node.centre;
+      e.mixed = mixed;
+    });
+    return out;
+  }
+
+ private:
+  const Visibility* vis_;
+  std::span<const InputFace> faces_;
+  std::vector<std::uint32_t> face_of_triangle_;
+};
+
+/// A sampler of a solved forest for bakers (bake_lightmap's sample function): at point p of
+/// input face `face` (its front root), value(leaf, p) for the leaf holding p, except where p is
+/// enclosed, which gets the root's own emission (no light reaches it). Whether p is enclosed comes
+/// from `enclosure` (Enclosure::leaf_enclosure of the same forest) for a leaf whose points all
+/// agree, and from its own enclosure test in a mixed leaf, so that a texel under the edge of a box
+/// standing on a floor gets no light from the part of its leaf that is outside. The references
+/// must outlive the sampler. Thread-safe when `value` is.
+template <class Traits, class LeafValue>
+auto enclosure_aware_sampler(const Enclosure& enclosure, const PatchForest<Traits>& forest,
+                             std::span<const LeafEnclosure> leaves, LeafValue value) {
+  HRAD_CHECK_MSG(leaves.size() == forest.nodes().size(),
+                 "enclosure_aware_sampler: " << leaves.size() << " entries for "
+                                             << forest.nodes().size() << " nodes");
+  using CT = ColorTraits<typename Traits::Color>;
+  return [&enclosure, &forest, leaves, value](std::uint32_t face, glm::vec3 p) -> glm::vec3 {
+    const std::uint32_t root = forest.root_of_face(face, false);
+    const std::uint32_t leaf = forest.locate(root, p);
+    const LeafEnclosure& e = leaves[leaf];
+    const bool inside = e.mixed ? enclosure.enclosed(p, forest.roots()[root].normal)
+                                : e.open_fraction == 0.0f;
+    if (inside) return CT::to_rgb(forest.roots()[root].emission);
+    return CT::to_rgb(value(leaf, p));
+  };
+}
+
+}  // namespace hrad

@@ -1,0 +1,21 @@
+# Runs a command that must succeed and write files: exit 0, and every file of OUTPUTS newly
+# written (removed first, so an old file cannot pass) and not empty. Usage:
+#   cmake -DCOMMAND="prog;arg1;arg2" -DOUTPUTS="file1;file2" -P expect_outputs.cmake
+foreach(f IN LISTS OUTPUTS)
+  file(REMOVE "${f}")
+endforeach()
+execute_process(COMMAND ${COMMAND} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "it exited ${rc}:\n${out}${err}")
+endif()
+foreach(f IN LISTS OUTPUTS)
+  if(NOT EXISTS "${f}")
+    message(FATAL_ERROR "it did not write ${f}:\n${out}${err}")
+  endif()
+  file(SIZE "${f}" size)
+  if(size EQUAL 0)
+    message(FATAL_ERROR "${f} is empty")
+  endif()
+  message(STATUS "wrote ${f} (${size} bytes)")
+endforeach()
+message(STATUS "${out}")
