@@ -41,6 +41,17 @@ if(HRAD_WITH_OPENMESH AND HRAD_WITH_EMBREE)
     PASS_REGULAR_EXPRESSION "floor mean B differs by [0-9.]+ %")
 endif()
 
+if(HRAD_WITH_IO AND HRAD_WITH_EMBREE)
+  hrad_add_example(06_bake_outputs LIBS hrad::hrad)
+  target_compile_definitions(06_bake_outputs PRIVATE
+    HRAD_EXAMPLE_SCENE="${PROJECT_SOURCE_DIR}/tests/data/gltf/wall_on_floor.gltf")
+  add_test(NAME "example: 06_bake_outputs"
+           COMMAND 06_bake_outputs ${PROJECT_SOURCE_DIR}/tests/data/gltf/wall_on_floor.gltf
+                   ${CMAKE_CURRENT_BINARY_DIR}/06_bake_outputs)
+  set_tests_properties("example: 06_bake_outputs" PROPERTIES
+    PASS_REGULAR_EXPRESSION "converged.*baked.glb: [0-9]+ triangles.*2 lightmaps listed")
+endif()
+
 # The command line, `hrad solve SCENE ...` (DESIGN.md).
 if(HRAD_WITH_IO AND HRAD_WITH_EMBREE)
   find_package(CLI11 2 CONFIG REQUIRED)
