@@ -5,7 +5,7 @@
 //   OUT/baked.glb                      the leaves with their radiosity per vertex (COLOR_0)
 //   OUT/lightmaps/                     a float EXR of radiosity per mesh with TEXCOORD_1, and
 //                                      lightmaps.json (OUT/lightmap_*.png: previews of them)
-// Usage: 06_bake_outputs [SCENE.gltf] [OUT]
+// Usage: 06_bake_outputs [SCENE.gltf] [OUT]     (OUT defaults to ./baked)
 #include <cstdio>
 #include <exception>
 #include <filesystem>
@@ -18,7 +18,7 @@
 int main(int argc, char** argv) {
   try {
     const std::filesystem::path scene_path = argc > 1 ? argv[1] : HRAD_EXAMPLE_SCENE;
-    const std::filesystem::path out = argc > 2 ? argv[2] : "06_bake_outputs";
+    const std::filesystem::path out = argc > 2 ? argv[2] : "baked";
     std::filesystem::create_directories(out);
     const hrad::Scene scene = hrad::load_gltf(scene_path);
     const hrad::Visibility visibility(scene.faces());

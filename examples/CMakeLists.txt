@@ -47,7 +47,7 @@ if(HRAD_WITH_IO AND HRAD_WITH_EMBREE)
     HRAD_EXAMPLE_SCENE="${PROJECT_SOURCE_DIR}/tests/data/gltf/wall_on_floor.gltf")
   add_test(NAME "example: 06_bake_outputs"
            COMMAND 06_bake_outputs ${PROJECT_SOURCE_DIR}/tests/data/gltf/wall_on_floor.gltf
-                   ${CMAKE_CURRENT_BINARY_DIR}/06_bake_outputs)
+                   ${CMAKE_CURRENT_BINARY_DIR}/06_bake_outputs.out)
   set_tests_properties("example: 06_bake_outputs" PROPERTIES
     PASS_REGULAR_EXPRESSION "converged.*baked.glb: [0-9]+ triangles.*2 lightmaps listed")
 endif()

@@ -17,6 +17,7 @@
 #include <map>
 #include <memory>
 #include <numbers>
+#include <span>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -114,30 +115,20 @@ class Progress {
   clock_type::time_point start_ = clock_type::now();
 };
 
-// Renders, writes the statistics and prints the summary: the same for every method.
-template <class Solver>
-int finish(const Options& o, const hrad::Scene& scene, const hrad::Visibility& vis,
-           const Solver& solver, const hrad::SolveResult& result, double load_time,
-           double solve_total, std::map<std::string, std::string> options) {
-  // Smooth (corner radiosities interpolated over each leaf) or constant (each leaf flat).
+// Seconds spent on each output.
+struct OutputTimes {
+  double reconstruction = 0.0, render = 0.0, export_gltf = 0.0, lightmaps = 0.0;
+};
+
+// The picture, the glTF export and the lightmaps, from any reconstruction of the forest
+// (hrad::Reconstruction: smooth or constant).
+template <class Forest, hrad::Reconstruction<hrad::Rgb> Rec>
+void write_outputs(const Options& o, const hrad::Scene& scene, const hrad::Visibility& vis,
+                   const Forest& forest, const hrad::Enclosure& enclosure,
+                   std::span<const hrad::LeafEnclosure> enclosed, const Rec& rec,
+                   OutputTimes& times) {
   auto t = clock_type::now();
-  double reconstruction_time = 0.0, render_time = 0.0, export_time = 0.0, lightmap_time = 0.0;
-  // What of each leaf lies inside a solid (the floor under a box): smoothing and baking keep it
-  // apart, so that neither light nor shadow leaks across a contact.
-  const auto& forest = solver.forest();
-  const hrad::Enclosure enclosure(vis, scene.faces());
-  std::vector<hrad::LeafEnclosure> enclosed;
-  const bool smoothing = o.reconstruction == "smooth" &&
-                         (!o.render.empty() || !o.export_path.empty() || !o.lightmaps.empty());
-  if (smoothing || !o.lightmaps.empty())
-    enclosed = enclosure.leaf_enclosure(forest, hrad::TbbExecutor(o.threads));
-  std::unique_ptr<hrad::VertexRadiosity<>> smooth;
-  if (smoothing)
-    smooth = std::make_unique<hrad::VertexRadiosity<>>(
-        forest, scene.faces(), hrad::ReconstructionOptions{o.crease}, enclosed);
-  reconstruction_time = seconds_since(t);
   if (!o.render.empty()) {
-    t = clock_type::now();
     const hrad::Camera& cam = scene.cameras()[std::size_t(o.camera)];
     hrad::RenderOptions ro;
     ro.width = o.width;
@@ -148,8 +139,7 @@ int finish(const Options& o, const hrad::Scene& scene, const hrad::Visibility& v
     auto radiance = [&](std::uint32_t face, glm::vec3 p, bool front) -> glm::vec3 {
       const hrad::Material& m = scene.materials()[scene.faces()[face].material];
       if (!front && !m.double_sided) return glm::vec3(0.0f);
-      const std::uint32_t root = solver.root_of_face(face, !front);
-      return (smooth ? smooth->at(root, p) : solver.radiosity_at(root, p)) * inv_pi;
+      return rec.at(forest.root_of_face(face, !front), p) * inv_pi;
     };
     const hrad::Image image = hrad::render(vis, scene.faces(), cam, radiance, ro);
     for (const std::string& path : o.render) {
@@ -159,20 +149,18 @@ int finish(const Options& o, const hrad::Scene& scene, const hrad::Visibility& v
         hrad::write_png(image, path);
       if (!o.quiet) std::fprintf(stderr, "wrote %s\n", path.c_str());
     }
-    render_time = seconds_since(t);
+    times.render = seconds_since(t);
   }
   if (!o.export_path.empty()) {
     t = clock_type::now();
     hrad::GltfExportOptions eo;
     if (o.exposure > 0.0f) eo.exposure = o.exposure;
-    auto corner = [&](std::uint32_t leaf, std::uint32_t k) {
-      return smooth ? smooth->corner(leaf, k) : forest.radiosity()[leaf];
-    };
+    auto corner = [&](std::uint32_t leaf, std::uint32_t k) { return rec.corner(leaf, k); };
     const hrad::GltfExportReport r = hrad::export_gltf(scene, forest, corner, o.export_path, eo);
     if (!o.quiet)
       std::fprintf(stderr, "wrote %s: %zu triangles, %zu vertices, exposure %.4g\n",
                    o.export_path.c_str(), r.triangles, r.vertices, double(r.exposure));
-    export_time = seconds_since(t);
+    times.export_gltf = seconds_since(t);
   }
   if (!o.lightmaps.empty()) {
     t = clock_type::now();
@@ -180,9 +168,8 @@ int finish(const Options& o, const hrad::Scene& scene, const hrad::Visibility& v
     lo.texel_size = o.texel_size;
     lo.bake.samples_per_axis = o.lightmap_samples;
     const auto sample = hrad::enclosure_aware_sampler(
-        enclosure, forest, enclosed, [&](std::uint32_t leaf, const glm::vec3& p) {
-          return smooth ? smooth->value(leaf, p) : forest.radiosity()[leaf];
-        });
+        enclosure, forest, enclosed,
+        [&](std::uint32_t leaf, const glm::vec3& p) { return rec.value(leaf, p); });
     const hrad::LightmapsReport r = hrad::write_lightmaps(scene, o.lightmaps, sample, lo);
     if (r.maps.empty())
       std::fprintf(stderr, "warning: %s: no mesh has lightmap coordinates (TEXCOORD_1): "
@@ -191,19 +178,48 @@ int finish(const Options& o, const hrad::Scene& scene, const hrad::Visibility& v
     else if (!o.quiet)
       std::fprintf(stderr, "wrote %zu lightmaps and lightmaps.json to %s (texel %.3g)\n",
                    r.maps.size(), o.lightmaps.c_str(), r.texel_size);
-    lightmap_time = seconds_since(t);
+    times.lightmaps = seconds_since(t);
+  }
+}
+
+// Writes the outputs, the statistics and the summary: the same for every method.
+template <class Solver>
+int finish(const Options& o, const hrad::Scene& scene, const hrad::Visibility& vis,
+           const Solver& solver, const hrad::SolveResult& result, double load_time,
+           double solve_total, std::map<std::string, std::string> options) {
+  OutputTimes times;
+  const auto t = clock_type::now();
+  // What of each leaf lies inside a solid (the floor under a box): smoothing and baking keep it
+  // apart, so that neither light nor shadow leaks across a contact.
+  const auto& forest = solver.forest();
+  const hrad::Enclosure enclosure(vis, scene.faces());
+  const bool any = !o.render.empty() || !o.export_path.empty() || !o.lightmaps.empty();
+  const bool smoothing = o.reconstruction == "smooth" && any;
+  std::vector<hrad::LeafEnclosure> enclosed;
+  if (smoothing || !o.lightmaps.empty())
+    enclosed = enclosure.leaf_enclosure(forest, hrad::TbbExecutor(o.threads));
+  if (smoothing) {
+    // Corner radiosities interpolated over each leaf.
+    const hrad::VertexRadiosity<> smooth(forest, scene.faces(),
+                                         hrad::ReconstructionOptions{o.crease}, enclosed);
+    times.reconstruction = seconds_since(t);
+    write_outputs(o, scene, vis, forest, enclosure, enclosed, smooth, times);
+  } else if (any) {
+    times.reconstruction = seconds_since(t);
+    write_outputs(o, scene, vis, forest, enclosure, enclosed, hrad::ConstantRadiosity<>(forest),
+                  times);
   }
 
   hrad::Statistics st = hrad::statistics_of(solver, result);
   st.scene = scene.name();
   st.input_faces = scene.faces().size();
   st.time_s.load = load_time;
-  st.time_s.reconstruction = reconstruction_time;
-  st.time_s.render = render_time;
-  st.time_s.export_gltf = export_time;
-  st.time_s.lightmaps = lightmap_time;
-  st.time_s.total =
-      load_time + solve_total + reconstruction_time + render_time + export_time + lightmap_time;
+  st.time_s.reconstruction = times.reconstruction;
+  st.time_s.render = times.render;
+  st.time_s.export_gltf = times.export_gltf;
+  st.time_s.lightmaps = times.lightmaps;
+  st.time_s.total = load_time + solve_total + times.reconstruction + times.render +
+                    times.export_gltf + times.lightmaps;
   st.peak_memory_bytes = peak_rss_bytes();
   options.insert({{"method", o.method},
                   {"reconstruction", o.reconstruction},

@@ -1,5 +1,6 @@
-// Smooth reconstruction of a solved forest (core: GLM only): corner radiosities, and bilinear
-// (Gouraud) interpolation over the leaves.
+// Reconstruction of a solved forest (core: GLM only): the policy and its two implementations,
+// constant elements and smooth corner radiosities interpolated over the leaves (Gouraud).
 #pragma once
 
+#include "hrad/reconstruction/policy.hpp"
 #include "hrad/reconstruction/vertex_radiosity.hpp"

@@ -38,6 +38,7 @@
 #include "hrad/core/color.hpp"
 #include "hrad/core/input_face.hpp"
 #include "hrad/hierarchical/patch_forest.hpp"
+#include "hrad/reconstruction/policy.hpp"
 
 namespace hrad {
 
@@ -321,5 +322,8 @@ class VertexRadiosity {
   std::vector<std::uint32_t> leaves_, index_;
   std::vector<Color> values_;  ///< 4 per leaf, in leaf order
 };
+
+static_assert(Reconstruction<VertexRadiosity<>, Rgb>);
+static_assert(Reconstruction<ConstantRadiosity<>, Rgb>);
 
 }  // namespace hrad
