@@ -3,14 +3,15 @@
 #               out/cornell.exr, out/cornell.png and out/cornell.json
 #   make test   install what is missing (and the glTF validator the tests run), build, run every
 #               test through CTest
-#   make bench  build and run the benchmarks (figures printed and saved, never asserted)
+#   make bench  build and run the benchmarks (figures printed and saved, never asserted; quick)
+#   make bench-full  the speed/accuracy study in full, into benchmarks/RESULTS.md
 # Everything is built under build/ by the CMake presets of CMakePresets.json.
 
 JOBS ?= $(shell nproc)
 PRESET ?= release
 BUILD := build/$(PRESET)
 
-.PHONY: all deps configure build demo test bench clean
+.PHONY: all deps configure build demo test bench bench-deps bench-full clean
 
 all: build
 
@@ -34,11 +35,29 @@ test: build
 	ctest --preset $(PRESET) -j $(JOBS)
 
 # Speed lives here, never in the tests: each benchmark prints its table and saves it under
-# build/$(PRESET)/benchmarks/results/.
-bench: build
+# build/$(PRESET)/benchmarks/results/ (with the plots and RESULTS.md of the speed/accuracy study).
+# bench-full runs the study in full and writes benchmarks/RESULTS.md and benchmarks/plots/.
+RESULTS := $(BUILD)/benchmarks/results
+PYTHON := /usr/bin/python3
+
+bench-deps:
+	@bash cmake/debian-deps.sh --bench
+
+bench: bench-deps build
 	$(BUILD)/benchmarks/bench_visibility
-	$(BUILD)/benchmarks/bench_hierarchical
+	$(BUILD)/benchmarks/bench_hierarchical --quick
 	$(BUILD)/benchmarks/bench_classic --quick
+	$(BUILD)/benchmarks/bench_kernels --benchmark_min_time=0.2 \
+	    --benchmark_out=$(RESULTS)/kernels.json --benchmark_out_format=json
+	$(BUILD)/benchmarks/bench_tradeoff --quick
+	$(PYTHON) benchmarks/plot_tradeoff.py $(RESULTS) --command "make bench"
+
+bench-full: bench-deps build
+	$(BUILD)/benchmarks/bench_kernels --benchmark_min_time=0.5 \
+	    --benchmark_out=$(RESULTS)/kernels.json --benchmark_out_format=json
+	$(BUILD)/benchmarks/bench_tradeoff
+	$(PYTHON) benchmarks/plot_tradeoff.py $(RESULTS) --plots benchmarks/plots \
+	    --markdown benchmarks/RESULTS.md --command "make bench-full"
 
 clean:
 	rm -rf build

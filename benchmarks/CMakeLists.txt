@@ -25,3 +25,24 @@ if(HRAD_WITH_EMBREE AND HRAD_WITH_OPENMESH)
   target_compile_definitions(bench_classic PRIVATE
     HRAD_BENCH_RESULTS_DIR="${CMAKE_CURRENT_BINARY_DIR}/results")
 endif()
+
+if(HRAD_WITH_EMBREE AND HRAD_WITH_OPENMESH)
+  # The speed/accuracy trade: every solver on three scenes against a Monte Carlo reference; time,
+  # memory, links and error, the time to reach 5/2/1 % error, scaling slopes (plot_tradeoff.py
+  # draws the plots and RESULTS.md).
+  add_executable(bench_tradeoff tradeoff.cpp)
+  target_link_libraries(bench_tradeoff PRIVATE hrad::embree hrad::openmesh TBB::tbb hrad_warnings)
+  target_compile_definitions(bench_tradeoff PRIVATE
+    HRAD_BENCH_RESULTS_DIR="${CMAKE_CURRENT_BINARY_DIR}/results")
+endif()
+
+# The kernels' per-call cost, with Google Benchmark (Debian's libbenchmark-dev, which make bench
+# installs); left out of a build without it.
+find_package(benchmark CONFIG QUIET)
+if(benchmark_FOUND AND HRAD_WITH_EMBREE AND HRAD_WITH_OPENMESH)
+  add_executable(bench_kernels kernels.cpp)
+  target_link_libraries(bench_kernels PRIVATE hrad::embree hrad::openmesh benchmark::benchmark
+                                              hrad_warnings)
+elseif(NOT benchmark_FOUND)
+  message(STATUS "hrad: Google Benchmark not found: bench_kernels is not built (apt-get install libbenchmark-dev)")
+endif()

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Installs the Debian 12 packages that hrad's build, tests and examples need, and only those that
-# are missing. Run by `make demo` and `make test`. Not root and something missing: says what to
-# install and exits non-zero. Nothing is downloaded but Debian's own packages.
+# are missing. Run by `make demo` and `make test`; `--bench` adds what the benchmarks need (make
+# bench). Not root and something missing: says what to install and exits non-zero. Nothing is
+# downloaded but Debian's own packages.
 set -euo pipefail
 
 packages=(
@@ -20,6 +21,10 @@ packages=(
   # tests
   catch2
 )
+if [ "${1:-}" = "--bench" ]; then
+  # bench_kernels (Google Benchmark) and the plots of plot_tradeoff.py
+  packages+=(libbenchmark-dev python3-matplotlib)
+fi
 
 missing=()
 for p in "${packages[@]}"; do

@@ -1,5 +1,5 @@
-// How far a solution is from a reference, on the same points (DESIGN.md, "Measuring accuracy";
-// benchmarks/): relative L2 and L∞ errors per RGB channel and for luminance, with the reference's
+// How far a solution is from a reference, on the same points (benchmarks/tradeoff.cpp uses it;
+// a user can too): relative L2 and L∞ errors per RGB channel and for luminance, with the reference's
 // own noise floor beside them, so that an error below the noise is not mistaken for one above it.
 #pragma once
 

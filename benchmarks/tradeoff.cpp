@@ -1,0 +1,573 @@
+// bench_tradeoff: the speed/accuracy trade of every solver, on the same scenes, measured against
+// an independent reference (embree/path_reference.hpp) that no solver grades for itself.
+//
+//   bench_tradeoff [--quick] [--out DIR] [--scenes a,b,c]
+//
+// For each scene (the Cornell box, a furnished room, an open yard: bench_scenes.hpp):
+// 1. the reference: B at area-stratified surface points and at the scene camera's pixel centres,
+//    by random walks with a standard error each (cached in DIR, keyed by the scene and the mode);
+// 2. runs, each in a process of its own (so that its peak memory is its own): the hierarchical
+//    solver over a grid of ε and minimum area, classic gathering over N and hemicube resolution,
+//    progressive shooting measured after 16, 32, 64, ... shots;
+// 3. per run: time, peak memory, links, the relative L2 and L∞ luminance errors of the smooth
+//    reconstruction at the points (and of constant elements), the image's relative RMSE, the
+//    energy balance, beside the reference's own noise floor. Points and pixels on emitters are
+//    left out: their B is mostly their own E, known exactly, which would swamp the sums;
+// 4. per scene and method: the least time to reach 5, 2 and 1 % luminance L2 error (the noise
+//    removed in quadrature), and the speed-up of hierarchical over classic at equal error;
+// 5. scaling: links and time against leaves, with log-log slopes.
+// Writes DIR/tradeoff.csv, DIR/tradeoff_targets.csv and DIR/scaling.csv; plot_tradeoff.py draws
+// them. Prints everything; asserts nothing.
+#include <sys/resource.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <memory>
+#include <numbers>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <tbb/parallel_for.h>
+
+#include <hrad/classic.hpp>
+#include <hrad/core.hpp>
+#include <hrad/core/error_metrics.hpp>
+#include <hrad/core/surface_samples.hpp>
+#include <hrad/embree.hpp>
+#include <hrad/embree/path_reference.hpp>
+#include <hrad/openmesh.hpp>
+
+#include "bench_scenes.hpp"
+
+namespace fs = std::filesystem;
+using clock_type = std::chrono::steady_clock;
+
+namespace {
+
+double seconds_since(clock_type::time_point t) {
+  return std::chrono::duration<double>(clock_type::now() - t).count();
+}
+
+double peak_mb() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return double(u.ru_maxrss) / 1024.0;
+}
+
+// How much work the reference and the image take: quick for make bench, full for RESULTS.md.
+struct Mode {
+  bool quick = true;
+  std::size_t points() const { return quick ? 1000 : 2000; }
+  int paths() const { return quick ? 16384 : 65536; }
+  int image_width() const { return quick ? 64 : 128; }
+  int image_paths() const { return quick ? 2048 : 8192; }
+  const char* name() const { return quick ? "quick" : "full"; }
+};
+
+// The reference of one scene: B and its standard error at the points, and the image's radiance
+// and its standard error per pixel.
+struct Reference {
+  std::vector<hrad::SurfaceSample> points;
+  std::vector<glm::dvec3> b, b_err;
+  int width = 0, height = 0;
+  std::vector<glm::dvec3> image, image_err;
+};
+
+int image_height(const hrad::Scene& scene, int width) {
+  return std::max(1, int(std::lround(width / scene.cameras()[0].aspect)));
+}
+
+fs::path reference_path(const fs::path& dir, const std::string& scene, const Mode& m) {
+  return dir / ("reference_" + scene + "_" + m.name() + ".txt");
+}
+
+void save_reference(const Reference& r, const fs::path& path) {
+  std::ofstream out(path);
+  out.precision(17);
+  out << r.points.size() << ' ' << r.width << ' ' << r.height << '\n';
+  for (std::size_t i = 0; i < r.points.size(); ++i)
+    out << r.points[i].face << ' ' << r.points[i].point.x << ' ' << r.points[i].point.y << ' '
+        << r.points[i].point.z << ' ' << r.b[i].x << ' ' << r.b[i].y << ' ' << r.b[i].z << ' '
+        << r.b_err[i].x << ' ' << r.b_err[i].y << ' ' << r.b_err[i].z << '\n';
+  for (std::size_t i = 0; i < r.image.size(); ++i)
+    out << r.image[i].x << ' ' << r.image[i].y << ' ' << r.image[i].z << ' ' << r.image_err[i].x
+        << ' ' << r.image_err[i].y << ' ' << r.image_err[i].z << '\n';
+}
+
+bool load_reference(Reference& r, const fs::path& path) {
+  std::ifstream in(path);
+  std::size_t n = 0;
+  if (!(in >> n >> r.width >> r.height)) return false;
+  r.points.resize(n);
+  r.b.resize(n);
+  r.b_err.resize(n);
+  for (std::size_t i = 0; i < n; ++i)
+    in >> r.points[i].face >> r.points[i].point.x >> r.points[i].point.y >> r.points[i].point.z >>
+        r.b[i].x >> r.b[i].y >> r.b[i].z >> r.b_err[i].x >> r.b_err[i].y >> r.b_err[i].z;
+  const std::size_t pixels = std::size_t(r.width) * std::size_t(r.height);
+  r.image.resize(pixels);
+  r.image_err.resize(pixels);
+  for (std::size_t i = 0; i < pixels; ++i)
+    in >> r.image[i].x >> r.image[i].y >> r.image[i].z >> r.image_err[i].x >> r.image_err[i].y >>
+        r.image_err[i].z;
+  return bool(in);
+}
+
+// Radiance B/π through each pixel centre of the scene camera: `shade(face, point, front)`.
+template <class Shade>
+std::vector<glm::dvec3> pixel_values(const hrad::Visibility& vis, const hrad::Scene& scene,
+                                     int width, const Shade& shade) {
+  hrad::RenderOptions ro;
+  ro.width = width;
+  ro.height = image_height(scene, width);
+  ro.spp = 1;
+  ro.jitter = false;
+  const hrad::Image img = hrad::render(vis, scene.faces(), scene.cameras()[0], shade, ro);
+  std::vector<glm::dvec3> out;
+  for (const glm::vec3& p : img.pixels()) out.emplace_back(p);
+  return out;
+}
+
+Reference make_reference(const hrad::Scene& scene, const Mode& m) {
+  const hrad::Visibility vis(scene.faces());
+  hrad::PathReferenceOptions po;
+  po.paths = m.paths();
+  const hrad::PathReference ref(vis, scene.faces(), scene.materials(), po);
+  Reference r;
+  // Points on the faces that do not emit: an emitter's B is mostly its own E, which every solver
+  // knows exactly, and its square would swamp the sums of the relative errors.
+  std::vector<hrad::InputFace> lit;
+  std::vector<std::uint32_t> index;
+  for (std::uint32_t f = 0; f < scene.faces().size(); ++f)
+    if (!scene.material_of(scene.faces()[f]).emits()) {
+      lit.push_back(scene.faces()[f]);
+      index.push_back(f);
+    }
+  r.points = hrad::stratified_surface_samples(lit, m.points(), 2026);
+  for (hrad::SurfaceSample& p : r.points) p.face = index[p.face];
+  r.b.resize(r.points.size());
+  r.b_err.resize(r.points.size());
+  tbb::parallel_for(std::size_t(0), r.points.size(), [&](std::size_t i) {
+    const hrad::SurfaceSample& s = r.points[i];
+    const hrad::ReferenceEstimate e =
+        ref.radiosity(s.face, s.point, false, hrad::PathReference::stream_of(s.face, s.point));
+    r.b[i] = e.mean;
+    r.b_err[i] = e.std_error;
+  });
+  hrad::PathReferenceOptions pi = po;
+  pi.paths = m.image_paths();
+  const hrad::PathReference iref(vis, scene.faces(), scene.materials(), pi);
+  const double inv_pi = 1.0 / std::numbers::pi;
+  auto estimate = [&](std::uint32_t face, glm::vec3 p, bool front) {
+    if (scene.material_of(scene.faces()[face]).emits()) return hrad::ReferenceEstimate{};
+    return iref.radiosity(face, p, !front, hrad::PathReference::stream_of(face, p));
+  };
+  r.width = m.image_width();
+  r.height = image_height(scene, r.width);
+  r.image = pixel_values(vis, scene, r.width, [&](std::uint32_t f, glm::vec3 p, bool front) {
+    return glm::vec3(estimate(f, p, front).mean * inv_pi);
+  });
+  r.image_err = pixel_values(vis, scene, r.width, [&](std::uint32_t f, glm::vec3 p, bool front) {
+    return glm::vec3(estimate(f, p, front).std_error * inv_pi);
+  });
+  return r;
+}
+
+// One measured configuration (a CSV row).
+struct Row {
+  std::string scene, method;
+  double eps = 0, min_area = 0;
+  std::size_t elements = 0;
+  int hemicube = 0, shots = 0;
+  double time = 0, setup = 0, solve = 0, peak = 0, solver_mb = 0;
+  std::size_t leaves = 0, links = 0, bytes_per_link = 0;
+  hrad::ErrorMetrics points, constant, image;
+  double balance = 0;
+  std::string status;
+};
+
+const char* kHeader =
+    "scene,method,eps,min_area,elements,hemicube,shots,time_s,setup_s,solve_s,peak_mb,solver_mb,"
+    "leaves,links,bytes_per_link,l2_lum,l2_lum_corrected,noise_l2_lum,linf_lum,l2_r,l2_g,l2_b,"
+    "l2_lum_constant,image_rmse,image_rmse_corrected,image_noise,balance_error,status";
+
+std::string to_csv(const Row& r) {
+  char buf[1024];
+  std::snprintf(buf, sizeof buf,
+                "%s,%s,%.3g,%.3g,%zu,%d,%d,%.5f,%.5f,%.5f,%.2f,%.3f,%zu,%zu,%zu,%.6f,%.6f,%.6f,"
+                "%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.3e,%s",
+                r.scene.c_str(), r.method.c_str(), r.eps, r.min_area, r.elements, r.hemicube,
+                r.shots, r.time, r.setup, r.solve, r.peak, r.solver_mb, r.leaves, r.links,
+                r.bytes_per_link, r.points.l2_luminance, r.points.corrected_l2_luminance,
+                r.points.noise_l2_luminance, r.points.linf_luminance, r.points.l2.x, r.points.l2.y,
+                r.points.l2.z, r.constant.l2_luminance, r.image.l2_luminance,
+                r.image.corrected_l2_luminance, r.image.noise_l2_luminance, r.balance,
+                r.status.c_str());
+  return buf;
+}
+
+Row from_csv(const std::string& line) {
+  std::vector<std::string> f;
+  std::stringstream ss(line);
+  for (std::string x; std::getline(ss, x, ',');) f.push_back(x);
+  Row r;
+  if (f.size() < 28) return r;
+  r.scene = f[0];
+  r.method = f[1];
+  r.eps = std::stod(f[2]);
+  r.min_area = std::stod(f[3]);
+  r.elements = std::stoul(f[4]);
+  r.hemicube = std::stoi(f[5]);
+  r.shots = std::stoi(f[6]);
+  r.time = std::stod(f[7]);
+  r.setup = std::stod(f[8]);
+  r.solve = std::stod(f[9]);
+  r.peak = std::stod(f[10]);
+  r.solver_mb = std::stod(f[11]);
+  r.leaves = std::stoul(f[12]);
+  r.links = std::stoul(f[13]);
+  r.bytes_per_link = std::stoul(f[14]);
+  r.points.l2_luminance = std::stod(f[15]);
+  r.points.corrected_l2_luminance = std::stod(f[16]);
+  r.points.noise_l2_luminance = std::stod(f[17]);
+  r.points.linf_luminance = std::stod(f[18]);
+  r.points.l2 = {std::stod(f[19]), std::stod(f[20]), std::stod(f[21])};
+  r.constant.l2_luminance = std::stod(f[22]);
+  r.image.l2_luminance = std::stod(f[23]);
+  r.image.corrected_l2_luminance = std::stod(f[24]);
+  r.image.noise_l2_luminance = std::stod(f[25]);
+  r.balance = std::stod(f[26]);
+  r.status = f[27];
+  return r;
+}
+
+// The errors of a forest's solution (any solver's), smooth and constant, against the reference.
+template <class Forest, class Value>
+void measure(Row& row, const hrad::Scene& scene, const hrad::Visibility& vis, const Forest& forest,
+             const Reference& ref, const Value& constant_value) {
+  const hrad::Enclosure enclosure(vis, scene.faces());
+  const auto enclosed = enclosure.leaf_enclosure(forest, hrad::TbbExecutor());
+  const hrad::VertexRadiosity<> smooth(forest, scene.faces(), {}, enclosed);
+  // The solution as a baker samples it (enclosure_aware_sampler): a point inside a solid, such
+  // as the floor under a block, gets no light (the reference gives it none either).
+  const auto smooth_at = hrad::enclosure_aware_sampler(
+      enclosure, forest, enclosed,
+      [&](std::uint32_t leaf, const glm::vec3& p) { return smooth.value(leaf, p); });
+  const auto constant_at = hrad::enclosure_aware_sampler(
+      enclosure, forest, enclosed, [&](std::uint32_t leaf, const glm::vec3& p) {
+        return constant_value(forest.node(leaf).root, p);
+      });
+  std::vector<glm::dvec3> s(ref.points.size()), c(ref.points.size());
+  for (std::size_t i = 0; i < ref.points.size(); ++i) {
+    s[i] = glm::dvec3(smooth_at(ref.points[i].face, ref.points[i].point));
+    c[i] = glm::dvec3(constant_at(ref.points[i].face, ref.points[i].point));
+  }
+  row.points = hrad::compare(s, ref.b, ref.b_err);
+  row.constant = hrad::compare(c, ref.b, ref.b_err);
+  const float inv_pi = 1.0f / std::numbers::pi_v<float>;
+  const auto img = pixel_values(vis, scene, ref.width, [&](std::uint32_t f, glm::vec3 p, bool front) {
+    const hrad::Material& mat = scene.material_of(scene.faces()[f]);
+    if ((!front && !mat.double_sided) || mat.emits()) return glm::vec3(0.0f);  // as the reference
+    return smooth.at(forest.root_of_face(f, !front), p) * inv_pi;
+  });
+  row.image = hrad::compare(img, ref.image, ref.image_err);
+}
+
+// --run SCENE METHOD A B: one configuration, its rows printed as "ROW,..." lines.
+int run_one(const std::string& scene_name, const std::string& method, double a, double b,
+            const fs::path& dir, const Mode& mode) {
+  const hrad::Scene scene = bench::scene_by_name(scene_name);
+  Reference ref;
+  if (!load_reference(ref, reference_path(dir, scene_name, mode))) {
+    std::fprintf(stderr, "no reference for %s in %s\n", scene_name.c_str(), dir.c_str());
+    return 1;
+  }
+  const hrad::Visibility vis(scene.faces());
+  Row row;
+  row.scene = scene_name;
+  row.method = method;
+  const double emitted = [&] {
+    const glm::dvec3 p = scene.emitted_power();
+    return (p.x + p.y + p.z) / 3.0;
+  }();
+  auto balance = [&](const auto& e) {
+    const glm::dvec3 d = e.emitted - e.absorbed - (e.leaving - e.arriving);
+    return (std::abs(d.x) + std::abs(d.y) + std::abs(d.z)) / 3.0 / emitted;
+  };
+  if (method == "hierarchical") {
+    row.eps = a;
+    row.min_area = b;
+    hrad::BFOracle oracle;
+    oracle.eps = a;
+    oracle.min_area = b;
+    const auto t = clock_type::now();
+    hrad::HierarchicalSolver<hrad::DefaultTraits, hrad::BFOracle, hrad::PointPolygonEstimator,
+                             hrad::Visibility, hrad::TbbExecutor>
+        solver(scene.faces(), scene.materials(), vis, oracle);
+    const hrad::SolveResult r = solver.solve();
+    row.time = seconds_since(t);
+    const auto& c = solver.counts();
+    row.setup = c.time_link + c.time_refine;
+    row.solve = c.time_solve;
+    row.leaves = c.leaves;
+    row.links = c.links;
+    row.solver_mb = double(c.memory_bytes) / 1e6;
+    row.bytes_per_link = sizeof(hrad::Link);
+    row.status = hrad::to_string(r.status);
+    row.balance = balance(solver.energy());
+    row.peak = peak_mb();
+    measure(row, scene, vis, solver.forest(), ref,
+            [&](std::uint32_t root, glm::vec3 p) { return solver.radiosity_at(root, p); });
+    std::printf("ROW,%s\n", to_csv(row).c_str());
+  } else if (method == "classic") {
+    row.elements = std::size_t(a);
+    row.hemicube = int(b);
+    hrad::GatheringOptions go;
+    go.elements = row.elements;
+    go.hemicube.resolution = row.hemicube;
+    const auto t = clock_type::now();
+    hrad::GatheringSolver<hrad::DefaultTraits, hrad::TbbExecutor> solver(
+        scene.faces(), scene.materials(), go, hrad::TbbExecutor());
+    const hrad::SolveResult r = solver.solve();
+    row.time = seconds_since(t);
+    const hrad::Statistics st = hrad::statistics_of(solver, r);
+    row.setup = st.time_s.form_factors;
+    row.solve = st.time_s.solve;
+    row.leaves = solver.size();
+    row.links = st.links;
+    row.solver_mb = double(st.solver_bytes) / 1e6;
+    row.bytes_per_link = 4;
+    row.status = st.status;
+    row.balance = balance(solver.energy());
+    row.peak = peak_mb();
+    measure(row, scene, vis, solver.forest(), ref,
+            [&](std::uint32_t root, glm::vec3 p) { return solver.radiosity_at(root, p); });
+    std::printf("ROW,%s\n", to_csv(row).c_str());
+  } else if (method == "progressive") {
+    row.elements = std::size_t(a);
+    row.hemicube = int(b);
+    hrad::ProgressiveOptions po;
+    po.elements = row.elements;
+    po.hemicube.resolution = row.hemicube;
+    po.tolerance = 1e-5;
+    po.max_shots = mode.quick ? 8192 : 32768;
+    hrad::ProgressiveSolver<> solver(scene.faces(), scene.materials(), po);
+    row.leaves = solver.size();
+    int next = 16;
+    double paused = 0.0;  // time spent measuring, not shooting
+    const auto t = clock_type::now();
+    solver.solve([&](const hrad::ProgressiveSolver<>& s, const hrad::ShotProgress& p) {
+      if (p.shot < next) return true;
+      next *= 2;
+      const auto t_measure = clock_type::now();
+      Row snap = row;
+      snap.shots = p.shot;
+      snap.time = seconds_since(t) - paused;
+      snap.setup = snap.time;
+      snap.solver_mb = double(s.counts().memory_bytes) / 1e6;
+      snap.peak = peak_mb();
+      snap.status = "running";
+      // What a viewer of the progressive solution sees: B plus the ambient term, as constant
+      // elements and as the smooth reconstruction of those values.
+      hrad::PatchForest<> shown = s.forest();
+      for (std::size_t k = 0; k < s.size(); ++k)
+        shown.radiosity()[s.mesh().leaves()[k]] = s.displayed_radiosity(k);
+      measure(snap, scene, vis, shown, ref, [&](std::uint32_t root, glm::vec3 q) {
+        return shown.radiosity()[shown.locate(root, q)];
+      });
+      std::printf("ROW,%s\n", to_csv(snap).c_str());
+      std::fflush(stdout);
+      paused += seconds_since(t_measure);
+      return true;
+    });
+  } else {
+    std::fprintf(stderr, "unknown method %s\n", method.c_str());
+    return 2;
+  }
+  return 0;
+}
+
+// The least time among rows of `method` whose corrected luminance L2 error is at most `target`
+// (0 when none reaches it).
+double time_to(const std::vector<Row>& rows, const std::string& scene, const std::string& method,
+               double target) {
+  double best = 0.0;
+  for (const Row& r : rows)
+    if (r.scene == scene && r.method == method && r.points.corrected_l2_luminance <= target &&
+        (best == 0.0 || r.time < best))
+      best = r.time;
+  return best;
+}
+
+double slope(const std::vector<std::pair<double, double>>& xy) {
+  double sx = 0, sy = 0, sxx = 0, sxy = 0;
+  int n = 0;
+  for (const auto& [x, y] : xy) {
+    if (!(x > 0 && y > 0)) continue;
+    const double lx = std::log(x), ly = std::log(y);
+    sx += lx;
+    sy += ly;
+    sxx += lx * lx;
+    sxy += lx * ly;
+    ++n;
+  }
+  if (n < 2) return 0.0;
+  return (n * sxy - sx * sy) / (n * sxx - sx * sx);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Mode mode;
+  mode.quick = false;
+  fs::path dir = HRAD_BENCH_RESULTS_DIR;
+  std::vector<std::string> scenes = {"cornell", "furnished_room", "open_yard"};
+  std::vector<std::string> run_args;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--quick") {
+      mode.quick = true;
+    } else if (a == "--out" && i + 1 < argc) {
+      dir = argv[++i];
+    } else if (a == "--scenes" && i + 1 < argc) {
+      scenes.clear();
+      std::stringstream ss(argv[++i]);
+      for (std::string s; std::getline(ss, s, ',');) scenes.push_back(s);
+    } else if (a == "--run" && i + 4 < argc) {
+      for (int k = 0; k < 4; ++k) run_args.push_back(argv[++i]);
+    } else {
+      std::fprintf(stderr, "usage: %s [--quick] [--out DIR] [--scenes a,b,c]\n", argv[0]);
+      return 2;
+    }
+  }
+  try {
+    fs::create_directories(dir);
+    if (!run_args.empty())
+      return run_one(run_args[0], run_args[1], std::stod(run_args[2]), std::stod(run_args[3]), dir,
+                     mode);
+
+    std::printf("bench_tradeoff (%s mode): %zu reference points of %d paths, %d-pixel-wide images "
+                "of %d paths a pixel; results in %s\n",
+                mode.name(), mode.points(), mode.paths(), mode.image_width(), mode.image_paths(),
+                dir.c_str());
+    std::vector<Row> rows;
+    for (const std::string& name : scenes) {
+      const hrad::Scene scene = bench::scene_by_name(name);
+      const fs::path rp = reference_path(dir, name, mode);
+      Reference probe;
+      if (!load_reference(probe, rp)) {
+        const auto t = clock_type::now();
+        save_reference(make_reference(scene, mode), rp);
+        std::printf("%s: reference made in %.1f s (%zu faces)\n", name.c_str(), seconds_since(t),
+                    scene.faces().size());
+      } else {
+        std::printf("%s: reference from %s\n", name.c_str(), rp.c_str());
+      }
+      std::fflush(stdout);
+      // The configurations.
+      std::vector<std::pair<std::string, std::pair<double, double>>> configs;
+      // Quick: the grid that brackets 5, 2 and 1 % on the Cornell box in about two minutes a
+      // scene; full: one step further each way.
+      const std::vector<double> eps =
+          mode.quick ? std::vector<double>{1e-4, 3e-5, 1e-5, 3e-6, 1e-6, 3e-7}
+                     : std::vector<double>{1e-4, 3e-5, 1e-5, 3e-6, 1e-6, 3e-7, 1e-7};
+      const std::vector<double> areas = mode.quick ? std::vector<double>{1e-5, 1e-6}
+                                                   : std::vector<double>{1e-4, 1e-5, 1e-6};
+      for (double e : eps)
+        for (double m : areas) configs.push_back({"hierarchical", {e, m}});
+      const std::vector<double> ns =
+          mode.quick ? std::vector<double>{250, 500, 1000, 2000, 4000, 8000}
+                     : std::vector<double>{250, 500, 1000, 2000, 4000, 8000, 16000};
+      for (double n : ns) configs.push_back({"classic", {n, 128}});
+      for (double n : mode.quick ? std::vector<double>{1000, 4000} : ns)
+        configs.push_back({"classic", {n, 64}});
+      if (!mode.quick)
+        for (double n : {1000.0, 4000.0}) configs.push_back({"classic", {n, 256}});
+      configs.push_back({"progressive", {mode.quick ? 2000.0 : 4000.0, 128.0}});
+      for (const auto& [method, ab] : configs) {
+        std::ostringstream cmd;
+        cmd << '"' << argv[0] << "\" --run " << name << ' ' << method << ' ' << ab.first << ' '
+            << ab.second << " --out \"" << dir.string() << '"' << (mode.quick ? " --quick" : "");
+        FILE* p = popen(cmd.str().c_str(), "r");
+        if (!p) continue;
+        char line[4096];
+        while (std::fgets(line, sizeof line, p)) {
+          if (std::strncmp(line, "ROW,", 4) != 0) continue;
+          std::string s(line + 4);
+          while (!s.empty() && (s.back() == '\n' || s.back() == '\r')) s.pop_back();
+          const Row r = from_csv(s);
+          rows.push_back(r);
+          std::printf("  %-12s eps %-7.2g area %-7.2g N %-5zu R %-3d shots %-5d  %8.3f s  %7.1f MB"
+                      "  %7zu leaves %10zu links  L2 %.4f (noise %.4f, constant %.4f)  Linf %.3f"
+                      "  image %.4f  balance %.1e\n",
+                      r.method.c_str(), r.eps, r.min_area, r.elements, r.hemicube, r.shots, r.time,
+                      r.peak, r.leaves, r.links, r.points.corrected_l2_luminance,
+                      r.points.noise_l2_luminance, r.constant.l2_luminance,
+                      r.points.linf_luminance, r.image.corrected_l2_luminance, r.balance);
+          std::fflush(stdout);
+        }
+        pclose(p);
+      }
+    }
+
+    {
+      std::ofstream out(dir / "tradeoff.csv");
+      out << kHeader << '\n';
+      for (const Row& r : rows) out << to_csv(r) << '\n';
+    }
+    // Time to reach 5, 2, 1 % luminance L2 error, and the speed-up at equal error.
+    std::ofstream tg(dir / "tradeoff_targets.csv");
+    tg << "scene,target,hierarchical_s,classic_s,progressive_s,speedup_vs_classic\n";
+    std::printf("\ntime to reach a luminance L2 error (reference noise removed in quadrature); "
+                "'-' = not reached\n");
+    std::printf("%-16s %7s %14s %14s %14s %10s\n", "scene", "target", "hierarchical", "classic",
+                "progressive", "speed-up");
+    for (const std::string& name : scenes)
+      for (const double target : {0.05, 0.02, 0.01}) {
+        const double h = time_to(rows, name, "hierarchical", target);
+        const double c = time_to(rows, name, "classic", target);
+        const double p = time_to(rows, name, "progressive", target);
+        auto cell = [](double t) {
+          char b[32];
+          if (t > 0) std::snprintf(b, sizeof b, "%.3f s", t); else std::snprintf(b, sizeof b, "-");
+          return std::string(b);
+        };
+        char speed[32] = "-";
+        if (h > 0 && c > 0) std::snprintf(speed, sizeof speed, "%.0fx", c / h);
+        std::printf("%-16s %6.0f%% %14s %14s %14s %10s\n", name.c_str(), target * 100,
+                    cell(h).c_str(), cell(c).c_str(), cell(p).c_str(), speed);
+        tg << name << ',' << target << ',' << h << ',' << c << ',' << p << ','
+           << (h > 0 && c > 0 ? c / h : 0.0) << '\n';
+      }
+    // Scaling: links and time against leaves.
+    std::ofstream sc(dir / "scaling.csv");
+    sc << "scene,method,fit,slope\n";
+    std::printf("\nscaling (log-log slopes against leaves/elements)\n");
+    for (const std::string& name : scenes)
+      for (const std::string method : {"hierarchical", "classic"}) {
+        std::vector<std::pair<double, double>> links, time;
+        for (const Row& r : rows)
+          if (r.scene == name && r.method == method) {
+            links.emplace_back(double(r.leaves), double(r.links));
+            time.emplace_back(double(r.leaves), r.time);
+          }
+        const double sl = slope(links), st = slope(time);
+        std::printf("%-16s %-12s links %.2f  time %.2f\n", name.c_str(), method.c_str(), sl, st);
+        sc << name << ',' << method << ",links," << sl << '\n'
+           << name << ',' << method << ",time," << st << '\n';
+      }
+    std::printf("\nwrote %s, tradeoff_targets.csv and scaling.csv\n", (dir / "tradeoff.csv").c_str());
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "bench_tradeoff: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}
