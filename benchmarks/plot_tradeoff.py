@@ -24,7 +24,8 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
-METHODS = [("hierarchical", "tab:blue"), ("classic", "tab:red"), ("progressive", "tab:green")]
+METHODS = [("hierarchical", "tab:blue"), ("hierarchical-f", "tab:cyan"), ("classic", "tab:red"),
+           ("progressive", "tab:green")]
 
 
 def read(path):
@@ -100,7 +101,7 @@ def plot_tradeoff(rows, scene, out):
 def plot_scaling(rows, out):
     fig, axes = plt.subplots(1, 2, figsize=(11, 4.5))
     markers = {"cornell": "o", "furnished_room": "s", "open_yard": "^"}
-    for method, colour in METHODS[:2]:
+    for method, colour in METHODS[:3]:
         for scene, m in markers.items():
             pts = [(num(r, "leaves"), num(r, "links"), num(r, "time_s")) for r in rows
                    if r["scene"] == scene and r["method"] == method]
@@ -163,7 +164,7 @@ def main():
               "at area-stratified points on the surfaces that do not emit, with the reference's "
               "own noise removed in quadrature (its noise floor is in each table).\n")
     md.append("## Time to reach an error (luminance relative L2)\n")
-    md.append("| scene | target | hierarchical | classic gathering | progressive | hierarchical's speed-up over classic |")
+    md.append("| scene | target | hierarchical (faster oracle) | classic gathering | progressive | hierarchical's speed-up over classic |")
     md.append("|---|---|---|---|---|---|")
     for t in targets:
         sp = float(t["speedup_vs_classic"])
@@ -179,11 +180,10 @@ def main():
         for r in rows:
             if r["scene"] != s:
                 continue
+            hier = r["method"].startswith("hierarchical")
             md.append(
-                f"| {r['method']} | {r['eps'] if r['method'] == 'hierarchical' else ''} | "
-                f"{r['min_area'] if r['method'] == 'hierarchical' else ''} | "
-                f"{r['elements'] if r['method'] != 'hierarchical' else ''} | "
-                f"{r['hemicube'] if r['method'] != 'hierarchical' else ''} | "
+                f"| {r['method']} | {r['eps'] if hier else ''} | {r['min_area'] if hier else ''} | "
+                f"{r['elements'] if not hier else ''} | {r['hemicube'] if not hier else ''} | "
                 f"{r['shots'] if r['method'] == 'progressive' else ''} | {fmt_time(r['time_s'])} | "
                 f"{float(r['peak_mb']):.0f} | {r['leaves']} | {r['links']} | "
                 f"{float(r['l2_lum_corrected']):.2%} | {float(r['l2_lum_constant']):.2%} | "

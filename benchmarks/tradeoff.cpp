@@ -302,14 +302,13 @@ int run_one(const std::string& scene_name, const std::string& method, double a, 
     const glm::dvec3 d = e.emitted - e.absorbed - (e.leaving - e.arriving);
     return (std::abs(d.x) + std::abs(d.y) + std::abs(d.z)) / 3.0 / emitted;
   };
-  if (method == "hierarchical") {
+  auto hierarchical = [&](auto oracle) {
     row.eps = a;
     row.min_area = b;
-    hrad::BFOracle oracle;
     oracle.eps = a;
     oracle.min_area = b;
     const auto t = clock_type::now();
-    hrad::HierarchicalSolver<hrad::DefaultTraits, hrad::BFOracle, hrad::PointPolygonEstimator,
+    hrad::HierarchicalSolver<hrad::DefaultTraits, decltype(oracle), hrad::PointPolygonEstimator,
                              hrad::Visibility, hrad::TbbExecutor>
         solver(scene.faces(), scene.materials(), vis, oracle);
     const hrad::SolveResult r = solver.solve();
@@ -327,6 +326,11 @@ int run_one(const std::string& scene_name, const std::string& method, double a, 
     measure(row, scene, vis, solver.forest(), ref,
             [&](std::uint32_t root, glm::vec3 p) { return solver.radiosity_at(root, p); });
     std::printf("ROW,%s\n", to_csv(row).c_str());
+  };
+  if (method == "hierarchical") {
+    hierarchical(hrad::BFOracle{});
+  } else if (method == "hierarchical-f") {
+    hierarchical(hrad::FOracle{});
   } else if (method == "classic") {
     row.elements = std::size_t(a);
     row.hemicube = int(b);
@@ -483,6 +487,12 @@ int main(int argc, char** argv) {
                                                    : std::vector<double>{1e-4, 1e-5, 1e-6};
       for (double e : eps)
         for (double m : areas) configs.push_back({"hierarchical", {e, m}});
+      // The F-oracle (the factor's error times the receiver's area, Hanrahan et al. 1991) over its
+      // ε with a minimum area that never binds: the scaling of links with leaves at a fixed error
+      // per link, which the theory puts at O(n).
+      for (double e : mode.quick ? std::vector<double>{3e-4, 1e-4, 3e-5, 1e-5, 3e-6}
+                                 : std::vector<double>{1e-3, 3e-4, 1e-4, 3e-5, 1e-5, 3e-6, 1e-6})
+        configs.push_back({"hierarchical-f", {e, 1e-8}});
       const std::vector<double> ns =
           mode.quick ? std::vector<double>{250, 500, 1000, 2000, 4000, 8000}
                      : std::vector<double>{250, 500, 1000, 2000, 4000, 8000, 16000};
@@ -532,7 +542,10 @@ int main(int argc, char** argv) {
                 "progressive", "speed-up");
     for (const std::string& name : scenes)
       for (const double target : {0.05, 0.02, 0.01}) {
-        const double h = time_to(rows, name, "hierarchical", target);
+        // Hierarchical: the faster of its two oracles.
+        const double hb = time_to(rows, name, "hierarchical", target);
+        const double hf = time_to(rows, name, "hierarchical-f", target);
+        const double h = hb > 0 && hf > 0 ? std::min(hb, hf) : std::max(hb, hf);
         const double c = time_to(rows, name, "classic", target);
         const double p = time_to(rows, name, "progressive", target);
         auto cell = [](double t) {
@@ -552,7 +565,7 @@ int main(int argc, char** argv) {
     sc << "scene,method,fit,slope\n";
     std::printf("\nscaling (log-log slopes against leaves/elements)\n");
     for (const std::string& name : scenes)
-      for (const std::string method : {"hierarchical", "classic"}) {
+      for (const std::string method : {"hierarchical", "hierarchical-f", "classic"}) {
         std::vector<std::pair<double, double>> links, time;
         for (const Row& r : rows)
           if (r.scene == name && r.method == method) {
