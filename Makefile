@@ -44,6 +44,7 @@ bench-deps:
 	@bash cmake/debian-deps.sh --bench
 
 bench: bench-deps build
+	@mkdir -p $(RESULTS)
 	$(BUILD)/benchmarks/bench_visibility
 	$(BUILD)/benchmarks/bench_hierarchical --quick
 	$(BUILD)/benchmarks/bench_classic --quick
@@ -53,6 +54,7 @@ bench: bench-deps build
 	$(PYTHON) benchmarks/plot_tradeoff.py $(RESULTS) --command "make bench"
 
 bench-full: bench-deps build
+	@mkdir -p $(RESULTS)
 	$(BUILD)/benchmarks/bench_kernels --benchmark_min_time=0.5 \
 	    --benchmark_out=$(RESULTS)/kernels.json --benchmark_out_format=json
 	$(BUILD)/benchmarks/bench_tradeoff

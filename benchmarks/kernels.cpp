@@ -3,7 +3,7 @@
 // shadow rays, one hemicube row (rasterising every element), one gather + push-pull iteration of
 // the hierarchical solver on the Cornell box, and one random walk of the Monte Carlo reference.
 //
-//   bench_kernels [--benchmark_out=FILE --benchmark_out_format=csv] [Google Benchmark options]
+//   bench_kernels [--benchmark_out=FILE --benchmark_out_format=json] [Google Benchmark options]
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
@@ -79,7 +79,7 @@ BENCHMARK(BM_HemicubeRow)->Args({500, 128})->Args({2000, 128})->Args({2000, 64})
     ->Unit(benchmark::kMillisecond);
 
 // One Jacobi iteration (gather over every link, then push-pull) on the default Cornell hierarchy
-// (112.7 k links, one thread): the solver's own solve-phase time divided by its iterations, as
+// (its link count is the counter; one thread): the solver's own solve-phase time divided by its iterations, as
 // manual time (the linking and refinement around it are not counted).
 void BM_GatherPushPull(benchmark::State& state) {
   using Solver = hrad::HierarchicalSolver<hrad::DefaultTraits, hrad::BFOracle,

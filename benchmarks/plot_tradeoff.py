@@ -17,7 +17,6 @@ import json
 import math
 import os
 import platform
-import subprocess
 
 import matplotlib
 
@@ -88,7 +87,7 @@ def plot_tradeoff(rows, scene, out):
         ax.axhline(noise, color="black", lw=0.8, ls="--", label=f"reference noise floor ({noise:.2%})")
     ax.set_xscale("log")
     ax.set_yscale("log")
-    ax.set_xlabel("time to solve, s (2 cores)")
+    ax.set_xlabel("time to solve, s (all cores)")
     ax.set_ylabel("luminance relative L2 error (noise removed)")
     ax.set_title(f"{scene}: error against time")
     ax.grid(True, which="both", lw=0.3, alpha=0.5)

@@ -85,12 +85,18 @@ int image_height(const hrad::Scene& scene, int width) {
   return std::max(1, int(std::lround(width / scene.cameras()[0].aspect)));
 }
 
+// The cache's name carries a version: bump it when a scene or the estimator changes, so an old
+// reference is never read as a new one.
+constexpr const char* kReferenceVersion = "v2";
+
 fs::path reference_path(const fs::path& dir, const std::string& scene, const Mode& m) {
-  return dir / ("reference_" + scene + "_" + m.name() + ".txt");
+  return dir / ("reference_" + scene + "_" + m.name() + "_" + kReferenceVersion + ".txt");
 }
 
 void save_reference(const Reference& r, const fs::path& path) {
-  std::ofstream out(path);
+  // Written beside, then renamed: an interrupted run leaves no half reference to be read later.
+  const fs::path tmp = path.string() + ".tmp";
+  std::ofstream out(tmp);
   out.precision(17);
   out << r.points.size() << ' ' << r.width << ' ' << r.height << '\n';
   for (std::size_t i = 0; i < r.points.size(); ++i)
@@ -100,6 +106,9 @@ void save_reference(const Reference& r, const fs::path& path) {
   for (std::size_t i = 0; i < r.image.size(); ++i)
     out << r.image[i].x << ' ' << r.image[i].y << ' ' << r.image[i].z << ' ' << r.image_err[i].x
         << ' ' << r.image_err[i].y << ' ' << r.image_err[i].z << '\n';
+  out.close();
+  if (!out) throw hrad::Error(tmp.string() + ": cannot write the reference");
+  fs::rename(tmp, path);
 }
 
 bool load_reference(Reference& r, const fs::path& path) {
@@ -250,10 +259,10 @@ Row from_csv(const std::string& line) {
 }
 
 // The errors of a forest's solution (any solver's), smooth and constant, against the reference.
-template <class Forest, class Value>
+template <class Forest>
 void measure(Row& row, const hrad::Scene& scene, const hrad::Visibility& vis, const Forest& forest,
-             const Reference& ref, const Value& constant_value) {
-  const hrad::Enclosure enclosure(vis, scene.faces());
+             const Reference& ref) {
+  const hrad::Enclosure enclosure(vis, scene.faces(), scene.materials());
   const auto enclosed = enclosure.leaf_enclosure(forest, hrad::TbbExecutor());
   const hrad::VertexRadiosity<> smooth(forest, scene.faces(), {}, enclosed);
   // The solution as a baker samples it (enclosure_aware_sampler): a point inside a solid, such
@@ -261,10 +270,10 @@ void measure(Row& row, const hrad::Scene& scene, const hrad::Visibility& vis, co
   const auto smooth_at = hrad::enclosure_aware_sampler(
       enclosure, forest, enclosed,
       [&](std::uint32_t leaf, const glm::vec3& p) { return smooth.value(leaf, p); });
+  const hrad::ConstantRadiosity<> constant(forest, enclosed);
   const auto constant_at = hrad::enclosure_aware_sampler(
-      enclosure, forest, enclosed, [&](std::uint32_t leaf, const glm::vec3& p) {
-        return constant_value(forest.node(leaf).root, p);
-      });
+      enclosure, forest, enclosed,
+      [&](std::uint32_t leaf, const glm::vec3& p) { return constant.value(leaf, p); });
   std::vector<glm::dvec3> s(ref.points.size()), c(ref.points.size());
   for (std::size_t i = 0; i < ref.points.size(); ++i) {
     s[i] = glm::dvec3(smooth_at(ref.points[i].face, ref.points[i].point));
@@ -323,8 +332,7 @@ int run_one(const std::string& scene_name, const std::string& method, double a, 
     row.status = hrad::to_string(r.status);
     row.balance = balance(solver.energy());
     row.peak = peak_mb();
-    measure(row, scene, vis, solver.forest(), ref,
-            [&](std::uint32_t root, glm::vec3 p) { return solver.radiosity_at(root, p); });
+    measure(row, scene, vis, solver.forest(), ref);
     std::printf("ROW,%s\n", to_csv(row).c_str());
   };
   if (method == "hierarchical") {
@@ -352,8 +360,7 @@ int run_one(const std::string& scene_name, const std::string& method, double a, 
     row.status = st.status;
     row.balance = balance(solver.energy());
     row.peak = peak_mb();
-    measure(row, scene, vis, solver.forest(), ref,
-            [&](std::uint32_t root, glm::vec3 p) { return solver.radiosity_at(root, p); });
+    measure(row, scene, vis, solver.forest(), ref);
     std::printf("ROW,%s\n", to_csv(row).c_str());
   } else if (method == "progressive") {
     row.elements = std::size_t(a);
@@ -363,35 +370,40 @@ int run_one(const std::string& scene_name, const std::string& method, double a, 
     po.hemicube.resolution = row.hemicube;
     po.tolerance = 1e-5;
     po.max_shots = mode.quick ? 8192 : 32768;
+    const auto t = clock_type::now();  // meshing included, as for classic
     hrad::ProgressiveSolver<> solver(scene.faces(), scene.materials(), po);
     row.leaves = solver.size();
     int next = 16;
     double paused = 0.0;  // time spent measuring, not shooting
-    const auto t = clock_type::now();
-    solver.solve([&](const hrad::ProgressiveSolver<>& s, const hrad::ShotProgress& p) {
-      if (p.shot < next) return true;
-      next *= 2;
+    int last_measured = 0;
+    auto snapshot = [&](const hrad::ProgressiveSolver<>& s, int shot, const char* status) {
+      last_measured = shot;
       const auto t_measure = clock_type::now();
       Row snap = row;
-      snap.shots = p.shot;
+      snap.shots = shot;
       snap.time = seconds_since(t) - paused;
       snap.setup = snap.time;
       snap.solver_mb = double(s.counts().memory_bytes) / 1e6;
       snap.peak = peak_mb();
-      snap.status = "running";
+      snap.status = status;
       // What a viewer of the progressive solution sees: B plus the ambient term, as constant
       // elements and as the smooth reconstruction of those values.
       hrad::PatchForest<> shown = s.forest();
       for (std::size_t k = 0; k < s.size(); ++k)
         shown.radiosity()[s.mesh().leaves()[k]] = s.displayed_radiosity(k);
-      measure(snap, scene, vis, shown, ref, [&](std::uint32_t root, glm::vec3 q) {
-        return shown.radiosity()[shown.locate(root, q)];
-      });
+      measure(snap, scene, vis, shown, ref);
       std::printf("ROW,%s\n", to_csv(snap).c_str());
       std::fflush(stdout);
       paused += seconds_since(t_measure);
-      return true;
-    });
+    };
+    const hrad::SolveResult r =
+        solver.solve([&](const hrad::ProgressiveSolver<>& s, const hrad::ShotProgress& p) {
+          if (p.shot < next) return true;
+          next *= 2;
+          snapshot(s, p.shot, "running");
+          return true;
+        });
+    if (r.iterations != last_measured) snapshot(solver, r.iterations, hrad::to_string(r.status));
   } else {
     std::fprintf(stderr, "unknown method %s\n", method.c_str());
     return 2;
@@ -524,7 +536,10 @@ int main(int argc, char** argv) {
                       r.points.linf_luminance, r.image.corrected_l2_luminance, r.balance);
           std::fflush(stdout);
         }
-        pclose(p);
+        const int status = pclose(p);
+        if (status != 0)
+          std::printf("  %s %g %g: the run failed (status %d): left out\n", method.c_str(),
+                      ab.first, ab.second, status);
       }
     }
 

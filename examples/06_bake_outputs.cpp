@@ -35,7 +35,7 @@ int main(int argc, char** argv) {
                 solver.counts().links);
 
     // Smooth reconstruction that knows which leaves lie under the box (no light or shadow leaks).
-    const hrad::Enclosure enclosure(visibility, scene.faces());
+    const hrad::Enclosure enclosure(visibility, scene.faces(), scene.materials());
     const std::vector<hrad::LeafEnclosure> enclosed =
         enclosure.leaf_enclosure(forest, hrad::TbbExecutor());
     const hrad::VertexRadiosity<> smooth(forest, scene.faces(), {}, enclosed);

@@ -2,5 +2,6 @@
 // constant elements and smooth corner radiosities interpolated over the leaves (Gouraud).
 #pragma once
 
+#include "hrad/reconstruction/leaf_enclosure.hpp"
 #include "hrad/reconstruction/policy.hpp"
 #include "hrad/reconstruction/vertex_radiosity.hpp"

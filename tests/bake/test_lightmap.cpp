@@ -50,7 +50,7 @@ TEST_CASE("Lightmap: a linear field is exact in every covered texel, and padding
   const hrad::Lightmap map = hrad::bake_lightmap(tris, 64, 64, sample, opt);
   CHECK(faces_seen_wrong == 0);
   CHECK(map.covered == 48u * 32u);
-  CHECK(map.samples >= map.covered * 16);  // samples on the diagonal count for both triangles
+  CHECK(map.samples == map.covered * 16);  // the diagonal's samples counted once (top-left rule)
   // Exactly the texels within Chebyshev distance 3 of the chart are padded.
   CHECK(map.padded == (48u + 6u) * (32u + 6u) - 48u * 32u);
   double worst = 0.0;
@@ -101,6 +101,13 @@ TEST_CASE("Lightmap: a mirrored chart bakes as the unmirrored one; a zero-area c
       }
   INFO("largest difference: " << worst);
   CHECK(worst < 1e-5);
+
+  // A chart whose diagonal passes exactly through sample points (a square over the whole map):
+  // by the top-left rule each sample counts once.
+  const auto square = rectangle(0.0f, 0.0f, 1.0f, 1.0f);
+  const hrad::Lightmap d = hrad::bake_lightmap(square, 8, 8, sample);
+  CHECK(d.covered == 64);
+  CHECK(d.samples == 64u * 16u);
 
   const auto flat = rectangle(0.5f, 0.25f, 0.5f, 0.75f);  // u0 == u1: no area in the map
   const hrad::Lightmap c = hrad::bake_lightmap(flat, 16, 16, sample);

@@ -112,7 +112,7 @@ TEST_CASE("Lightmaps on a wall standing on a floor: no light or shadow leaks, pa
   REQUIRE(solver.solve().status == hrad::SolveStatus::converged);
   const auto& forest = solver.forest();
   const std::vector<hrad::LeafEnclosure> enclosed =
-      hrad::Enclosure(vis, scene.faces()).leaf_enclosure(forest);
+      hrad::Enclosure(vis, scene.faces(), scene.materials()).leaf_enclosure(forest);
   std::size_t n_enclosed = 0, n_mixed = 0;
   for (const hrad::LeafEnclosure& e : enclosed) {
     n_enclosed += e.enclosed();
@@ -125,7 +125,7 @@ TEST_CASE("Lightmaps on a wall standing on a floor: no light or shadow leaks, pa
 
   const std::vector<hrad::LightmapTriangle> tris = hrad::lightmap_triangles(scene, 0);
   REQUIRE(tris.size() == 2);
-  const hrad::Enclosure enclosure(vis, scene.faces());
+  const hrad::Enclosure enclosure(vis, scene.faces(), scene.materials());
   const auto sample = hrad::enclosure_aware_sampler(
       enclosure, forest, enclosed,
       [&](std::uint32_t leaf, const glm::vec3& p) { return smooth.value(leaf, p); });
@@ -231,22 +231,23 @@ TEST_CASE("write_lightmaps writes an EXR per mapped surface and lightmaps.json",
   std::error_code ec;
   fs::remove_all(dir, ec);
   hrad::LightmapsOptions lo;
-  lo.texel_size = 0.02;  // the chart is 0.8 of the map for 2 m: 2 / 0.8 / 0.02 = 125 texels
+  lo.texel_size = 0.0199;  // the chart is 0.8 of the map for 2 m: 2 / 0.8 / 0.0199 = 125.6 → 126
   auto sample = [](std::uint32_t, glm::vec3 p) { return glm::vec3(p.x, p.z, 1.0f); };
   const hrad::LightmapsReport r = hrad::write_lightmaps(scene, dir, sample, lo);
   REQUIRE(r.maps.size() == 1);  // only the floor has lightmap coordinates
-  CHECK(r.maps[0].width == 125);
-  CHECK(r.maps[0].texel_size == Approx(0.02).epsilon(1e-5));
+  CHECK(r.maps[0].width == 126);
+  CHECK(r.maps[0].texel_size == Approx(2.0 / 0.8 / 126).epsilon(1e-5));
   const hrad::Image back = hrad::read_exr(dir / r.maps[0].file);
-  CHECK(back.width() == 125);
-  // Texel (62, 62) is at u = v = 0.5: the floor's centre (1, 0, 1).
-  CHECK(back(62, 62).x == Approx(1.0).margin(0.02));
-  CHECK(back(62, 62).y == Approx(1.0).margin(0.02));
+  CHECK(back.width() == 126);
+  // Texels 62 and 63 meet at u = v = 0.5, the floor's centre (1, 0, 1): their mean is there.
+  const glm::vec3 centre = 0.25f * (back(62, 62) + back(63, 62) + back(62, 63) + back(63, 63));
+  CHECK(centre.x == Approx(1.0).margin(0.01));
+  CHECK(centre.y == Approx(1.0).margin(0.01));
   std::ifstream in(dir / "lightmaps.json");
   const nlohmann::json j = nlohmann::json::parse(in);
   CHECK(j["maps"].size() == 1);
   CHECK(j["maps"][0]["file"] == r.maps[0].file);
-  CHECK(j["maps"][0]["width"] == 125);
+  CHECK(j["maps"][0]["width"] == 126);
   CHECK(j["maps"][0]["texels_covered"].get<std::size_t>() == r.maps[0].covered);
   for (const auto& e : fs::directory_iterator(dir))
     CHECK(e.path().string().find(".tmp") == std::string::npos);

@@ -36,7 +36,7 @@ TEST_CASE("Error metrics: relative L2, L-infinity, noise floor", "[metrics]") {
   CHECK(exact.noise_l2_luminance == 0.0);
 }
 
-TEST_CASE("Surface samples: stratified by area, exact counts, an unbiased area mean",
+TEST_CASE("Surface samples: stratified by area, exact counts, unbiased shares and area mean",
           "[metrics]") {
   // A 2 × 1 quad and a triangle of area 0.5: shares 4/5 and 1/5 of the points.
   const std::vector<hrad::InputFace> faces = {
@@ -55,7 +55,7 @@ TEST_CASE("Surface samples: stratified by area, exact counts, an unbiased area m
     }
     mean_x += p.point.x / 1000.0;
   }
-  CHECK(on_quad == 800);
+  CHECK(on_quad == 800);  // 800 exactly: the shares are whole
   // The area mean of x: (2 · 1 + 0.5 · 1/3) / 2.5 = 0.866667; stratification makes it close.
   INFO("mean of x over the points: " << mean_x);
   CHECK(mean_x == Approx((2.0 * 1.0 + 0.5 / 3.0) / 2.5).epsilon(2e-3));
@@ -64,10 +64,17 @@ TEST_CASE("Surface samples: stratified by area, exact counts, an unbiased area m
   const auto other = hrad::stratified_surface_samples(faces, 1000, 43);
   CHECK(again[17].point == s[17].point);
   CHECK(other[17].point != s[17].point);
-  // 7 points over two faces of shares 5.6 and 1.4: 6 and 1 (largest remainder).
-  const auto few = hrad::stratified_surface_samples(faces, 7, 1);
-  std::size_t few_quad = 0;
-  for (const auto& p : few) few_quad += p.face == 0;
-  CHECK(few.size() == 7);
-  CHECK(few_quad == 6);
+  // 7 points over two faces of shares 5.6 and 1.4: 5 or 6, and 2 or 1, by the offset; over many
+  // seeds the quad's mean count is its share (systematic sampling is unbiased).
+  double mean_quad = 0.0;
+  for (std::uint64_t seed = 0; seed < 2000; ++seed) {
+    const auto few = hrad::stratified_surface_samples(faces, 7, seed);
+    REQUIRE(few.size() == 7);
+    std::size_t few_quad = 0;
+    for (const auto& p : few) few_quad += p.face == 0;
+    CHECK((few_quad == 5 || few_quad == 6));
+    mean_quad += double(few_quad) / 2000.0;
+  }
+  INFO("mean points on the quad over 2000 seeds: " << mean_quad << " (share 5.6)");
+  CHECK(mean_quad == Approx(5.6).epsilon(0.01));
 }

@@ -100,6 +100,39 @@ TEST_CASE("Path reference: direct light from a square matches Howell's point-to-
   CHECK(lamp.std_error.x == 0.0);
 }
 
+TEST_CASE("Path reference: a double-sided lamp lights both ways; one bounce is the direct light",
+          "[reference]") {
+  // A double-sided unit lamp at y = 1 between a floor (y = 0, facing up) and a ceiling (y = 2,
+  // facing down), all [0, 1]²: each sees one side of the lamp, and never the other (every segment
+  // between them crosses the lamp), so B = ρ E F(centre) = 0.5 × 0.239456 on both, exactly. With
+  // max_bounces = 1 next-event estimation alone must carry all of it.
+  const std::vector<hrad::Material> mats = {
+      {"lamp", glm::vec3(0.0f), glm::vec3(1.0f / std::numbers::pi_v<float>), true},
+      {"grey", glm::vec3(0.5f), glm::vec3(0.0f), false}};
+  const std::vector<hrad::InputFace> faces = {
+      hrad::make_input_face({{0, 1, 0}, {1, 1, 0}, {1, 1, 1}, {0, 1, 1}}, 0),
+      hrad::make_input_face({{0, 0, 0}, {0, 0, 1}, {1, 0, 1}, {1, 0, 0}}, 1),
+      hrad::make_input_face({{0, 2, 0}, {1, 2, 0}, {1, 2, 1}, {0, 2, 1}}, 1)};
+  REQUIRE(faces[2].normal.y < -0.99f);
+  const hrad::Visibility vis(faces);
+  for (const int bounces : {100000, 1}) {
+    hrad::PathReferenceOptions o;
+    o.paths = 16384;
+    o.max_bounces = bounces;
+    const hrad::PathReference ref(vis, faces, mats, o);
+    const double want = 0.5 * 0.239456;
+    for (const auto& [face, p] : {std::pair{1u, glm::vec3(0.5f, 0.0f, 0.5f)},
+                                  std::pair{2u, glm::vec3(0.5f, 2.0f, 0.5f)}}) {
+      const hrad::ReferenceEstimate e =
+          ref.radiosity(face, p, false, hrad::PathReference::stream_of(face, p));
+      INFO("max_bounces " << bounces << ", face " << face << ": " << e.mean.x << " ± "
+                          << e.std_error.x << " against " << want);
+      CHECK(sigmas(e, want) < 4.0);
+      CHECK(e.std_error.x < 0.01 * want);
+    }
+  }
+}
+
 TEST_CASE("Path reference: the sphere with an emitting cap", "[reference]") {
   // A UV sphere of radius 1 facing inwards, 48 × 96 quads; the cap of polar angle 37° (f = 0.1)
   // emits E = 1; ρ = 0.5: B_cap = 1.1, B_rest = 0.1.

@@ -68,7 +68,8 @@ concept LightmapSample = std::invocable<const F&, std::uint32_t, glm::vec3> &&
 ///
 /// Texel (x, y) covers [x/width, (x+1)/width] × [y/height, (y+1)/height] in (u, v). Its samples
 /// are the centres of an s × s grid of sub-texels (no jitter: the same input gives the same map);
-/// a sample inside a triangle (edges included) maps to the surface point with the same barycentric
+/// a sample inside a triangle (on an edge: by the top-left rule, so a sample on an edge two
+/// triangles share counts once) maps to the surface point with the same barycentric
 /// coordinates, and the texel's value is the mean of sample() over its samples inside any
 /// triangle. A texel that a chart touches but no sample lands in stays empty and is padded. So a
 /// covered texel holds the solution averaged over the part of its footprint on the surface: for a
@@ -79,7 +80,8 @@ concept LightmapSample = std::invocable<const F&, std::uint32_t, glm::vec3> &&
 ///
 /// Triangles whose lightmap coordinates have zero area are skipped; coordinates outside [0, 1]
 /// are clipped to the map (no wrapping). Overlapping charts average where they overlap. Serial:
-/// width · height · s² point tests at most, plus one sample() per covered sample.
+/// per triangle, s² point tests per texel of its bounding box, plus one sample() per covered
+/// sample.
 template <LightmapSample Sample>
 Lightmap bake_lightmap(std::span<const LightmapTriangle> triangles, int width, int height,
                        const Sample& sample, const LightmapOptions& options = {}) {
@@ -99,10 +101,23 @@ Lightmap bake_lightmap(std::span<const LightmapTriangle> triangles, int width, i
     const glm::dvec2 c(double(t.uv[2].x) * width, double(t.uv[2].y) * height);
     const double area2 = (b.x - a.x) * (c.y - a.y) - (b.y - a.y) * (c.x - a.x);
     if (!(std::abs(area2) > 0.0) || !std::isfinite(area2)) continue;
-    const int x0 = std::max(0, int(std::floor(std::min({a.x, b.x, c.x}))));
-    const int x1 = std::min(width - 1, int(std::floor(std::max({a.x, b.x, c.x}))));
-    const int y0 = std::max(0, int(std::floor(std::min({a.y, b.y, c.y}))));
-    const int y1 = std::min(height - 1, int(std::floor(std::max({a.y, b.y, c.y}))));
+    // The texels the triangle's box covers, clamped in double before converting (coordinates
+    // far outside the map would not fit an int).
+    auto texel = [](double v, int n) { return int(std::floor(std::clamp(v, -1.0, double(n)))); };
+    const int x0 = std::max(0, texel(std::min({a.x, b.x, c.x}), width));
+    const int x1 = std::min(width - 1, texel(std::max({a.x, b.x, c.x}), width));
+    const int y0 = std::max(0, texel(std::min({a.y, b.y, c.y}), height));
+    const int y1 = std::min(height - 1, texel(std::max({a.y, b.y, c.y}), height));
+    // The top-left rule (as GPUs rasterise): a sample exactly on an edge belongs to the triangle
+    // for which that edge is a top or a left edge, so a sample on an edge two triangles share
+    // counts once. Edges oriented for a positive area: (a, b), (b, c), (c, a), or reversed.
+    const bool flip = area2 < 0.0;
+    auto owns = [flip](const glm::dvec2& from, const glm::dvec2& to) {
+      glm::dvec2 e = to - from;
+      if (flip) e = -e;
+      return e.y < 0.0 || (e.y == 0.0 && e.x > 0.0);
+    };
+    const bool own_bc = owns(b, c), own_ca = owns(c, a), own_ab = owns(a, b);
     for (int y = y0; y <= y1; ++y)
       for (int x = x0; x <= x1; ++x)
         for (int j = 0; j < s; ++j)
@@ -112,8 +127,10 @@ Lightmap bake_lightmap(std::span<const LightmapTriangle> triangles, int width, i
             // may be mirrored).
             const double wa = ((b.x - p.x) * (c.y - p.y) - (b.y - p.y) * (c.x - p.x)) / area2;
             const double wb = ((c.x - p.x) * (a.y - p.y) - (c.y - p.y) * (a.x - p.x)) / area2;
-            const double wc = 1.0 - wa - wb;
+            const double wc = ((a.x - p.x) * (b.y - p.y) - (a.y - p.y) * (b.x - p.x)) / area2;
+            // wa is 0 on edge (b, c), wb on (c, a), wc on (a, b).
             if (wa < 0.0 || wb < 0.0 || wc < 0.0) continue;
+            if ((wa == 0.0 && !own_bc) || (wb == 0.0 && !own_ca) || (wc == 0.0 && !own_ab)) continue;
             const glm::vec3 q = glm::vec3(wa * glm::dvec3(t.position[0]) +
                                           wb * glm::dvec3(t.position[1]) +
                                           wc * glm::dvec3(t.position[2]));

@@ -1,13 +1,14 @@
 // Points spread over a scene's surfaces, stratified by area: where solutions are compared with a
-// reference (core/error_metrics.hpp, benchmarks/). Each face gets a share of the points in
-// proportion to its area (largest remainder), placed one per equal-area stratum of the face
-// (RegionSampler), jittered from a seed: the same seed gives the same points.
+// reference (core/error_metrics.hpp, benchmarks/). The number of points of each face comes from
+// systematic sampling along the faces' cumulative area (one random offset, then every A / count),
+// so a face gets the floor or the ceiling of its share and every point stands for the same area
+// in expectation, small faces included; within a face the points are one per equal-area stratum
+// (RegionSampler), jittered. The same seed gives the same points.
 #pragma once
 
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
-#include <numeric>
 #include <span>
 #include <vector>
 
@@ -26,10 +27,10 @@ struct SurfaceSample {
   glm::vec3 point{0.0f};
 };
 
-/// About `count` points over `faces`, stratified by area: face f gets round(count · A_f / A) of
-/// them (largest remainder, so the total is exactly `count`), each in its own stratum of the face.
-/// Every point has the same area weight A / count, so an unweighted mean over them estimates the
-/// area mean. count > 0; faces of zero total area are a programmer error.
+/// Exactly `count` points over `faces`, stratified by area (see above): face f gets
+/// ⌊(C_f + A_f)·count/A + u⌋ − ⌊C_f·count/A + u⌋ of them, C_f the area of the faces before it and
+/// u one uniform offset, so that an unweighted mean over the points is an unbiased estimate of
+/// the area mean. count > 0; faces of zero total area are a programmer error.
 inline std::vector<SurfaceSample> stratified_surface_samples(std::span<const InputFace> faces,
                                                              std::size_t count,
                                                              std::uint64_t seed = 0) {
@@ -37,18 +38,27 @@ inline std::vector<SurfaceSample> stratified_surface_samples(std::span<const Inp
   double total = 0.0;
   for (const InputFace& f : faces) total += f.area;
   HRAD_CHECK_MSG(total > 0.0, "stratified_surface_samples: the faces have no area");
+  Pcg32 offset_rng(mix64(seed ^ 0x73797374656d6174ull), seed);
+  const double u = double(offset_rng.uniform_float());
   std::vector<std::size_t> n(faces.size());
-  std::vector<std::pair<double, std::uint32_t>> remainder;
-  std::size_t given = 0;
+  double before = 0.0;
   for (std::uint32_t f = 0; f < faces.size(); ++f) {
-    const double want = double(count) * faces[f].area / total;
-    n[f] = std::size_t(std::floor(want));
-    given += n[f];
-    remainder.emplace_back(want - std::floor(want), f);
+    const double a = before * double(count) / total, b = (before + faces[f].area) * double(count) / total;
+    n[f] = std::size_t(std::floor(b + u) - std::floor(a + u));
+    before += faces[f].area;
   }
-  std::stable_sort(remainder.begin(), remainder.end(),
-                   [](const auto& a, const auto& b) { return a.first > b.first; });
-  for (std::size_t k = 0; given < count; ++k, ++given) ++n[remainder[k % remainder.size()].second];
+  // Rounding of the cumulative sum can leave the last face one point off: the total is exact.
+  std::size_t given = 0;
+  for (const std::size_t k : n) given += k;
+  for (std::uint32_t f = std::uint32_t(faces.size()); given != count && f-- > 0;) {
+    if (given < count) {
+      ++n[f];
+      ++given;
+    } else if (n[f] > 0) {
+      --n[f];
+      --given;
+    }
+  }
   std::vector<SurfaceSample> out;
   out.reserve(count);
   for (std::uint32_t f = 0; f < faces.size(); ++f) {

@@ -18,6 +18,7 @@
 #include "hrad/core/color.hpp"
 #include "hrad/core/executor.hpp"
 #include "hrad/core/input_face.hpp"
+#include "hrad/core/material.hpp"
 #include "hrad/core/region_sampler.hpp"
 #include "hrad/hierarchical/patch_forest.hpp"
 #include "hrad/reconstruction/vertex_radiosity.hpp"
@@ -25,28 +26,39 @@
 
 namespace hrad {
 
-/// The enclosure test: a point p on a face with normal n is enclosed when most of a few rays
-/// leaving it into its hemisphere (along n, and tilted 60° from n towards four tangent
-/// directions) first meet the back of a face. From inside a closed, outward-facing solid every
-/// ray meets a back face; from a lit floor beside it, the rays meet front faces or escape. So a
-/// box standing on a floor encloses the floor under it (with or without a bottom face: the bottom,
-/// coplanar with the floor, lies within the ray offset and is not met), while a floor point next
-/// to the box, or in a corner of a room, is not enclosed.
+/// The enclosure test: a point p on a face with normal n is enclosed when (nearly) every ray
+/// leaving it into its hemisphere first meets the back of a one-sided face: nine rays, along n,
+/// tilted 45° from n towards four tangent directions and 80° towards four more, at least eight of
+/// them. From inside a closed, outward-facing solid every ray meets a back face; from a lit floor
+/// beside it, the rays meet front faces or escape. So a box standing on a floor encloses the floor
+/// under it (with or without a bottom face: the bottom, coplanar with the floor, lies within the
+/// ray offset and is not met), while a floor point next to the box, or in a corner of a room, is
+/// not enclosed. The near-grazing rays are what keeps the floor under a table top (a plane seen
+/// from behind, open at its sides) from counting as enclosed: they leave under its edge unless
+/// the top is more than about 5.7 times as wide as it is high. A double-sided face bounds no
+/// solid: its back counts as a front. One ray may slip along a face at a grazing angle without
+/// deciding.
 ///
 /// The rays start ray_offset() along the ray (Visibility's relative offset), so the answer does
-/// not change when the scene is scaled. Five rays, majority vote: a single grazing ray that slips
-/// along a face does not decide.
+/// not change when the scene is scaled.
 ///
 /// Thread-safe: const queries on a committed Visibility.
 class Enclosure {
  public:
-  /// `faces` must be those `visibility` was built from (for the triangles' faces and normals).
-  Enclosure(const Visibility& visibility, std::span<const InputFace> faces)
+  /// `faces` must be those `visibility` was built from (for the triangles' faces and normals);
+  /// `materials` are the scene's (which faces are double-sided). Both must outlive it.
+  Enclosure(const Visibility& visibility, std::span<const InputFace> faces,
+            std::span<const Material> materials)
       : vis_(&visibility), faces_(faces), face_of_triangle_(triangulate(faces).face_of_triangle) {
     HRAD_CHECK_MSG(face_of_triangle_.size() == visibility.triangle_count(),
                    "Enclosure: the faces make " << face_of_triangle_.size()
                                                 << " triangles, the Visibility holds "
                                                 << visibility.triangle_count());
+    one_sided_.resize(faces.size());
+    for (std::size_t f = 0; f < faces.size(); ++f) {
+      HRAD_CHECK_LT(faces[f].material, materials.size());
+      one_sided_[f] = materials[faces[f].material].double_sided ? 0 : 1;
+    }
   }
 
   /// Whether p (on a surface whose receiving side faces the unit normal n) is enclosed.
@@ -54,22 +66,28 @@ class Enclosure {
     const glm::vec3 t0 = glm::normalize(glm::cross(
         std::abs(n.x) > 0.5f ? glm::vec3(0.0f, 1.0f, 0.0f) : glm::vec3(1.0f, 0.0f, 0.0f), n));
     const glm::vec3 t1 = glm::cross(n, t0);
-    const float c = 0.5f, s = 0.8660254f;  // cos and sin of 60°
-    const std::array<glm::vec3, 5> dirs = {n, c * n + s * t0, c * n - s * t0, c * n + s * t1,
-                                           c * n - s * t1};
+    const float c45 = 0.70710678f, c80 = 0.17364818f, s80 = 0.98480775f;
+    const glm::vec3 d0 = c45 * (t0 + t1), d1 = c45 * (t0 - t1);
+    const std::array<glm::vec3, 9> dirs = {
+        n,
+        c45 * n + c45 * t0, c45 * n - c45 * t0, c45 * n + c45 * t1, c45 * n - c45 * t1,
+        c80 * n + s80 * d0, c80 * n - s80 * d0, c80 * n + s80 * d1, c80 * n - s80 * d1};
     int backs = 0;
-    for (const glm::vec3& d : dirs) {
+    for (std::size_t k = 0; k < dirs.size(); ++k) {
+      const glm::vec3& d = dirs[k];
       const auto hit = vis_->nearest_hit(p, d, vis_->ray_offset());
-      if (hit && glm::dot(faces_[face_of_triangle_[hit->triangle]].normal, d) > 0.0f) ++backs;
+      const std::uint32_t f = hit ? face_of_triangle_[hit->triangle] : 0;
+      if (hit && one_sided_[f] && glm::dot(faces_[f].normal, d) > 0.0f) ++backs;
+      if (int(k) + 1 - backs > 1) return false;  // two rays already left: not enclosed
     }
-    return backs >= 3;
+    return backs >= 8;
   }
 
   /// Per node of `forest` (built from the same faces), what is enclosed of each leaf (interior
   /// nodes keep the default, open): the open fraction and its centroid from the enclosure test at
   /// the centres of a 4 × 4 grid of equal-area strata of the leaf (RegionSampler), and `mixed`
-  /// when those 16 points and the leaf's corners do not all agree. 21 points of five rays per
-  /// leaf; `exec` runs the leaves in parallel.
+  /// when those 16 points and the leaf's corners do not all agree. 21 points of up to nine rays
+  /// per leaf; `exec` runs the leaves in parallel.
   template <class Traits, class Exec = SerialExecutor>
   std::vector<LeafEnclosure> leaf_enclosure(const PatchForest<Traits>& forest,
                                             const Exec& exec = {}) const {
@@ -106,6 +124,7 @@ class Enclosure {
   const Visibility* vis_;
   std::span<const InputFace> faces_;
   std::vector<std::uint32_t> face_of_triangle_;
+  std::vector<std::uint8_t> one_sided_;  ///< per face
 };
 
 /// A sampler of a solved forest for bakers (bake_lightmap's sample function): at point p of
@@ -132,5 +151,10 @@ auto enclosure_aware_sampler(const Enclosure& enclosure, const PatchForest<Trait
     return CT::to_rgb(value(leaf, p));
   };
 }
+
+/// A temporary's entries would dangle in the sampler: keep the vector in a variable.
+template <class Traits, class LeafValue>
+auto enclosure_aware_sampler(const Enclosure&, const PatchForest<Traits>&,
+                             std::vector<LeafEnclosure>&&, LeafValue) = delete;
 
 }  // namespace hrad

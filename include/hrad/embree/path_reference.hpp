@@ -46,7 +46,8 @@ namespace hrad {
 /// | paths         | int      | 1024    | random walks per point                                  |
 /// | roulette_from | int      | 3       | bounces before Russian roulette may end a path          |
 /// | max_bounces   | int      | 100000  | a hard stop (ρ = 1 in a closed room has no end); a path |
-/// |               |          |         | that reaches it is cut, which biases B low by ρ^max     |
+/// |               |          |         | that reaches it is cut: the light of more bounces than  |
+/// |               |          |         | that is missing (max_bounces = 1: direct light only)    |
 /// | seed          | uint64   | 0       | the stream of every point's generator                   |
 struct PathReferenceOptions {
   int paths = 1024;
@@ -146,16 +147,22 @@ class PathReference {
   // point y of emitting side `e` at distance² r2, its cosine there cos_y.
   double light_pdf(int e, double r2, double cos_y) const {
     const std::size_t i = std::size_t(e);
-    const double pick = (cdf_[i] - (i > 0 ? cdf_[i - 1] : 0.0)) / total_;
-    return pick / double(faces_[emitters_[i].face].area) * r2 / cos_y;
+    return pick_probability(i) / double(faces_[emitters_[i].face].area) * r2 / cos_y;
+  }
+  // The probability that next-event estimation picks emitting side i.
+  double pick_probability(std::size_t i) const {
+    return (cdf_[i] - (i > 0 ? cdf_[i - 1] : 0.0)) / total_;
   }
 
   // One sample of the irradiance at p (on `face`, receiving on the side of n).
   glm::dvec3 irradiance(std::uint32_t face, glm::vec3 p, glm::vec3 n, Pcg32& rng) const {
     glm::dvec3 h(0.0), throughput(1.0);
     for (int bounce = 0;; ++bounce) {
-      h += throughput * direct(p, n, rng);
-      if (bounce + 1 >= options_.max_bounces) break;
+      // At the last vertex no bounce follows to take the other share of the emitters' light:
+      // next-event estimation takes it all.
+      const bool last = bounce + 1 >= options_.max_bounces;
+      h += throughput * direct(p, n, rng, !last);
+      if (last) break;
       // The bounce: a cosine-weighted direction (Malley), its first hit.
       const glm::vec3 d = cosine_direction(n, rng);
       std::uint32_t hit_face = 0;
@@ -190,7 +197,7 @@ class PathReference {
 
   // Next-event estimation: one point on one emitter, with its shadow ray. The estimate of
   // ∫ L_e cos θp cos θy / r² V dA over all emitters, weighted against the bounce's density.
-  glm::dvec3 direct(const glm::vec3& p, const glm::vec3& n, Pcg32& rng) const {
+  glm::dvec3 direct(const glm::vec3& p, const glm::vec3& n, Pcg32& rng, bool weighted) const {
     if (emitters_.empty()) return glm::dvec3(0.0);
     const double u = double(rng.uniform_float()) * total_;
     const std::size_t i =
@@ -198,7 +205,7 @@ class PathReference {
                  emitters_.size() - 1);
     const Emitter& em = emitters_[i];
     const InputFace& f = faces_[em.face];
-    const double pdf_pick = (cdf_[i] - (i > 0 ? cdf_[i - 1] : 0.0)) / total_;
+    const double pdf_pick = pick_probability(i);
     const glm::vec3 y =
         RegionSampler(f.vertices()).map({rng.uniform_float(), rng.uniform_float()});
     const glm::vec3 ny = em.back ? -f.normal : f.normal;
@@ -211,7 +218,8 @@ class PathReference {
     if (!vis_->visible(p, y)) return glm::dvec3(0.0);
     const glm::dvec3 le = glm::dvec3(materials_[f.material].emission()) / std::numbers::pi;
     const double pl = light_pdf(int(i), r2, cos_y), pb = cos_p / std::numbers::pi;
-    return le * (cos_p * cos_y / r2 * double(f.area) / pdf_pick) * (pl * pl / (pl * pl + pb * pb));
+    const double weight = weighted ? pl * pl / (pl * pl + pb * pb) : 1.0;
+    return le * (cos_p * cos_y / r2 * double(f.area) / pdf_pick) * weight;
   }
 
   // The first face a ray from p (on `face`) meets; a hit on `face` itself (rounding, for a ray

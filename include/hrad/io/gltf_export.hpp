@@ -188,7 +188,8 @@ float auto_export_exposure(const PatchForest<Traits>& forest) {
   double acc = 0.0;
   for (const auto& [l, a] : lum) {
     acc += a;
-    if (acc >= 0.99 * total) return l > 0.0 && std::isfinite(l) ? float(1.0 / l) : 1.0f;
+    if (acc >= 0.99 * total)
+      return l > 0.0 && std::isfinite(l) ? float(std::min(1.0 / l, 1e30)) : 1.0f;
   }
   return 1.0f;
 }
@@ -287,15 +288,7 @@ GltfExportReport export_gltf(const Scene& scene, const PatchForest<Traits>& fore
     };
     for (; face_index < faces.size() && faces[face_index].surface == si; ++face_index) {
       const InputFace& f = faces[face_index];
-      // The face's lightmap coordinates, in its corner order.
-      std::array<glm::vec2, 4> uv{};
-      if (s.has_uv1) {
-        std::uint32_t k = 0;
-        for (Mesh::VertexHandle v : s.mesh.fv_range(s.mesh.face_handle(int(f.face)))) {
-          const auto& t = s.mesh.property(s.uv1, v);
-          if (k < 4) uv[k++] = glm::vec2(t[0], t[1]);
-        }
-      }
+      const std::array<glm::vec2, 4> uv = scene.uv1_of(f);  // the face's lightmap coordinates
       const PatchNode& face_node = forest.node(PatchForest<Traits>::root_node(
           forest.root_of_face(std::uint32_t(face_index), false)));
       for (const std::uint32_t r : roots_of_face[face_index]) {
@@ -303,6 +296,10 @@ GltfExportReport export_gltf(const Scene& scene, const PatchForest<Traits>& fore
         detail::ExportPrimitive& prim = prim_of(f.material);
         for (const std::uint32_t leaf : leaves[r]) {
           const PatchNode& node = forest.node(leaf);
+          // glTF indices are 32-bit and 2³² − 1 is reserved (glTF 2.0 §3.7.2.1).
+          if (prim.positions.size() + 4 >= std::numeric_limits<std::uint32_t>::max())
+            throw Error(path.string() + ": cannot export: surface '" + s.name +
+                        "' has more vertices than glTF's 32-bit indices reach");
           std::array<std::uint32_t, 4> idx{};
           for (std::uint32_t k = 0; k < node.count; ++k) {
             std::optional<glm::vec2> t;
@@ -326,9 +323,6 @@ GltfExportReport export_gltf(const Scene& scene, const PatchForest<Traits>& fore
     if (prims.empty()) continue;
     nlohmann::json mesh = {{"name", s.name}, {"primitives", nlohmann::json::array()}};
     for (const detail::ExportPrimitive& p : prims) {
-      if (p.positions.size() > std::numeric_limits<std::uint32_t>::max())
-        throw Error(path.string() + ": cannot export: surface '" + s.name + "' has " +
-                    std::to_string(p.positions.size()) + " vertices, more than glTF indexes");
       nlohmann::json attributes = {{"POSITION", buffer.floats(p.positions, true)},
                                    {"COLOR_0", buffer.floats(p.colors, false)},
                                    {"_RADIANCE", buffer.floats(p.radiance, false)}};
@@ -353,12 +347,18 @@ GltfExportReport export_gltf(const Scene& scene, const PatchForest<Traits>& fore
   }
 
   // Cameras: glTF's camera looks down its local −Z with +Y up.
-  if (!scene.cameras().empty()) doc["cameras"] = nlohmann::json::array();
+  // (doc["cameras"] becomes an array at its first camera: glTF allows no empty one.)
   for (const Camera& c : scene.cameras()) {
     const glm::vec3 z = -glm::normalize(c.direction);
-    const glm::vec3 x = glm::normalize(glm::cross(c.up, z));
+    glm::vec3 x = glm::cross(c.up, z);
+    if (!(glm::length(x) > 1e-6f))  // up along the direction: any perpendicular will do
+      x = glm::cross(std::abs(z.y) < 0.9f ? glm::vec3(0, 1, 0) : glm::vec3(1, 0, 0), z);
+    x = glm::normalize(x);
     const glm::vec3 y = glm::cross(z, x);
     const glm::quat q = glm::normalize(glm::quat_cast(glm::mat3(x, y, z)));
+    if (!std::isfinite(q.x) || !std::isfinite(q.w) || !std::isfinite(c.position.x) ||
+        !std::isfinite(c.position.y) || !std::isfinite(c.position.z))
+      continue;  // a camera that cannot be written is left out
     nlohmann::json cam = {{"type", "perspective"},
                           {"perspective",
                            {{"yfov", c.yfov},
@@ -382,7 +382,8 @@ GltfExportReport export_gltf(const Scene& scene, const PatchForest<Traits>& fore
     buf["uri"] = "data:application/octet-stream;base64," + detail::base64_encode(bin);
   doc["buffers"] = {buf};
 
-  std::string text = doc.dump(binary ? -1 : 1);
+  // Names that are not UTF-8 are written with U+FFFD in place of their bad bytes.
+  std::string text = doc.dump(binary ? -1 : 1, ' ', false, nlohmann::json::error_handler_t::replace);
   if (binary) {
     // glTF 2.0 §4.4: a 12-byte header, then the JSON chunk padded with spaces and the BIN chunk
     // padded with zeros, each to a multiple of 4 bytes.

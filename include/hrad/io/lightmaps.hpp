@@ -4,6 +4,7 @@
 #pragma once
 
 #include <algorithm>
+#include <array>
 #include <cctype>
 #include <cmath>
 #include <cstdint>
@@ -58,21 +59,17 @@ struct LightmapsReport {
 /// scene.faces(). Empty when the surface has no lightmap coordinates.
 inline std::vector<LightmapTriangle> lightmap_triangles(const Scene& scene, std::uint32_t surface) {
   std::vector<LightmapTriangle> out;
-  const Surface& s = scene.surfaces()[surface];
-  if (!s.has_uv1) return out;
+  if (!scene.surfaces()[surface].has_uv1) return out;
+  // scene.faces() is in surface order: the surface's faces are one range.
   const auto faces = scene.faces();
-  for (std::uint32_t f = 0; f < faces.size(); ++f) {
-    if (faces[f].surface != surface) continue;
-    std::array<glm::vec2, 4> uv{};
-    std::uint32_t k = 0;
-    for (Mesh::VertexHandle v : s.mesh.fv_range(s.mesh.face_handle(int(faces[f].face)))) {
-      const auto& t = s.mesh.property(s.uv1, v);
-      if (k < 4) uv[k++] = glm::vec2(t[0], t[1]);
-    }
-    for (std::uint32_t i = 1; i + 1 < faces[f].vertex_count; ++i)
-      out.push_back({{uv[0], uv[i], uv[i + 1]},
-                     {faces[f].vertex[0], faces[f].vertex[i], faces[f].vertex[i + 1]},
-                     f});
+  const auto first = std::lower_bound(faces.begin(), faces.end(), surface,
+                                      [](const InputFace& f, std::uint32_t s) { return f.surface < s; });
+  for (auto it = first; it != faces.end() && it->surface == surface; ++it) {
+    const InputFace& f = *it;
+    const std::array<glm::vec2, 4> uv = scene.uv1_of(f);
+    const auto index = static_cast<std::uint32_t>(it - faces.begin());
+    for (std::uint32_t i = 1; i + 1 < f.vertex_count; ++i)
+      out.push_back({{uv[0], uv[i], uv[i + 1]}, {f.vertex[0], f.vertex[i], f.vertex[i + 1]}, index});
   }
   return out;
 }
@@ -124,9 +121,19 @@ LightmapsReport write_lightmaps(const Scene& scene, const std::filesystem::path&
                                        "first row"},
                           {"texel_size", report.texel_size},
                           {"maps", nlohmann::json::array()}};
+  // Every surface is sized (and checked) before any file is written, so a bad surface leaves the
+  // directory as it was.
+  struct Planned {
+    std::uint32_t surface;
+    std::vector<LightmapTriangle> triangles;
+    double world_per_uv;
+    int size;
+    std::string file;
+  };
+  std::vector<Planned> plan;
   for (std::uint32_t si = 0; si < scene.surfaces().size(); ++si) {
     const Surface& surface = scene.surfaces()[si];
-    const std::vector<LightmapTriangle> tris = lightmap_triangles(scene, si);
+    std::vector<LightmapTriangle> tris = lightmap_triangles(scene, si);
     if (tris.empty()) continue;
     double area = 0.0, uv_area = 0.0;
     for (const LightmapTriangle& t : tris) {
@@ -137,19 +144,25 @@ LightmapsReport write_lightmaps(const Scene& scene, const std::filesystem::path&
     }
     char number[16];
     std::snprintf(number, sizeof number, "%03u", si);
-    LightmapFile lf;
-    lf.surface = si;
-    lf.name = surface.name;
-    lf.file = std::string("lightmap_") + number + "_" + detail::file_stem(surface.name) + ".exr";
-    if (!(uv_area > 0.0))
-      throw Error((dir / lf.file).string() + ": surface '" + surface.name +
+    const std::string file =
+        std::string("lightmap_") + number + "_" + detail::file_stem(surface.name) + ".exr";
+    if (!(uv_area > 0.0) || !std::isfinite(uv_area))
+      throw Error((dir / file).string() + ": surface '" + surface.name +
                   "': its lightmap coordinates (TEXCOORD_1) cover no area");
-    const double edge = std::sqrt(area / uv_area) / report.texel_size;
+    const double world_per_uv = std::sqrt(area / uv_area);
+    const double edge = world_per_uv / report.texel_size;
     const int size = int(std::clamp(std::ceil(edge), 4.0, double(options.max_size)));
-    const Lightmap map = bake_lightmap(tris, size, size, sample, options.bake);
-    write_exr(map.image, dir / lf.file);
-    lf.width = lf.height = size;
-    lf.texel_size = std::sqrt(area / uv_area) / size;
+    plan.push_back({si, std::move(tris), world_per_uv, size, file});
+  }
+  for (const Planned& p : plan) {
+    const Lightmap map = bake_lightmap(p.triangles, p.size, p.size, sample, options.bake);
+    write_exr(map.image, dir / p.file);
+    LightmapFile lf;
+    lf.surface = p.surface;
+    lf.name = scene.surfaces()[p.surface].name;
+    lf.file = p.file;
+    lf.width = lf.height = p.size;
+    lf.texel_size = p.world_per_uv / p.size;
     lf.covered = map.covered;
     lf.padded = map.padded;
     report.samples += map.samples;
@@ -163,7 +176,9 @@ LightmapsReport write_lightmaps(const Scene& scene, const std::filesystem::path&
                              {"texels_padded", lf.padded}});
     report.maps.push_back(std::move(lf));
   }
-  const std::string text = index.dump(2) + "\n";
+  // Names that are not UTF-8 are written with U+FFFD in place of their bad bytes.
+  const std::string text =
+      index.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n";
   write_file_atomically(dir / "lightmaps.json", [&](std::ostream& out) { out << text; });
   return report;
 }

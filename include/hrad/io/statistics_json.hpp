@@ -46,7 +46,8 @@ inline nlohmann::json to_json(const Statistics& s) {
 
 /// Writes the statistics as one JSON object (2-space indented) to `path`, atomically.
 inline void write_statistics(const Statistics& s, const std::filesystem::path& path) {
-  const std::string text = to_json(s).dump(2) + "\n";
+  const std::string text =
+      to_json(s).dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n";
   write_file_atomically(path, [&](std::ostream& out) { out << text; });
 }
 

@@ -3,6 +3,7 @@
 // one, whether from a glTF file, the built-in Cornell box or a user's own arrays.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <span>
 #include <string>
@@ -61,6 +62,19 @@ class Scene {
   float size() const { return bounds_.diagonal(); }
   bool has_emitter() const { return report_.emitting_faces > 0; }
   const Material& material_of(const InputFace& f) const { return materials_[f.material]; }
+  /// The lightmap coordinates (TEXCOORD_1) of face f's corners, in its corner order; zeros when
+  /// its surface has none (Surface::has_uv1).
+  std::array<glm::vec2, 4> uv1_of(const InputFace& f) const {
+    std::array<glm::vec2, 4> uv{};
+    const Surface& s = surfaces_[f.surface];
+    if (!s.has_uv1) return uv;
+    std::uint32_t k = 0;
+    for (Mesh::VertexHandle v : s.mesh.fv_range(s.mesh.face_handle(int(f.face)))) {
+      const auto& t = s.mesh.property(s.uv1, v);
+      if (k < 4) uv[k++] = glm::vec2(t[0], t[1]);
+    }
+    return uv;
+  }
 
   /// Emitted power Σ A·E per channel, in W (E = π·L_e).
   glm::dvec3 emitted_power() const {

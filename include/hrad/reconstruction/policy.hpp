@@ -6,11 +6,14 @@
 
 #include <concepts>
 #include <cstdint>
+#include <span>
 
 #include <glm/vec3.hpp>
 
 #include "hrad/core/color.hpp"
+#include "hrad/core/check.hpp"
 #include "hrad/hierarchical/patch_forest.hpp"
+#include "hrad/reconstruction/leaf_enclosure.hpp"
 
 namespace hrad {
 
@@ -28,20 +31,32 @@ concept Reconstruction = requires(const R& r, std::uint32_t i, glm::vec3 p) {
 };
 
 /// Constant elements: every point of a leaf shows the leaf's B (the solution as it is, facets
-/// and all).
+/// and all). With the leaves' enclosure (Enclosure::leaf_enclosure), a leaf that a solid's edge
+/// crosses shows the B of its open part, which carries all of its light (open_part_radiosity).
 template <class Traits = DefaultTraits>
 class ConstantRadiosity {
  public:
   using Color = typename Traits::Color;
-  explicit ConstantRadiosity(const PatchForest<Traits>& forest) : forest_(&forest) {}
-  Color corner(std::uint32_t leaf, std::uint32_t /*k*/) const { return forest_->radiosity()[leaf]; }
-  Color value(std::uint32_t leaf, const glm::vec3& /*p*/) const { return forest_->radiosity()[leaf]; }
-  Color at(std::uint32_t root, const glm::vec3& p) const {
-    return forest_->radiosity()[forest_->locate(root, p)];
+  /// `enclosure`: empty, or one entry per node of `forest`; both must outlive this object.
+  explicit ConstantRadiosity(const PatchForest<Traits>& forest,
+                             std::span<const LeafEnclosure> enclosure = {})
+      : forest_(&forest), enclosure_(enclosure) {
+    HRAD_CHECK(enclosure.empty() || enclosure.size() == forest.nodes().size());
   }
+  Color corner(std::uint32_t leaf, std::uint32_t /*k*/) const { return of(leaf); }
+  Color value(std::uint32_t leaf, const glm::vec3& /*p*/) const { return of(leaf); }
+  Color at(std::uint32_t root, const glm::vec3& p) const { return of(forest_->locate(root, p)); }
 
  private:
+  Color of(std::uint32_t leaf) const {
+    if (enclosure_.empty() || enclosure_[leaf].open_fraction >= 1.0f ||
+        enclosure_[leaf].enclosed())
+      return forest_->radiosity()[leaf];
+    return Color(open_part_radiosity(*forest_, leaf, enclosure_[leaf]));
+  }
+
   const PatchForest<Traits>* forest_;
+  std::span<const LeafEnclosure> enclosure_;
 };
 
 }  // namespace hrad

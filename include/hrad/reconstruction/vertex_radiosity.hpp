@@ -38,24 +38,13 @@
 #include "hrad/core/color.hpp"
 #include "hrad/core/input_face.hpp"
 #include "hrad/hierarchical/patch_forest.hpp"
+#include "hrad/reconstruction/leaf_enclosure.hpp"
 #include "hrad/reconstruction/policy.hpp"
 
 namespace hrad {
 
 struct ReconstructionOptions {
   double crease_degrees = 30.0;  ///< normals further apart than this are not smoothed across
-};
-
-/// What is known of the part of a leaf that lies inside a solid, such as the floor under a box
-/// standing on it (hrad/embree/enclosure.hpp measures it): no light reaches that part, so the
-/// leaf's B, an area average, spreads the light of its open part over the whole leaf.
-struct LeafEnclosure {
-  float open_fraction = 1.0f;   ///< the share of the leaf's area outside every solid
-  glm::vec3 open_centre{0.0f};  ///< the centroid of that share (when open_fraction > 0)
-  bool mixed = false;  ///< a solid's edge crosses the leaf: a sampler tests its points one by one
-
-  /// The leaf counts as inside a solid (and is smoothed only with such leaves).
-  bool enclosed() const { return open_fraction < 0.5f; }
 };
 
 template <class Traits = DefaultTraits>
@@ -72,7 +61,8 @@ class VertexRadiosity {
   ///   their darkness does not leak into the lit leaves beside them, nor the light into them;
   /// - a lit leaf that a solid's edge crosses takes part in its neighbours' fits with the B of
   ///   its open part, (B − (1 − a)·E) / a for open fraction a, placed at that part's centroid
-  ///   and weighted by its area: its light lands on the open part only.
+  ///   and weighted by its area: its light lands on the open part only (open_part_radiosity);
+  ///   the enclosed leaves' fits take their E (no light reaches inside a solid).
   VertexRadiosity(const PatchForest<Traits>& forest, std::span<const InputFace> faces,
                   ReconstructionOptions options = {},
                   std::span<const LeafEnclosure> enclosure = {})
@@ -229,13 +219,13 @@ class VertexRadiosity {
       glm::vec3 centre = n.centre;
       double w = n.area;
       Accum b(f.radiosity()[j]);
-      if (!enclosure_.empty() && !enclosure_[j].enclosed() && enclosure_[j].open_fraction < 1.0f) {
+      if (!enclosure_.empty() && enclosure_[j].enclosed()) {
+        b = Accum(f.root_of(j).emission);  // inside a solid no light arrives
+      } else if (!enclosure_.empty() && enclosure_[j].open_fraction < 1.0f) {
         // Only the open part of the leaf is lit (LeafEnclosure).
-        const double a = enclosure_[j].open_fraction;
-        const Accum e(f.root_of(j).emission);
-        b = glm::max((b - (1.0 - a) * e) / a, Accum(0.0));
+        b = open_part_radiosity(f, j, enclosure_[j]);
         centre = enclosure_[j].open_centre;
-        w *= a;
+        w *= enclosure_[j].open_fraction;
       }
       const glm::dvec3 d = glm::dvec3(centre) - glm::dvec3(v);
       const double row[3] = {1.0, glm::dot(d, t0), glm::dot(d, t1)};
