@@ -13,7 +13,6 @@
 #include <hrad/classic.hpp>
 #include <hrad/core.hpp>
 #include <hrad/embree.hpp>
-#include <hrad/embree/path_reference.hpp>
 #include <hrad/openmesh.hpp>
 
 namespace {

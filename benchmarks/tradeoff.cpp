@@ -21,6 +21,8 @@
 #include <sys/resource.h>
 
 #include <algorithm>
+#include <array>
+#include <bit>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -30,7 +32,9 @@
 #include <fstream>
 #include <map>
 #include <memory>
+#include <mutex>
 #include <numbers>
+#include <span>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -39,10 +43,7 @@
 
 #include <hrad/classic.hpp>
 #include <hrad/core.hpp>
-#include <hrad/core/error_metrics.hpp>
-#include <hrad/core/surface_samples.hpp>
 #include <hrad/embree.hpp>
-#include <hrad/embree/path_reference.hpp>
 #include <hrad/openmesh.hpp>
 
 #include "bench_scenes.hpp"
@@ -181,11 +182,24 @@ Reference make_reference(const hrad::Scene& scene, const Mode& m) {
   };
   r.width = m.image_width();
   r.height = image_height(scene, r.width);
+  // One walk set per pixel: the first pass (the means) keeps each hit's standard error, which
+  // the second pass, hitting the same points (pixel centres, no jitter), only looks up.
+  std::mutex mutex;
+  std::map<std::array<std::uint32_t, 4>, glm::dvec3> errors;
+  auto key = [](std::uint32_t f, const glm::vec3& p) {
+    return std::array<std::uint32_t, 4>{f, std::bit_cast<std::uint32_t>(p.x),
+                                        std::bit_cast<std::uint32_t>(p.y),
+                                        std::bit_cast<std::uint32_t>(p.z)};
+  };
   r.image = pixel_values(vis, scene, r.width, [&](std::uint32_t f, glm::vec3 p, bool front) {
-    return glm::vec3(estimate(f, p, front).mean * inv_pi);
+    const hrad::ReferenceEstimate e = estimate(f, p, front);
+    const std::lock_guard<std::mutex> lock(mutex);
+    errors[key(f, p)] = e.std_error;
+    return glm::vec3(e.mean * inv_pi);
   });
-  r.image_err = pixel_values(vis, scene, r.width, [&](std::uint32_t f, glm::vec3 p, bool front) {
-    return glm::vec3(estimate(f, p, front).std_error * inv_pi);
+  r.image_err = pixel_values(vis, scene, r.width, [&](std::uint32_t f, glm::vec3 p, bool) {
+    const std::lock_guard<std::mutex> lock(mutex);
+    return glm::vec3(errors.at(key(f, p)) * inv_pi);
   });
   return r;
 }
@@ -259,11 +273,11 @@ Row from_csv(const std::string& line) {
 }
 
 // The errors of a forest's solution (any solver's), smooth and constant, against the reference.
+// `enclosed`: the forest's Enclosure::leaf_enclosure (its geometry's, whatever its radiosities).
 template <class Forest>
 void measure(Row& row, const hrad::Scene& scene, const hrad::Visibility& vis, const Forest& forest,
-             const Reference& ref) {
-  const hrad::Enclosure enclosure(vis, scene.faces(), scene.materials());
-  const auto enclosed = enclosure.leaf_enclosure(forest, hrad::TbbExecutor());
+             const Reference& ref, const hrad::Enclosure& enclosure,
+             std::span<const hrad::LeafEnclosure> enclosed) {
   const hrad::VertexRadiosity<> smooth(forest, scene.faces(), {}, enclosed);
   // The solution as a baker samples it (enclosure_aware_sampler): a point inside a solid, such
   // as the floor under a block, gets no light (the reference gives it none either).
@@ -300,6 +314,7 @@ int run_one(const std::string& scene_name, const std::string& method, double a, 
     return 1;
   }
   const hrad::Visibility vis(scene.faces());
+  const hrad::Enclosure enclosure(vis, scene.faces(), scene.materials());
   Row row;
   row.scene = scene_name;
   row.method = method;
@@ -332,7 +347,8 @@ int run_one(const std::string& scene_name, const std::string& method, double a, 
     row.status = hrad::to_string(r.status);
     row.balance = balance(solver.energy());
     row.peak = peak_mb();
-    measure(row, scene, vis, solver.forest(), ref);
+    measure(row, scene, vis, solver.forest(), ref, enclosure,
+            enclosure.leaf_enclosure(solver.forest(), hrad::TbbExecutor()));
     std::printf("ROW,%s\n", to_csv(row).c_str());
   };
   if (method == "hierarchical") {
@@ -360,7 +376,8 @@ int run_one(const std::string& scene_name, const std::string& method, double a, 
     row.status = st.status;
     row.balance = balance(solver.energy());
     row.peak = peak_mb();
-    measure(row, scene, vis, solver.forest(), ref);
+    measure(row, scene, vis, solver.forest(), ref, enclosure,
+            enclosure.leaf_enclosure(solver.forest(), hrad::TbbExecutor()));
     std::printf("ROW,%s\n", to_csv(row).c_str());
   } else if (method == "progressive") {
     row.elements = std::size_t(a);
@@ -373,8 +390,13 @@ int run_one(const std::string& scene_name, const std::string& method, double a, 
     const auto t = clock_type::now();  // meshing included, as for classic
     hrad::ProgressiveSolver<> solver(scene.faces(), scene.materials(), po);
     row.leaves = solver.size();
+    // The mesh does not change as it shoots: what is enclosed is found once (not timed).
+    const auto t_enclosure = clock_type::now();
+    const std::vector<hrad::LeafEnclosure> enclosed =
+        enclosure.leaf_enclosure(solver.forest(), hrad::TbbExecutor());
+    const double enclosure_time = seconds_since(t_enclosure);
     int next = 16;
-    double paused = 0.0;  // time spent measuring, not shooting
+    double paused = enclosure_time;  // time spent measuring, not meshing or shooting
     int last_measured = 0;
     auto snapshot = [&](const hrad::ProgressiveSolver<>& s, int shot, const char* status) {
       last_measured = shot;
@@ -391,7 +413,7 @@ int run_one(const std::string& scene_name, const std::string& method, double a, 
       hrad::PatchForest<> shown = s.forest();
       for (std::size_t k = 0; k < s.size(); ++k)
         shown.radiosity()[s.mesh().leaves()[k]] = s.displayed_radiosity(k);
-      measure(snap, scene, vis, shown, ref);
+      measure(snap, scene, vis, shown, ref, enclosure, enclosed);
       std::printf("ROW,%s\n", to_csv(snap).c_str());
       std::fflush(stdout);
       paused += seconds_since(t_measure);

@@ -192,21 +192,21 @@ int finish(const Options& o, const hrad::Scene& scene, const hrad::Visibility& v
   // What of each leaf lies inside a solid (the floor under a box): smoothing and baking keep it
   // apart, so that neither light nor shadow leaks across a contact.
   const auto& forest = solver.forest();
-  const hrad::Enclosure enclosure(vis, scene.faces(), scene.materials());
-  const bool any = !o.render.empty() || !o.export_path.empty() || !o.lightmaps.empty();
-  const bool smoothing = o.reconstruction == "smooth" && any;
-  std::vector<hrad::LeafEnclosure> enclosed;
-  if (any) enclosed = enclosure.leaf_enclosure(forest, hrad::TbbExecutor(o.threads));
-  if (smoothing) {
-    // Corner radiosities interpolated over each leaf.
-    const hrad::VertexRadiosity<> smooth(forest, scene.faces(),
-                                         hrad::ReconstructionOptions{o.crease}, enclosed);
-    times.reconstruction = seconds_since(t);
-    write_outputs(o, scene, vis, forest, enclosure, enclosed, smooth, times);
-  } else if (any) {
-    times.reconstruction = seconds_since(t);
-    write_outputs(o, scene, vis, forest, enclosure, enclosed,
-                  hrad::ConstantRadiosity<>(forest, enclosed), times);
+  if (!o.render.empty() || !o.export_path.empty() || !o.lightmaps.empty()) {
+    const hrad::Enclosure enclosure(vis, scene.faces(), scene.materials());
+    const std::vector<hrad::LeafEnclosure> enclosed =
+        enclosure.leaf_enclosure(forest, hrad::TbbExecutor(o.threads));
+    if (o.reconstruction == "smooth") {
+      // Corner radiosities interpolated over each leaf.
+      const hrad::VertexRadiosity<> smooth(forest, scene.faces(),
+                                           hrad::ReconstructionOptions{o.crease}, enclosed);
+      times.reconstruction = seconds_since(t);
+      write_outputs(o, scene, vis, forest, enclosure, enclosed, smooth, times);
+    } else {
+      times.reconstruction = seconds_since(t);
+      write_outputs(o, scene, vis, forest, enclosure, enclosed,
+                    hrad::ConstantRadiosity<>(forest, enclosed), times);
+    }
   }
 
   hrad::Statistics st = hrad::statistics_of(solver, result);

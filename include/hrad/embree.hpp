@@ -7,5 +7,6 @@
 #include "hrad/core.hpp"
 #include "hrad/embree/enclosure.hpp"
 #include "hrad/embree/hemisphere_factors.hpp"
+#include "hrad/embree/path_reference.hpp"
 #include "hrad/embree/render.hpp"
 #include "hrad/embree/visibility.hpp"

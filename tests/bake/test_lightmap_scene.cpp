@@ -252,3 +252,32 @@ TEST_CASE("write_lightmaps writes an EXR per mapped surface and lightmaps.json",
   for (const auto& e : fs::directory_iterator(dir))
     CHECK(e.path().string().find(".tmp") == std::string::npos);
 }
+
+TEST_CASE("write_lightmaps refuses lightmap coordinates of no area, writing nothing",
+          "[bake][io]") {
+  hrad::SceneBuilder b("flat uv");
+  const std::uint32_t m = b.add_material({"floor", glm::vec3(0.5f), glm::vec3(0.0f), false});
+  const std::vector<glm::vec3> p = {{0, 0, 0}, {0, 0, 1}, {1, 0, 1}, {1, 0, 0}};
+  const std::vector<glm::vec2> uv(4, glm::vec2(0.5f));  // every corner at one point
+  const std::vector<std::uint32_t> quad = {0, 1, 2, 3}, four = {4}, mat = {m};
+  b.add_mesh({"floor", p, quad, four, mat, uv});
+  const hrad::Scene scene = std::move(b).build("flat uv");
+  const fs::path dir = fs::path(HRAD_TEST_OUTPUT_DIR) / "lightmaps_flat";
+  std::error_code ec;
+  fs::remove_all(dir, ec);
+  fs::create_directories(dir);
+  {
+    std::ofstream(dir / "lightmaps.json") << "old";
+  }
+  auto sample = [](std::uint32_t, glm::vec3) { return glm::vec3(1.0f); };
+  CHECK_THROWS_WITH(hrad::write_lightmaps(scene, dir, sample),
+                    Catch::Contains("lightmap_000_floor.exr") &&
+                        Catch::Contains("cover no area"));
+  std::ifstream in(dir / "lightmaps.json");
+  std::string kept;
+  in >> kept;
+  CHECK(kept == "old");  // the index is not replaced
+  std::size_t files = 0;
+  for (const auto& e : fs::directory_iterator(dir)) files += e.is_regular_file();
+  CHECK(files == 1);  // and no lightmap was written
+}

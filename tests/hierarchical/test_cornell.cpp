@@ -14,7 +14,6 @@
 #include <vector>
 
 #include <catch2/catch.hpp>
-#include <embree3/rtcore.h>
 #include <tbb/parallel_for.h>
 
 #include "hierarchical_test.hpp"
@@ -66,8 +65,8 @@ struct Escape {
 /// distribution of a Lambertian radiosity), their number proportional to its power A·B: about
 /// `rays_per_replica` in all, stratified over the directions (a jittered grid) and repeated in
 /// `replicas` independent replicas, whose spread gives the standard error. A ray escapes when
-/// rtcIntersect1 finds nothing on the open scene; it is lost into a back when the first face it
-/// meets faces away from it.
+/// Visibility::nearest_hit finds nothing on the open scene; it is lost into a back when the first
+/// face it meets faces away from it.
 template <class Solver>
 Escape monte_carlo_escape(const Solver& s, const hrad::Scene& scene, const hrad::Visibility& vis,
                           double rays_per_replica, int replicas) {
@@ -110,23 +109,10 @@ Escape monte_carlo_escape(const Solver& s, const hrad::Scene& scene, const hrad:
           const float radius = std::sqrt(u1), phi = 2.0f * kPi * u2;
           const glm::vec3 d = radius * std::cos(phi) * u + radius * std::sin(phi) * v +
                               std::sqrt(std::max(0.0f, 1.0f - u1)) * normal;
-          RTCIntersectContext context;
-          rtcInitIntersectContext(&context);
-          RTCRayHit rh{};
-          rh.ray.org_x = p.x;
-          rh.ray.org_y = p.y;
-          rh.ray.org_z = p.z;
-          rh.ray.dir_x = d.x;
-          rh.ray.dir_y = d.y;
-          rh.ray.dir_z = d.z;
-          rh.ray.tnear = vis.ray_offset();
-          rh.ray.tfar = std::numeric_limits<float>::infinity();
-          rh.ray.mask = 0xffffffffu;
-          rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
-          rtcIntersect1(vis.embree_scene(), &context, &rh);
-          if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID)
+          const auto hit = vis.nearest_hit(p, d, vis.ray_offset());
+          if (!hit)
             ++c[0];
-          else if (glm::dot(scene.faces()[soup.face_of_triangle[rh.hit.primID]].normal, d) > 0.0f)
+          else if (glm::dot(scene.faces()[soup.face_of_triangle[hit->triangle]].normal, d) > 0.0f)
             ++c[1];
         }
       }

@@ -6,10 +6,20 @@
 #include <algorithm>
 
 #include <glm/ext/vector_double1.hpp>
+#include <glm/ext/vector_double3.hpp>
 #include <glm/ext/vector_float1.hpp>
 #include <glm/vec3.hpp>
 
 namespace hrad {
+
+/// Rec. 709 / sRGB relative luminance of linear RGB: 0.2126 R + 0.7152 G + 0.0722 B (in float
+/// for pixels, in double for sums of errors and exposures).
+inline float luminance(const glm::vec3& c) noexcept {
+  return 0.2126f * c.r + 0.7152f * c.g + 0.0722f * c.b;
+}
+inline double luminance(const glm::dvec3& c) noexcept {
+  return 0.2126 * c.x + 0.7152 * c.y + 0.0722 * c.z;
+}
 
 /// Linear RGB, the default colour.
 using Rgb = glm::vec3;
@@ -39,7 +49,7 @@ struct ColorTraits<Grey> {
   using Accum = glm::dvec1;
   static constexpr int channels = 1;
   static Grey from_rgb(const glm::vec3& c) {
-    return Grey(0.2126f * c.x + 0.7152f * c.y + 0.0722f * c.z);
+    return Grey(luminance(c));
   }
   static glm::vec3 to_rgb(const Grey& c) { return glm::vec3(c.x); }
   static float max_channel(const Grey& c) { return c.x; }

@@ -12,11 +12,9 @@
 #include <glm/vec3.hpp>
 
 #include "hrad/core/check.hpp"
+#include "hrad/core/color.hpp"
 
 namespace hrad {
-
-/// Rec. 709 luminance of linear RGB.
-inline double luminance(const glm::dvec3& c) { return 0.2126 * c.x + 0.7152 * c.y + 0.0722 * c.z; }
 
 /// Errors of a solution s against a reference r over n points of equal weight (area-stratified
 /// points, or the pixels of an image):
@@ -64,7 +62,7 @@ inline ErrorMetrics compare(std::span<const glm::dvec3> solution,
       // Luminance is linear, and the channels of one path are correlated: its standard error is
       // at most Σ w σ over the channels (Cauchy-Schwarz; equal when they are fully correlated, as
       // they nearly are for the paths of one point). The bound is used.
-      const double sl = 0.2126 * s.x + 0.7152 * s.y + 0.0722 * s.z;
+      const double sl = luminance(s);
       sl2 += sl * sl;
     }
   }

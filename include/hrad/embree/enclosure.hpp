@@ -16,6 +16,7 @@
 
 #include "hrad/core/check.hpp"
 #include "hrad/core/color.hpp"
+#include "hrad/core/hemisphere.hpp"
 #include "hrad/core/executor.hpp"
 #include "hrad/core/input_face.hpp"
 #include "hrad/core/material.hpp"
@@ -63,9 +64,7 @@ class Enclosure {
 
   /// Whether p (on a surface whose receiving side faces the unit normal n) is enclosed.
   bool enclosed(const glm::vec3& p, const glm::vec3& n) const {
-    const glm::vec3 t0 = glm::normalize(glm::cross(
-        std::abs(n.x) > 0.5f ? glm::vec3(0.0f, 1.0f, 0.0f) : glm::vec3(1.0f, 0.0f, 0.0f), n));
-    const glm::vec3 t1 = glm::cross(n, t0);
+    const auto [t0, t1] = tangent_frame(n);
     const float c45 = 0.70710678f, c80 = 0.17364818f, s80 = 0.98480775f;
     const glm::vec3 d0 = c45 * (t0 + t1), d1 = c45 * (t0 - t1);
     const std::array<glm::vec3, 9> dirs = {

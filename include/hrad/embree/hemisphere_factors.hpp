@@ -11,6 +11,7 @@
 #pragma once
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <limits>
@@ -23,6 +24,7 @@
 
 #include "hrad/classic/element_mesh.hpp"
 #include "hrad/core/check.hpp"
+#include "hrad/core/hemisphere.hpp"
 #include "hrad/core/input_face.hpp"
 #include "hrad/core/random.hpp"
 #include "hrad/embree/visibility.hpp"
@@ -47,19 +49,15 @@ class HemisphereFactors {
     std::fill(row.begin(), row.end(), 0.0);
     const PatchNode& n = mesh.node(k);
     const glm::vec3 normal = mesh.root(k).normal;
-    const glm::vec3 t = std::abs(normal.x) > 0.5f ? glm::vec3(0, 1, 0) : glm::vec3(1, 0, 0);
-    const glm::vec3 u = glm::normalize(glm::cross(t, normal)), v = glm::cross(normal, u);
+    const std::array<glm::vec3, 2> frame = tangent_frame(normal);
     const glm::vec3 origin = n.centre;
     Pcg32 rng(mix64(n.key ^ 0x68656d6973706865ull));
     const double weight = 1.0 / double(side_ * side_);
-    const float two_pi = 2.0f * std::numbers::pi_v<float>;
     for (int i = 0; i < side_; ++i)
       for (int j = 0; j < side_; ++j) {
         const float u1 = (float(i) + rng.uniform_float()) / float(side_);
         const float u2 = (float(j) + rng.uniform_float()) / float(side_);
-        const float r = std::sqrt(u1), phi = two_pi * u2;
-        const glm::vec3 d = r * std::cos(phi) * u + r * std::sin(phi) * v +
-                            std::sqrt(std::max(0.0f, 1.0f - u1)) * normal;
+        const glm::vec3 d = cosine_direction(normal, frame, u1, u2);
         const std::uint32_t e = first_hit(mesh, origin, d);
         if (e != ElementMesh<Traits>::none && e != k) row[e] += weight;
       }

@@ -31,6 +31,7 @@
 #include <glm/vec3.hpp>
 
 #include "hrad/core/check.hpp"
+#include "hrad/core/hemisphere.hpp"
 #include "hrad/core/input_face.hpp"
 #include "hrad/core/material.hpp"
 #include "hrad/core/random.hpp"
@@ -93,7 +94,7 @@ class PathReference {
       const double w = double(faces[f].area) * (e.x + e.y + e.z);
       for (int side = 0; side < (m.double_sided ? 2 : 1); ++side) {
         emitter_of_[2 * f + std::size_t(side)] = int(emitters_.size());
-        emitters_.push_back({f, side == 1});
+        emitters_.push_back({f, side == 1, RegionSampler(faces[f].vertices())});
         total_ += w;
         cdf_.push_back(total_);
       }
@@ -141,6 +142,7 @@ class PathReference {
   struct Emitter {
     std::uint32_t face;
     bool back;
+    RegionSampler region;  ///< uniform points on the face, made once (every path vertex uses it)
   };
 
   // The probability density, per unit solid angle seen from p, that next-event estimation picks
@@ -206,8 +208,7 @@ class PathReference {
     const Emitter& em = emitters_[i];
     const InputFace& f = faces_[em.face];
     const double pdf_pick = pick_probability(i);
-    const glm::vec3 y =
-        RegionSampler(f.vertices()).map({rng.uniform_float(), rng.uniform_float()});
+    const glm::vec3 y = em.region.map({rng.uniform_float(), rng.uniform_float()});
     const glm::vec3 ny = em.back ? -f.normal : f.normal;
     const glm::dvec3 d = glm::dvec3(y) - glm::dvec3(p);
     const double r2 = glm::dot(d, d);
@@ -241,12 +242,8 @@ class PathReference {
   }
 
   static glm::vec3 cosine_direction(const glm::vec3& n, Pcg32& rng) {
-    const glm::vec3 t = std::abs(n.x) > 0.5f ? glm::vec3(0, 1, 0) : glm::vec3(1, 0, 0);
-    const glm::vec3 u = glm::normalize(glm::cross(t, n)), v = glm::cross(n, u);
     const float u1 = rng.uniform_float(), u2 = rng.uniform_float();
-    const float r = std::sqrt(u1), phi = 2.0f * std::numbers::pi_v<float> * u2;
-    return glm::normalize(r * std::cos(phi) * u + r * std::sin(phi) * v +
-                          std::sqrt(std::max(0.0f, 1.0f - u1)) * n);
+    return glm::normalize(hrad::cosine_direction(n, tangent_frame(n), u1, u2));
   }
 
   const Visibility* vis_;

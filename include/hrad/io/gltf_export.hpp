@@ -82,20 +82,30 @@ inline std::string base64_encode(std::span<const unsigned char> in) {
 /// One primitive being built: deduplicated vertices (a corner shared by neighbouring leaves, with
 /// the same value, is written once) and triangle indices.
 struct ExportPrimitive {
+  /// A vertex's bits: position, normal, radiance, lightmap coordinates.
+  using Key = std::array<std::uint32_t, 11>;
+  struct KeyHash {
+    std::size_t operator()(const Key& k) const {
+      std::uint64_t h = 0x9e3779b97f4a7c15ull;
+      for (const std::uint32_t x : k) h = (h ^ x) * 0x100000001b3ull;
+      return std::size_t(h ^ (h >> 29));
+    }
+  };
+
   std::uint32_t material = 0;
   std::vector<glm::vec3> positions, normals, colors, radiance;
   std::vector<glm::vec2> uv1;
   std::vector<std::uint32_t> indices;
-  std::unordered_map<std::string, std::uint32_t> index_of;  // the vertex's bytes → its index
+  std::unordered_map<Key, std::uint32_t, KeyHash> index_of;
 
   /// A vertex at p with normal n, radiance l (B/π) and display colour c.
   std::uint32_t vertex(const glm::vec3& p, const glm::vec3& n, const glm::vec3& l,
                        const glm::vec3& c, const std::optional<glm::vec2>& uv) {
-    std::string key(sizeof(float) * 11, '\0');
     const float v[11] = {p.x, p.y, p.z, n.x, n.y, n.z, l.x, l.y, l.z, uv ? uv->x : 0.0f,
                          uv ? uv->y : 0.0f};
-    std::memcpy(key.data(), v, sizeof v);
-    const auto [it, added] = index_of.try_emplace(std::move(key), std::uint32_t(positions.size()));
+    Key key;
+    for (int i = 0; i < 11; ++i) key[std::size_t(i)] = std::bit_cast<std::uint32_t>(v[i]);
+    const auto [it, added] = index_of.try_emplace(key, std::uint32_t(positions.size()));
     if (added) {
       positions.push_back(p);
       normals.push_back(n);
@@ -179,8 +189,7 @@ float auto_export_exposure(const PatchForest<Traits>& forest) {
   double total = 0.0;
   forest.for_each_leaf([&](std::uint32_t i) {
     if (CT::max_channel(forest.root_of(i).emission) > 0.0f) return;
-    const glm::vec3 c = CT::to_rgb(forest.radiosity()[i]);
-    const double l = (0.2126 * c.x + 0.7152 * c.y + 0.0722 * c.z) / std::numbers::pi;
+    const double l = luminance(glm::dvec3(CT::to_rgb(forest.radiosity()[i]))) / std::numbers::pi;
     lum.emplace_back(l, forest.node(i).area);
     total += forest.node(i).area;
   });

@@ -18,6 +18,7 @@
 
 #include <stb_image_write.h>
 
+#include "hrad/core/color.hpp"
 #include "hrad/core/error.hpp"
 #include "hrad/core/image.hpp"
 #include "hrad/io/atomic_file.hpp"
@@ -47,10 +48,6 @@ struct ToneMap {
   Curve curve = Curve::clip;
 };
 
-/// Rec. 709 / sRGB relative luminance of linear RGB: 0.2126 R + 0.7152 G + 0.0722 B.
-inline float luminance(const glm::vec3& c) noexcept {
-  return 0.2126f * c.r + 0.7152f * c.g + 0.0722f * c.b;
-}
 
 /// The automatic exposure: 1 / (the `percentile` quantile of the luminance of the pixels whose
 /// luminance is finite and positive). Only lit pixels count, so a black background (rays that

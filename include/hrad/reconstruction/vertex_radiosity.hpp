@@ -36,6 +36,7 @@
 
 #include "hrad/core/check.hpp"
 #include "hrad/core/color.hpp"
+#include "hrad/core/hemisphere.hpp"
 #include "hrad/core/input_face.hpp"
 #include "hrad/hierarchical/patch_forest.hpp"
 #include "hrad/reconstruction/leaf_enclosure.hpp"
@@ -69,11 +70,12 @@ class VertexRadiosity {
       : forest_(&forest),
         faces_(faces),
         options_(options),
-        enclosure_(enclosure.begin(), enclosure.end()) {
+        enclosure_(enclosure) {
     HRAD_CHECK_MSG(enclosure.empty() || enclosure.size() == forest.nodes().size(),
                    "VertexRadiosity: " << enclosure.size() << " enclosure entries for "
                                        << forest.nodes().size() << " nodes");
     build();
+    enclosure_ = {};  // read only while the corners are computed: the caller's may now go
   }
 
   /// The value at corner k of leaf `node`.
@@ -208,9 +210,7 @@ class VertexRadiosity {
   Color fit(std::uint32_t i, const glm::vec3& v, const std::vector<std::uint32_t>& ring) const {
     const auto& f = *forest_;
     const glm::dvec3 normal(f.root_of(i).normal);
-    const glm::dvec3 t0 = glm::normalize(glm::cross(
-        std::abs(normal.x) > 0.5 ? glm::dvec3(0, 1, 0) : glm::dvec3(1, 0, 0), normal));
-    const glm::dvec3 t1 = glm::cross(normal, t0);
+    const auto [t0, t1] = tangent_frame(normal);
     // Normal equations of [1 x y] with weights w.
     double m[3][3] = {};
     Accum r[3] = {};
@@ -307,7 +307,7 @@ class VertexRadiosity {
   const PatchForest<Traits>* forest_;
   std::span<const InputFace> faces_;
   ReconstructionOptions options_;
-  std::vector<LeafEnclosure> enclosure_;  ///< per node, or empty
+  std::span<const LeafEnclosure> enclosure_;  ///< per node, or empty; only during build()
   double cos_crease_ = 0.0;
   std::vector<std::uint32_t> leaves_, index_;
   std::vector<Color> values_;  ///< 4 per leaf, in leaf order
