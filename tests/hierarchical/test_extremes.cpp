@@ -5,6 +5,9 @@
 // converges; emission scaled from 1e-6 to 1e9 scales B linearly, with the same hierarchy.
 #include <cmath>
 #include <cstdint>
+#include <span>
+#include <string>
+#include <tuple>
 #include <vector>
 
 #include <catch2/catch.hpp>
@@ -148,5 +151,132 @@ TEST_CASE("Extremes: emission from 1e-6 to 1e9 scales B linearly, with the same 
     CHECK(scaled.leaves == base.leaves);
     CHECK(scaled.links == base.links);
     CHECK(worst < 1e-5);  // float rounding of the scaled values
+  }
+}
+
+namespace {
+
+/// The faces scaled by `s` about the origin and moved by `t`: areas and normals recomputed from
+/// the moved corners in double, as a loader would give them.
+std::vector<hrad::InputFace> moved(std::span<const hrad::InputFace> faces, double s,
+                                   const glm::dvec3& t) {
+  std::vector<hrad::InputFace> out(faces.begin(), faces.end());
+  for (hrad::InputFace& f : out) {
+    for (std::uint32_t k = 0; k < f.vertex_count; ++k)
+      f.vertex[k] = glm::vec3(glm::dvec3(f.vertex[k]) * s + t);
+    const glm::dvec3 n = hrad::newell_normal(f.vertices());
+    f.area = float(0.5 * glm::length(n));
+    f.normal = glm::vec3(glm::normalize(n));
+  }
+  return out;
+}
+
+/// Area-weighted mean B per input surface (mesh) of a solve, as RGB.
+template <class Solver>
+std::vector<glm::dvec3> surface_means(const Solver& s, const hrad::Scene& scene) {
+  std::vector<glm::dvec3> sum(scene.surfaces().size(), glm::dvec3(0.0));
+  std::vector<double> area(scene.surfaces().size(), 0.0);
+  s.forest().for_each_leaf([&](std::uint32_t i) {
+    const std::uint32_t k = scene.faces()[s.forest().root_of(i).face].surface;
+    const double a = s.forest().node(i).area;
+    sum[k] += a * glm::dvec3(s.forest().radiosity()[i]);
+    area[k] += a;
+  });
+  for (std::size_t k = 0; k < sum.size(); ++k) sum[k] /= area[k];
+  return sum;
+}
+
+}  // namespace
+
+TEST_CASE("Extremes: the Cornell box scaled by 1e-4 and 1e4 and moved far from the origin gives "
+          "the same hierarchy and radiosities", "[hierarchical][extremes][scale]") {
+  static const hrad::Scene scene = hrad::cornell_box();
+  struct Out {
+    hrad::SolveResult r;
+    hrad::HierarchicalCounts c;
+    float ray_offset;
+    std::vector<glm::vec3> b;  // per leaf, for_each_leaf order
+    std::vector<glm::dvec3> means;
+    bool consistent;
+  };
+  auto solve = [&](std::span<const hrad::InputFace> base_faces, double s, const glm::dvec3& t) {
+    const std::vector<hrad::InputFace> faces = moved(base_faces, s, t);
+    const hrad::Visibility vis(faces);
+    EmbreeSolver<> solver(faces, scene.materials(), vis);
+    const hrad::SolveResult r = solver.solve();
+    std::vector<glm::vec3> b;
+    for (const std::uint32_t i : leaves_of(solver)) b.push_back(solver.forest().radiosity()[i]);
+    return Out{r,          solver.counts(), vis.ray_offset() / float(s), b,
+               surface_means(solver, scene), all_finite(solver)};
+  };
+  auto compare = [&](const Out& base, const Out& o, const std::string& name) {
+    double worst_leaf = 0.0, worst_mean = 0.0;
+    if (o.b.size() == base.b.size())
+      for (std::size_t i = 0; i < o.b.size(); ++i)
+        worst_leaf = std::max(worst_leaf, double(hrad::luminance(glm::abs(o.b[i] - base.b[i])) /
+                                                 std::max(hrad::luminance(base.b[i]), 1e-6f)));
+    std::string worst_surface;
+    for (std::size_t k = 0; k < base.means.size(); ++k) {
+      const double d = glm::length(o.means[k] - base.means[k]) / glm::length(base.means[k]);
+      if (d > worst_mean) worst_surface = scene.surfaces()[k].name;
+      worst_mean = std::max(worst_mean, d);
+    }
+    WARN(name << ": " << o.c.leaves << " leaves, " << o.c.links << " links (at the origin "
+              << base.c.leaves << ", " << base.c.links << "), " << hrad::to_string(o.r.status)
+              << ", ray offset " << o.ray_offset << " (unscaled units); worst relative change of a "
+              << "surface's mean B " << worst_mean << " (" << worst_surface << "), of a leaf's B "
+              << worst_leaf);
+    CHECK(o.r.status == hrad::SolveStatus::converged);
+    CHECK(o.consistent);
+    return std::pair(worst_leaf, worst_mean);
+  };
+  const double size = scene.size();
+  const Out base = solve(scene.faces(), 1.0, glm::dvec3(0.0));
+  SECTION("scaled by 1e-4 and 1e4: the same decisions, B to rounding") {
+    for (const double s : {1e-4, 1e4}) {
+      const Out o = solve(scene.faces(), s, glm::dvec3(0.0));
+      const auto [leaf, mean] = compare(base, o, "scaled " + std::to_string(s));
+      CHECK(o.c.leaves == base.c.leaves);
+      CHECK(o.c.links == base.c.links);
+      // Measured 1.1e-4 at worst (a dim leaf): its B is a sum of float factors computed from
+      // corners that round differently at each scale.
+      CHECK(leaf < 1e-3);
+      CHECK(mean < 1e-5);
+    }
+  }
+  SECTION("moved 100 sizes away") {
+    // A float resolves 100 · size · 2^-24 ≈ 6e-6 of the size there; the ray offset grows to
+    // 0.03 mm (coordinate_ulps), still below the light's 0.5 mm gap to the ceiling. The rounded
+    // corners and rays' ends flip a few oracle decisions that were near their threshold.
+    const Out o = solve(scene.faces(), 1.0, glm::dvec3(100.0 * size, -60.0 * size, 30.0 * size));
+    const auto [leaf, mean] = compare(base, o, "moved 100 sizes");
+    CHECK(std::abs(double(o.c.leaves) - double(base.c.leaves)) <= 0.02 * double(base.c.leaves));
+    CHECK(std::abs(double(o.c.links) - double(base.c.links)) <= 0.02 * double(base.c.links));
+    CHECK(mean < 5e-3);  // measured 8e-4 (floor)
+  }
+  SECTION("moved 1e4 sizes away, with the light 2 cm below the ceiling") {
+    // 1e4 sizes out (9.6 km) a float coordinate is known to 0.5 mm: the Cornell light's 0.5 mm
+    // gap to the ceiling is no longer in the input at all, and the ray offset (2 ulps, 2.3 mm)
+    // counts the two as touching: the ceiling above the light then sees the room through it
+    // (measured: the ceiling's mean B 8.7 % off). That is the float input's limit, not a
+    // threshold's: with the light 2 cm down the scene is resolved there too. What remains (the
+    // floor's mean, measured 0.8 %) is the strip of floor inside each block's footprint that lies
+    // within the offset of the block's sides, and so sees past them (coordinate_ulps).
+    std::vector<hrad::InputFace> lowered(scene.faces().begin(), scene.faces().end());
+    const std::uint32_t light = [&] {
+      for (std::uint32_t k = 0; k < scene.surfaces().size(); ++k)
+        if (scene.surfaces()[k].name == "light") return k;
+      FAIL("no light");
+      return 0u;
+    }();
+    for (hrad::InputFace& f : lowered)
+      if (f.surface == light)
+        for (glm::vec3& v : f.vertex) v.y -= 0.02f;
+    const Out low = solve(lowered, 1.0, glm::dvec3(0.0));
+    const Out o = solve(lowered, 1.0, glm::dvec3(1e4 * size, -0.6e4 * size, 0.3e4 * size));
+    const auto [leaf, mean] = compare(low, o, "light 2 cm down, moved 1e4 sizes");
+    CHECK(std::abs(double(o.c.leaves) - double(low.c.leaves)) <= 0.02 * double(low.c.leaves));
+    CHECK(std::abs(double(o.c.links) - double(low.c.links)) <= 0.02 * double(low.c.links));
+    CHECK(mean < 1.5e-2);
   }
 }

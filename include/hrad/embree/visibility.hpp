@@ -45,10 +45,13 @@ struct VisibilityOptions {
   /// distance D from the origin is only known to about D·FLT_EPSILON, which for a scene placed far
   /// from the origin (10⁴ of its size away) is more than the relative part. A point computed on a
   /// face lies within about one such ulp of the face's plane. Measured on a tilted box 10⁴ sizes
-  /// from the origin: 1 ulp still lets rounding occlude 1 pair in 1000, 2 suffice; 8 leaves a
-  /// factor of four. (There the offset is 1% of the size; at 10⁶ sizes it is the size itself:
-  /// float geometry that far out cannot resolve the scene, whatever the offset.)
-  float coordinate_ulps = 8.0f;
+  /// from the origin: 1 ulp still lets rounding occlude 1 pair in 1000, 2 suffice. More costs
+  /// light: the offset is also how near an occluder a point may see past it, and the Cornell box
+  /// 10⁴ sizes out (a 9.6 km coordinate) at 8 ulps (9 mm) lit a strip of the floor inside each
+  /// block's footprint: the floor's mean B 3 % high, 0.8 % at 2 ulps (2.3 mm). (At 10⁶ sizes the
+  /// offset is the size itself: float geometry that far out cannot resolve the scene, whatever
+  /// the offset.)
+  float coordinate_ulps = 2.0f;
   /// Ignore, for a segment p→q, the triangles whose plane passes within the offset of p or of q
   /// (see Visibility). Off only to measure what it prevents.
   bool ignore_endpoint_planes = true;

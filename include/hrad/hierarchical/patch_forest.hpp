@@ -1,6 +1,6 @@
 // The patch hierarchy of hierarchical radiosity (Hanrahan, Salzman, Aupperle 1991): one quadtree
-// per input face and side. A quad splits into four by its parametric midpoints, a triangle into
-// four by its edge midpoints. Children are made only when refinement asks for them, four at a
+// per input face and side. A quad splits into four by its parametric midpoints (into four strips
+// when it is more than twice as long as wide), a triangle into four by its edge midpoints. Children are made only when refinement asks for them, four at a
 // time, in one arena (a vector of nodes, addressed by index), so no node is allocated on its own.
 #pragma once
 
@@ -125,7 +125,26 @@ class PatchForest {
     const auto& c = p.corner;
     auto mid = [](const glm::vec3& a, const glm::vec3& b) { return 0.5f * (a + b); };
     std::array<std::array<glm::vec3, 4>, 4> kids{};
-    if (p.count == 4) {
+    // A quad more than twice as long as it is wide splits into four strips across its length:
+    // quadrants of a 1:1e4 sliver are slivers again, and would need 4^k leaves to resolve it
+    // 2^k times along its length; strips resolve it 4^k times and are squarer each level.
+    const float along_u = glm::length(c[1] - c[0]) + glm::length(c[2] - c[3]),
+                along_v = glm::length(c[3] - c[0]) + glm::length(c[2] - c[1]);
+    if (p.count == 4 && (along_u > 2.0f * along_v || along_v > 2.0f * along_u)) {
+      auto lerp = [](const glm::vec3& a, const glm::vec3& b, float t) { return a + t * (b - a); };
+      const bool u = along_u > along_v;
+      // Strip k spans [k/4, (k+1)/4] of the long direction, corners in the parent's order.
+      for (std::uint32_t k = 0; k < 4; ++k) {
+        const float t0 = float(k) / 4.0f, t1 = float(k + 1) / 4.0f;
+        if (u) {
+          kids[k] = {lerp(c[0], c[1], t0), lerp(c[0], c[1], t1), lerp(c[3], c[2], t1),
+                     lerp(c[3], c[2], t0)};
+        } else {
+          kids[k] = {lerp(c[0], c[3], t0), lerp(c[1], c[2], t0), lerp(c[1], c[2], t1),
+                     lerp(c[0], c[3], t1)};
+        }
+      }
+    } else if (p.count == 4) {
       const glm::vec3 m01 = mid(c[0], c[1]), m12 = mid(c[1], c[2]), m23 = mid(c[2], c[3]),
                       m30 = mid(c[3], c[0]), mc = 0.25f * (c[0] + c[1] + c[2] + c[3]);
       kids = {{{c[0], m01, mc, m30}, {m01, c[1], m12, mc}, {mc, m12, c[2], m23}, {m30, mc, m23, c[3]}}};

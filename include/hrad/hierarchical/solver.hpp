@@ -15,6 +15,7 @@
 #pragma once
 
 #include <algorithm>
+#include <cfloat>
 #include <array>
 #include <chrono>
 #include <cmath>
@@ -110,7 +111,11 @@ class HierarchicalSolver {
     Bounds b;
     for (const InputFace& f : faces)
       for (const glm::vec3& p : f.vertices()) b.extend(p);
-    plane_tolerance_ = 1e-6 * double(b.diagonal());
+    // A corner within rounding of a plane is on it: float corners are known to about an ulp of
+    // the largest coordinate. Four of those, and 1e-7 of the size, and no more: 1e-6 of the
+    // size made two squares 1e-6 apart "coplanar", and they exchanged nothing (F is 0.999998).
+    plane_tolerance_ = 4.0 * double(FLT_EPSILON) * double(b.max_abs_coordinate()) +
+                       1e-7 * double(b.diagonal());
     context_.total_area = forest_.total_area();
     context_.min_area = oracle_.min_area * forest_.total_area();
     context_.visibility_samples = options_.visibility_samples;

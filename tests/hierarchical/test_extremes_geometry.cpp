@@ -1,0 +1,414 @@
+// Numerical extremes of geometry (issue 7): element pairs 1e-6 of their size apart (parallel and
+// at a right angle), slivers of aspect 1:1e4, coplanar overlapping faces, faces that face away from
+// everything, and surfaces that touch (a wall standing on a floor, a box standing on it). Each is
+// solved with Embree visibility and compared with Howell's closed forms
+// (../shared/data/view_factors.md): the emitters are black (ρ = 0, B = E = 1) and no receiver
+// sees another, so a receiver leaf's irradiance H is its mean form factor to the emitters. The
+// receivers are grey (ρ = 0.5), not black: the BF-oracle refines for the error of ρ·F·B, which
+// is nothing on a black receiver.
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <numbers>
+#include <string>
+#include <vector>
+
+#include <catch2/catch.hpp>
+
+#include "hierarchical_test.hpp"
+
+using namespace hrad_test;
+
+namespace {
+
+using glm::dvec3;
+using glm::vec3;
+constexpr double kPiD = std::numbers::pi;
+
+// Howell B-3 with signed extents: the factor from a point to the rectangle [0, a] × [0, b] parallel
+// to it at height c, the point under one corner. Odd in a and in b, so any rectangle is four of
+// these (inclusion–exclusion on its corners).
+double corner_factor(double a, double b, double c) {
+  const double A = a / c, B = b / c, sa = std::sqrt(1 + A * A), sb = std::sqrt(1 + B * B);
+  return (A / sa * std::atan(B / sa) + B / sb * std::atan(A / sb)) / (2.0 * kPiD);
+}
+// The factor from the point (x, y) of a plane, facing the rectangle [x0, x1] × [y0, y1] parallel
+// to it at height c.
+double parallel_rect_factor(double x, double y, double x0, double x1, double y0, double y1,
+                            double c) {
+  return corner_factor(x1 - x, y1 - y, c) - corner_factor(x0 - x, y1 - y, c) -
+         corner_factor(x1 - x, y0 - y, c) + corner_factor(x0 - x, y0 - y, c);
+}
+// Howell C-11: identical, parallel, directly opposed rectangles a × b at separation c.
+double opposed_rects(double a, double b, double c) {
+  const double X = a / c, Y = b / c, x2 = X * X, y2 = Y * Y;
+  return 2.0 / (kPiD * X * Y) *
+         (std::log(std::sqrt((1 + x2) * (1 + y2) / (1 + x2 + y2))) +
+          X * std::sqrt(1 + y2) * std::atan(X / std::sqrt(1 + y2)) +
+          Y * std::sqrt(1 + x2) * std::atan(Y / std::sqrt(1 + x2)) - X * std::atan(X) -
+          Y * std::atan(Y));
+}
+// Howell C-14: perpendicular rectangles with a common edge l, widths w and h.
+double perpendicular_rects(double w, double h, double l) {
+  const double W = w / l, H = h / l, w2 = W * W, h2 = H * H, s = std::sqrt(h2 + w2);
+  const double t = (1 + w2) * (1 + h2) / (1 + w2 + h2) *
+                   std::pow(w2 * (1 + w2 + h2) / ((1 + w2) * (w2 + h2)), w2) *
+                   std::pow(h2 * (1 + w2 + h2) / ((1 + h2) * (w2 + h2)), h2);
+  return (W * std::atan(1 / W) + H * std::atan(1 / H) - s * std::atan(1 / s) + 0.25 * std::log(t)) /
+         (kPiD * W);
+}
+
+// The mean over the rectangle [x0, x1] × [y0, y1] of the plane of f(x, y), by the midpoint rule
+// on an n × n grid (f is smooth there: the error is far below the tolerances it is used with).
+template <class F>
+double rect_mean(double x0, double x1, double y0, double y1, F&& f, int n = 400) {
+  double s = 0.0;
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j)
+      s += f(x0 + (x1 - x0) * (i + 0.5) / n, y0 + (y1 - y0) * (j + 0.5) / n);
+  return s / double(n) / double(n);
+}
+
+// A scene made of quads, each its own mesh with one material.
+struct QuadScene {
+  std::vector<hrad::Material> materials;
+  struct Quad {
+    std::string name;
+    std::array<vec3, 4> corners;  // counter-clockwise seen from the side it faces
+    std::uint32_t material;
+  };
+  std::vector<Quad> quads;
+  std::uint32_t material(const hrad::Material& m) {
+    materials.push_back(m);
+    return std::uint32_t(materials.size() - 1);
+  }
+  void add(std::string name, std::array<vec3, 4> c, std::uint32_t m) {
+    quads.push_back({std::move(name), c, m});
+  }
+  /// An axis-aligned box [lo, hi] of five or six one-sided faces facing out (no bottom when
+  /// `bottom` is false).
+  void box(const std::string& name, vec3 lo, vec3 hi, std::uint32_t m, bool bottom) {
+    const float x0 = lo.x, y0 = lo.y, z0 = lo.z, x1 = hi.x, y1 = hi.y, z1 = hi.z;
+    add(name + " top", {{{x0, y0, z1}, {x1, y0, z1}, {x1, y1, z1}, {x0, y1, z1}}}, m);
+    if (bottom) add(name + " bottom", {{{x0, y0, z0}, {x0, y1, z0}, {x1, y1, z0}, {x1, y0, z0}}}, m);
+    add(name + " -x", {{{x0, y0, z0}, {x0, y0, z1}, {x0, y1, z1}, {x0, y1, z0}}}, m);
+    add(name + " +x", {{{x1, y0, z0}, {x1, y1, z0}, {x1, y1, z1}, {x1, y0, z1}}}, m);
+    add(name + " -y", {{{x0, y0, z0}, {x1, y0, z0}, {x1, y0, z1}, {x0, y0, z1}}}, m);
+    add(name + " +y", {{{x0, y1, z0}, {x0, y1, z1}, {x1, y1, z1}, {x1, y1, z0}}}, m);
+  }
+  hrad::Scene build() const {
+    hrad::SceneBuilder b("extreme");
+    for (const hrad::Material& m : materials) b.add_material(m);
+    for (const Quad& q : quads) {
+      const std::vector<vec3> pos(q.corners.begin(), q.corners.end());
+      const std::uint32_t idx[] = {0, 1, 2, 3}, sizes[] = {4};
+      b.add_mesh({q.name, pos, idx, sizes, std::span<const std::uint32_t>(&q.material, 1), {}});
+    }
+    return std::move(b).build("extreme");
+  }
+};
+
+// The solve of a scene with Embree visibility and the BF-oracle, and what the tests read of it.
+struct Solved {
+  hrad::Scene scene;
+  hrad::Visibility vis;
+  std::unique_ptr<EmbreeSolver<>> solver;
+  hrad::SolveResult result;
+
+  Solved(const QuadScene& q, hrad::BFOracle oracle = {})
+      : scene(q.build()), vis(scene.faces()) {
+    solver = std::make_unique<EmbreeSolver<>>(scene.faces(), scene.materials(), vis, oracle);
+    result = solver->solve();
+  }
+  const hrad::PatchForest<>& forest() const { return solver->forest(); }
+  std::uint32_t surface(const std::string& name) const {
+    for (std::uint32_t k = 0; k < scene.surfaces().size(); ++k)
+      if (scene.surfaces()[k].name == name) return k;
+    FAIL("no surface " << name);
+    return 0;
+  }
+  /// The leaves of one surface.
+  std::vector<std::uint32_t> leaves(const std::string& name) const {
+    const std::uint32_t k = surface(name);
+    std::vector<std::uint32_t> out;
+    forest().for_each_leaf([&](std::uint32_t i) {
+      if (scene.faces()[forest().root_of(i).face].surface == k) out.push_back(i);
+    });
+    return out;
+  }
+  /// Area-weighted mean irradiance (red channel) of a surface.
+  double mean_irradiance(const std::string& name) const {
+    double h = 0.0, a = 0.0;
+    for (const std::uint32_t i : leaves(name)) {
+      h += forest().node(i).area * double(forest().irradiance()[i].x);
+      a += forest().node(i).area;
+    }
+    return h / a;
+  }
+  /// The largest receiver-side factor sum of a leaf, and checks every link and B.
+  double check() const {
+    check_consistent(*solver);
+    const std::vector<double> sums = leaf_factor_sums(*solver);
+    return *std::max_element(sums.begin(), sums.end());
+  }
+};
+
+}  // namespace
+
+TEST_CASE("Geometry: parallel squares 1e-6 of their size apart give bounded factors (C-11)",
+          "[hierarchical][extremes][geometry]") {
+  const double d = 1e-6;
+  QuadScene q;
+  const auto lamp = q.material(grey_material("lamp", 0.0f, 1.0f));
+  const auto grey = q.material(grey_material("grey", 0.5f));
+  q.add("a", {{{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}}}, lamp);                    // faces +z
+  q.add("b", {{{0, 0, float(d)}, {0, 1, float(d)}, {1, 1, float(d)}, {1, 0, float(d)}}}, grey);
+  hrad::BFOracle o;
+  o.min_area = 1e-3;  // the near field refines to the minimum everywhere; keep it small
+  const Solved s(q, o);
+  const double worst_sum = s.check();
+  const double mean = s.mean_irradiance("b"), exact = opposed_rects(1, 1, double(float(d)));
+  double worst_leaf = 0.0;
+  for (const std::uint32_t i : s.leaves("b"))
+    worst_leaf = std::max(worst_leaf, double(s.forest().irradiance()[i].x));
+  INFO(s.solver->counts().leaves << " leaves, " << s.solver->counts().links << " links; mean F "
+                                 << mean << " (C-11: " << exact << "); largest leaf F " << worst_leaf
+                                 << ", largest factor sum " << worst_sum);
+  CHECK(s.result.status == hrad::SolveStatus::converged);
+  CHECK(worst_sum <= 1.0 + 1e-3);
+  CHECK(worst_leaf <= 1.0 + 1e-3);
+  CHECK(mean == Approx(exact).epsilon(2e-3));
+}
+
+TEST_CASE("Geometry: perpendicular squares 1e-6 of their size from a common edge (C-14)",
+          "[hierarchical][extremes][geometry]") {
+  const float g = 1e-6f;
+  QuadScene q;
+  const auto lamp = q.material(grey_material("lamp", 0.0f, 1.0f));
+  const auto grey = q.material(grey_material("grey", 0.5f));
+  q.add("floor", {{{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}}}, lamp);         // faces +z
+  q.add("wall", {{{0, -g, g}, {0, -g, 1 + g}, {1, -g, 1 + g}, {1, -g, g}}}, grey);  // faces +y
+  const Solved s(q);
+  const double worst_sum = s.check();
+  // The wall's mean factor to the floor, which the gap changes by O(g).
+  const double mean = s.mean_irradiance("wall"), exact = perpendicular_rects(1, 1, 1);
+  INFO(s.solver->counts().leaves << " leaves, " << s.solver->counts().links << " links; mean F "
+                                 << mean << " (C-14: " << exact << "); largest factor sum "
+                                 << worst_sum);
+  CHECK(s.result.status == hrad::SolveStatus::converged);
+  CHECK(worst_sum <= 1.0 + 1e-3);
+  CHECK(mean == Approx(exact).epsilon(5e-3));
+}
+
+TEST_CASE("Geometry: a sliver of aspect 1:1e4 under a square lamp, and as the lamp (B-3)",
+          "[hierarchical][extremes][geometry]") {
+  // A 1 × 1e-4 strip at z = 0 under the unit square [0, 1]² at z = 0.5, across its middle.
+  const float w = 1e-4f, y0 = 0.5f - w / 2, y1 = 0.5f + w / 2, c = 0.5f;
+  // The strip's mean factor to the square (and, by reciprocity, the square's power to the strip).
+  double exact = 0.0;
+  const int n = 2000;
+  for (int i = 0; i < n; ++i) exact += parallel_rect_factor((i + 0.5) / n, 0.5, 0, 1, 0, 1, c);
+  exact /= n;
+  auto solve = [&](bool sliver_emits, hrad::BFOracle oracle) {
+    QuadScene q;
+    const auto lamp = q.material(grey_material("lamp", 0.0f, 1.0f));
+    const auto grey = q.material(grey_material("grey", 0.5f));
+    q.add("sliver", {{{0, y0, 0}, {1, y0, 0}, {1, y1, 0}, {0, y1, 0}}}, sliver_emits ? lamp : grey);
+    q.add("square", {{{0, 0, c}, {0, 1, c}, {1, 1, c}, {1, 0, c}}}, sliver_emits ? grey : lamp);
+    const Solved s(q, oracle);
+    const double worst_sum = s.check();
+    // Sliver lit: its mean irradiance is its factor. Sliver lamp: the square receives
+    // A_sliver · F_sliver→square in all, so its mean irradiance is that over its unit area.
+    const double got = sliver_emits ? s.mean_irradiance("square") / (double(y1) - double(y0))
+                                    : s.mean_irradiance("sliver");
+    WARN((sliver_emits ? "the sliver emits" : "the square emits")
+         << " (eps " << oracle.eps << ", min area " << oracle.min_area << "): "
+         << s.leaves("sliver").size() << " leaves on the sliver, " << s.leaves("square").size()
+         << " on the square, " << s.solver->counts().links << " links; F(sliver → square) " << got
+         << " (B-3 along the sliver: " << exact << "); largest factor sum " << worst_sum);
+    CHECK(s.result.status == hrad::SolveStatus::converged);
+    CHECK(worst_sum <= 1.0 + 1e-3);
+    return got;
+  };
+  // The square receiving from the sliver lamp: all the sliver's power lands there, and the oracle
+  // refines the square until it is right.
+  CHECK(solve(true, {}) == Approx(exact).epsilon(1e-2));
+  // The sliver receiving: the BF-oracle weighs a receiver's error by its area (Hanrahan et al.:
+  // the error in power), and the sliver holds 1e-4 of it, so the defaults leave it one element,
+  // its factor the one at its centre (0.554, 16 % above its mean: an error of 1e-4 · 0.5 · 0.075
+  // ≈ 4e-6 of the emitted power, within eps 1e-5). Finite and bounded, and right once asked for:
+  const double coarse = solve(false, {});
+  CHECK(coarse == Approx(parallel_rect_factor(0.5, 0.5, 0, 1, 0, 1, c)).epsilon(1e-3));
+  CHECK(std::abs(coarse - exact) * 1e-4 * 0.5 < 1e-5);
+  hrad::BFOracle fine;
+  fine.eps = 1e-8;
+  fine.min_area = 1e-9;
+  CHECK(solve(false, fine) == Approx(exact).epsilon(1e-2));
+}
+
+TEST_CASE("Geometry: coplanar overlapping faces neither shade nor light each other",
+          "[hierarchical][extremes][geometry]") {
+  // Two unit squares in the plane z = 0, overlapping over half their area, under a lamp
+  // [0, 1.5] × [0, 1] at z = 1 facing down. Each sees the lamp as if the other were not there.
+  QuadScene q;
+  const auto lamp = q.material(grey_material("lamp", 0.0f, 1.0f));
+  const auto grey = q.material(grey_material("grey", 0.5f));
+  q.add("left", {{{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}}}, grey);
+  q.add("right", {{{0.5f, 0, 0}, {1.5f, 0, 0}, {1.5f, 1, 0}, {0.5f, 1, 0}}}, grey);
+  q.add("lamp", {{{0, 0, 1}, {0, 1, 1}, {1.5f, 1, 1}, {1.5f, 0, 1}}}, lamp);
+  const Solved s(q);
+  const double worst_sum = s.check();
+  // Each face's mean irradiance against B-3 integrated over it (the error of the leaves' point
+  // factors is the oracle's, about 0.1 % here), and no ray of a link to the lamp blocked.
+  const auto lamp_f = [](double x, double y) { return parallel_rect_factor(x, y, 0, 1.5, 0, 1, 1); };
+  for (const auto& [name, x0] : {std::pair{"left", 0.0}, std::pair{"right", 0.5}}) {
+    const double want = rect_mean(x0, x0 + 1, 0, 1, lamp_f), got = s.mean_irradiance(name);
+    INFO(name << ": " << s.leaves(name).size() << " leaves; mean irradiance " << got
+              << " (B-3 over the face: " << want << "); largest factor sum " << worst_sum);
+    CHECK(got == Approx(want).epsilon(1e-2));  // measured 0.57 % (the oracle's error)
+  }
+  std::size_t blocked = 0;
+  for (const hrad::Link& l : s.solver->links()) blocked += l.visibility != 1.0f;
+  CHECK(blocked == 0);
+  // No link joins the two: coplanar faces exchange nothing.
+  const std::uint32_t left = s.surface("left"), right = s.surface("right");
+  std::size_t between = 0;
+  for (const hrad::Link& l : s.solver->links()) {
+    const std::uint32_t a = s.scene.faces()[s.forest().root_of(l.receiver).face].surface;
+    const std::uint32_t b = s.scene.faces()[s.forest().root_of(l.source).face].surface;
+    between += (a == left && b == right) || (a == right && b == left);
+  }
+  CHECK(between == 0);
+  CHECK(s.result.status == hrad::SolveStatus::converged);
+}
+
+TEST_CASE("Geometry: faces that face away from everything get nothing and lose all they emit",
+          "[hierarchical][extremes][geometry]") {
+  // A lamp under the floor facing down and a white square beside it facing down too: nothing is
+  // in front of either. The floor above them faces up, away from both.
+  QuadScene q;
+  const auto lamp = q.material(grey_material("lamp", 0.5f, 1.0f));
+  const auto white = q.material(grey_material("white", 0.9f));
+  q.add("floor", {{{-2, -2, 0}, {2, -2, 0}, {2, 2, 0}, {-2, 2, 0}}}, white);             // +z
+  q.add("lamp", {{{0, 0, -1}, {0, 1, -1}, {1, 1, -1}, {1, 0, -1}}}, lamp);               // -z
+  q.add("square", {{{-1.5f, 0, -1}, {-1.5f, 1, -1}, {-0.5f, 1, -1}, {-0.5f, 0, -1}}}, white);
+  const Solved s(q);
+  s.check();
+  const auto e = s.solver->energy();
+  double lit = 0.0;
+  s.forest().for_each_leaf([&](std::uint32_t i) { lit = std::max(lit, double(s.forest().irradiance()[i].x)); });
+  INFO(s.solver->counts().leaves << " leaves, " << s.solver->counts().links
+                                 << " links; largest irradiance " << lit << "; escaped "
+                                 << e.leaving.x - e.arriving.x << " W of " << e.emitted.x);
+  CHECK(s.result.status == hrad::SolveStatus::converged);
+  CHECK(s.solver->counts().links == 0);
+  CHECK(lit == 0.0);
+  CHECK(e.absorbed.x == 0.0);
+  CHECK(e.leaving.x - e.arriving.x == Approx(e.emitted.x).epsilon(1e-12));
+}
+
+TEST_CASE("Geometry: touching surfaces leak neither light nor shadow (a wall and a box standing on "
+          "a floor)", "[hierarchical][extremes][geometry][leaks]") {
+  // A grey floor [-1, 1]² lit by a lamp [-0.8, -0.2] × [-0.3, 0.3] at z = 0.6 facing down; a
+  // black wall x = 0 standing on it (double-sided: it blocks from both sides) and a closed black
+  // box [-0.5, -0.3] × [0.5, 0.7] × [0, 0.2] standing on it beside the lamp. Light leaks: the
+  // floor beyond the wall and under the box must get nothing. Shadow leaks: the floor beside the
+  // wall must get its whole direct light: no ray of a link there blocked, and B-3's power.
+  QuadScene q;
+  const auto lamp = q.material(grey_material("lamp", 0.0f, 1.0f));
+  const auto black = q.material(grey_material("black", 0.0f));
+  hrad::Material two_sided = grey_material("black two-sided", 0.0f);
+  two_sided.double_sided = true;
+  const auto wall_m = q.material(two_sided);
+  const auto grey = q.material(grey_material("grey", 0.5f));
+  q.add("floor", {{{-1, -1, 0}, {1, -1, 0}, {1, 1, 0}, {-1, 1, 0}}}, grey);
+  q.add("lamp", {{{-0.8f, -0.3f, 0.6f}, {-0.8f, 0.3f, 0.6f}, {-0.2f, 0.3f, 0.6f}, {-0.2f, -0.3f, 0.6f}}},
+        lamp);
+  q.add("wall", {{{0, -1, 0}, {0, 1, 0}, {0, 1, 1}, {0, -1, 1}}}, wall_m);
+  q.box("box", {-0.5f, 0.5f, 0}, {-0.3f, 0.7f, 0.2f}, black, true);
+  struct Leaks {
+    std::size_t beyond = 0, under = 0, beside_wall = 0, blocked_beside = 0;
+    double beyond_h = 0.0, under_h = 0.0, lit_h = 0.0, strip_h = 0.0;
+  };
+  const double strip_want = rect_mean(-0.1, 0.0, -1.0, 0.4, [](double x, double y) {
+    return parallel_rect_factor(x, y, -0.8, -0.2, -0.3, 0.3, 0.6);
+  });
+  auto measure = [&](hrad::BFOracle oracle) {
+    const Solved s(q, oracle);
+    s.check();
+    CHECK(s.result.status == hrad::SolveStatus::converged);
+    Leaks m;
+    double lit_area = 0.0;
+    for (const std::uint32_t i : s.leaves("floor")) {
+      const hrad::PatchNode& n = s.forest().node(i);
+      vec3 lo(1e9f), hi(-1e9f);
+      for (const vec3& c : n.polygon()) lo = glm::min(lo, c), hi = glm::max(hi, c);
+      const double h = s.forest().irradiance()[i].x;
+      if (lo.x >= 0.0f) {
+        ++m.beyond;
+        m.beyond_h = std::max(m.beyond_h, h);
+      } else if (lo.x >= -0.5f && hi.x <= -0.3f && lo.y >= 0.5f && hi.y <= 0.7f) {
+        ++m.under;
+        m.under_h = std::max(m.under_h, h);
+      }
+      if (hi.x <= 0.0f && hi.y <= 0.4f) {  // the lit floor, for scale
+        m.lit_h += n.area * h;
+        lit_area += n.area;
+      }
+    }
+    m.lit_h /= lit_area;
+    // The strip beside the wall, x in [-0.1, 0], y in [-1, 0.4] (clear of the box's shadow): every
+    // link it receives through sees the lamp whole, and its power is B-3's.
+    double strip_area = 0.0;
+    auto in_strip = [](const hrad::PatchNode& n) {
+      vec3 lo(1e9f), hi(-1e9f);
+      for (const vec3& c : n.polygon()) lo = glm::min(lo, c), hi = glm::max(hi, c);
+      return lo.x >= -0.1f && hi.x <= 0.0f && hi.y <= 0.4f;
+    };
+    for (const std::uint32_t i : s.leaves("floor"))
+      if (in_strip(s.forest().node(i))) {
+        ++m.beside_wall;
+        m.strip_h += s.forest().node(i).area * double(s.forest().irradiance()[i].x);
+        strip_area += s.forest().node(i).area;
+      }
+    m.strip_h /= strip_area;
+    const std::uint32_t floor = s.surface("floor");
+    for (const hrad::Link& l : s.solver->links()) {
+      const hrad::PatchNode& r = s.forest().node(l.receiver);
+      if (s.scene.faces()[s.forest().root_of(l.receiver).face].surface != floor) continue;
+      vec3 hi(-1e9f);
+      for (const vec3& c : r.polygon()) hi = glm::max(hi, c);
+      if (hi.x <= 0.0f && hi.y <= 0.4f) m.blocked_beside += l.visibility != 1.0f;
+    }
+    WARN("eps " << oracle.eps << ": " << s.solver->counts().leaves << " leaves; " << m.beyond
+                << " beyond the wall (largest H " << m.beyond_h << "), " << m.under
+                << " under the box (largest H " << m.under_h << ", the lit floor's mean "
+                << m.lit_h << "), " << m.beside_wall << " in the strip beside the wall (mean H "
+                << m.strip_h << " against B-3's " << strip_want << "), " << m.blocked_beside
+                << " links to the lit floor partly blocked");
+    REQUIRE(m.beyond >= 4);
+    REQUIRE(m.under >= 1);
+    REQUIRE(m.beside_wall >= 4);
+    return m;
+  };
+  const Leaks coarse = measure({});
+  hrad::BFOracle fine;
+  fine.eps = 1e-7;
+  fine.min_area = 1e-6;
+  const Leaks sharp = measure(fine);
+  for (const Leaks& m : {coarse, sharp}) {
+    CHECK(m.beyond_h == 0.0);  // the wall is closed: every ray is blocked, no link survives
+    CHECK(m.blocked_beside == 0);  // the wall standing on the floor shades nothing in front of it
+  }
+  // The strip's power: at the defaults it is the oracle's (measured 14 % high on these 18
+  // leaves, whose links sit on ancestors reaching towards the lamp), at eps 1e-7 B-3's
+  // (measured 0.8 % low).
+  CHECK(sharp.strip_h == Approx(strip_want).epsilon(2e-2));
+  // Under the box: a leaf there gets what its ancestors' links carry (Hanrahan et al.: a link's
+  // visibility is that of its whole receiver), which the oracle leaves coarse while the error is
+  // below eps; it is within the oracle's tolerance and falls with eps. (What is drawn and baked
+  // there is 0: the enclosure test of reconstruction/leaf_enclosure.hpp, tests/bake.)
+  CHECK(coarse.under_h < 1e-2 * coarse.lit_h);
+  CHECK(sharp.under_h <= coarse.under_h);
+}
