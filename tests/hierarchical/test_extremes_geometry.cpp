@@ -17,6 +17,7 @@
 #include <catch2/catch.hpp>
 
 #include "hierarchical_test.hpp"
+#include "../../benchmarks/bench_scenes.hpp"  // the study's furnished room and open yard
 
 using namespace hrad_test;
 
@@ -259,6 +260,11 @@ TEST_CASE("Geometry: coplanar overlapping faces neither shade nor light each oth
   q.add("lamp", {{{0, 0, 1}, {0, 1, 1}, {1.5f, 1, 1}, {1.5f, 0, 1}}}, lamp);
   const Solved s(q);
   const double worst_sum = s.check();
+  // The scene says so: the light falling on the overlap is received twice.
+  CHECK(s.scene.report().coplanar_overlaps == 1);
+  REQUIRE(s.scene.report().warnings.size() == 1);
+  CHECK_THAT(s.scene.report().warnings[0],
+             Catch::Contains("face 0 of 'left' and face 0 of 'right', sharing 0.5 square units"));
   // Each face's mean irradiance against B-3 integrated over it (the error of the leaves' point
   // factors is the oracle's, about 0.1 % here), and no ray of a link to the lamp blocked.
   const auto lamp_f = [](double x, double y) { return parallel_rect_factor(x, y, 0, 1.5, 0, 1, 1); };
@@ -411,4 +417,99 @@ TEST_CASE("Geometry: touching surfaces leak neither light nor shadow (a wall and
   // there is 0: the enclosure test of reconstruction/leaf_enclosure.hpp, tests/bake.)
   CHECK(coarse.under_h < 1e-2 * coarse.lit_h);
   CHECK(sharp.under_h <= coarse.under_h);
+}
+
+TEST_CASE("Energy: in every test scene emitted = absorbed + escaped, and every B is finite and "
+          "non-negative", "[hierarchical][extremes][energy]") {
+  // Escaped is counted independently of the links (monte_carlo_escape: cosine rays from every
+  // leaf, weighted by its power, that reach no front of a face), so the balance measures the
+  // transport the links carry. At the defaults it is the oracle's error, which falls with eps
+  // (Cornell box: 0.45 %, to 1e-3 at eps 5e-7, test_cornell.cpp; measured here at the defaults
+  // and at eps 1e-6: the closed white box lit from its ceiling 2.1 % and 0.42 %, the furnished
+  // room 1.7 % and 0.44 %); each scene must be within 2.5 % and 5 standard errors.
+  // Every lamp here reflects: the BF-oracle weighs a link's error by its receiver's reflectance,
+  // so it never refines the links into a black face (nothing of it is reflected, and no B
+  // depends on them), and the power a black face absorbs is only counted to their accuracy: a
+  // black ceiling lamp over a white box absorbed the floor's light by the centre-point factor,
+  // 0.239 for C-11's 0.200, and the balance read 1.6 % to 3 %, worse as eps fell.
+  struct Case {
+    std::string name;
+    hrad::Scene scene;
+  };
+  std::vector<Case> cases;
+  cases.push_back({"furnace box, rho 0.5",
+                   box_scene({grey_material("white", 0.5f, 1.0f)}, {0, 0, 0, 0, 0, 0})});
+  cases.push_back({"box lit from its ceiling",
+                   box_scene({grey_material("lamp", 0.5f, 1.0f), grey_material("white", 0.8f)},
+                             {1, 0, 1, 1, 1, 1})});
+  cases.push_back({"opposed squares",
+                   opposed_squares(grey_material("lamp", 0.3f, 1.0f), grey_material("white", 0.9f))});
+  cases.push_back({"Cornell box", hrad::cornell_box()});
+  cases.push_back({"furnished room", bench::furnished_room()});
+  cases.push_back({"open yard", bench::open_yard()});
+  {
+    QuadScene q;  // perpendicular squares 1e-6 from a common edge
+    const auto lamp = q.material(grey_material("lamp", 0.5f, 1.0f));
+    const auto white = q.material(grey_material("white", 0.9f));
+    const float g = 1e-6f;
+    q.add("floor", {{{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}}}, lamp);
+    q.add("wall", {{{0, -g, g}, {0, -g, 1 + g}, {1, -g, 1 + g}, {1, -g, g}}}, white);
+    cases.push_back({"perpendicular squares 1e-6 apart", q.build()});
+  }
+  {
+    QuadScene q;  // a 1:1e4 sliver lamp over a square
+    const auto lamp = q.material(grey_material("lamp", 0.5f, 1.0f));
+    const auto white = q.material(grey_material("white", 0.9f));
+    q.add("sliver", {{{0, 0.49995f, 0}, {1, 0.49995f, 0}, {1, 0.50005f, 0}, {0, 0.50005f, 0}}}, lamp);
+    q.add("square", {{{0, 0, 0.5f}, {0, 1, 0.5f}, {1, 1, 0.5f}, {1, 0, 0.5f}}}, white);
+    cases.push_back({"sliver lamp", q.build()});
+  }
+  {
+    // Coplanar neighbours under a lamp, and a lamp below them facing away from everything.
+    // (Coplanar faces that overlap are counted twice, and the scene says so: the coplanar test.)
+    QuadScene q;
+    const auto lamp = q.material(grey_material("lamp", 0.5f, 1.0f));
+    const auto white = q.material(grey_material("white", 0.9f));
+    q.add("left", {{{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}}}, white);
+    q.add("right", {{{1, 0, 0}, {2, 0, 0}, {2, 1, 0}, {1, 1, 0}}}, white);
+    q.add("lamp", {{{0, 0, 1}, {0, 1, 1}, {1.5f, 1, 1}, {1.5f, 0, 1}}}, lamp);
+    q.add("away", {{{0, 0, -1}, {0, 1, -1}, {1, 1, -1}, {1, 0, -1}}}, lamp);
+    cases.push_back({"coplanar neighbours and a face facing away", q.build()});
+  }
+  {
+    QuadScene q;  // a wall and a closed box standing on a floor
+    const auto lamp = q.material(grey_material("lamp", 0.5f, 1.0f));
+    const auto white = q.material(grey_material("white", 0.7f));
+    hrad::Material two_sided = grey_material("white two-sided", 0.7f);
+    two_sided.double_sided = true;
+    const auto wall_m = q.material(two_sided);
+    q.add("floor", {{{-1, -1, 0}, {1, -1, 0}, {1, 1, 0}, {-1, 1, 0}}}, white);
+    q.add("lamp", {{{-0.8f, -0.3f, 0.6f}, {-0.8f, 0.3f, 0.6f}, {-0.2f, 0.3f, 0.6f}, {-0.2f, -0.3f, 0.6f}}},
+          lamp);
+    q.add("wall", {{{0, -1, 0}, {0, 1, 0}, {0, 1, 1}, {0, -1, 1}}}, wall_m);
+    q.box("box", {-0.5f, 0.5f, 0}, {-0.3f, 0.7f, 0.2f}, white, true);
+    cases.push_back({"wall and box on a floor", q.build()});
+  }
+  for (const Case& c : cases) {
+    const hrad::Visibility vis(c.scene.faces());
+    EmbreeSolver<> s(c.scene.faces(), c.scene.materials(), vis);
+    const hrad::SolveResult r = s.solve();
+    check_consistent(s);  // finite, non-negative B everywhere; sound links
+    const auto e = s.energy();
+    const Escape esc = monte_carlo_escape(s, c.scene, vis, 4e5, 4);
+    const glm::dvec3 escaped = esc.out + esc.backs;
+    double worst = 0.0, noise = 0.0;
+    for (int k = 0; k < 3; ++k) {
+      if (!(e.emitted[k] > 0.0)) continue;
+      worst = std::max(worst, std::abs(e.emitted[k] - e.absorbed[k] - escaped[k]) / e.emitted[k]);
+      noise = std::max(noise, esc.standard_error[k] / e.emitted[k]);
+    }
+    WARN(c.name << ": " << s.counts().leaves << " leaves, " << s.counts().links << " links, "
+                << hrad::to_string(r.status) << "; emitted " << e.emitted.x << " W, absorbed "
+                << e.absorbed.x << ", escaped (Monte Carlo) " << escaped.x << "; |emitted - "
+                << "absorbed - escaped| / emitted " << worst << " (standard error " << noise << ")");
+    CHECK(r.status == hrad::SolveStatus::converged);
+    CHECK(c.scene.report().coplanar_overlaps == 0);
+    CHECK(worst < 2.5e-2 + 5.0 * noise);
+  }
 }

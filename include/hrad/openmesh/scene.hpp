@@ -42,6 +42,7 @@ struct SceneReport {
   std::size_t nonsimple = 0;            ///< self-crossing polygons, their backward triangles dropped
   std::size_t nonmanifold_detached = 0; ///< faces given their own vertices to keep the mesh manifold
   std::size_t emitting_faces = 0;
+  std::size_t coplanar_overlaps = 0;    ///< face pairs overlapping in one plane (core/coplanar_overlap.hpp)
   std::vector<std::string> warnings;    ///< one line each, e.g. "dropped 3 degenerate faces"
 };
 

@@ -10,6 +10,7 @@
 #include <mutex>
 #include <numbers>
 #include <span>
+#include <sstream>
 #include <string>
 #include <utility>
 #include <vector>
@@ -19,6 +20,7 @@
 #include <glm/vec3.hpp>
 
 #include "hrad/core/check.hpp"
+#include "hrad/core/coplanar_overlap.hpp"
 #include "hrad/core/error.hpp"
 #include "hrad/core/polygon.hpp"
 #include "hrad/openmesh/scene.hpp"
@@ -264,6 +266,18 @@ class SceneBuilder {
                                           " were degenerate");
     if (sc.report_.emitting_faces == 0)
       add_warning("the scene has no emitter (every radiosity will be zero)");
+    const std::vector<CoplanarOverlap> overlaps = coplanar_overlaps(sc.faces_);
+    sc.report_.coplanar_overlaps = overlaps.size();
+    if (!overlaps.empty()) {
+      const InputFace &a = sc.faces_[overlaps[0].a], &b = sc.faces_[overlaps[0].b];
+      std::ostringstream w;
+      w << overlaps.size() << " pair" << (overlaps.size() > 1 ? "s" : "")
+        << " of faces overlap in one plane, facing the same way (the first: face " << a.face
+        << " of '" << sc.surfaces_[a.surface].name << "' and face " << b.face << " of '"
+        << sc.surfaces_[b.surface].name << "', sharing " << overlaps[0].area
+        << " square units): the light falling there is counted on both";
+      add_warning(w.str());
+    }
     return std::move(scene_);
   }
 

@@ -1,0 +1,87 @@
+// coplanar_overlaps: faces in one plane, facing the same way, that share area. Against areas
+// worked by hand, on a tessellated floor (the grid must find the one duplicate among 20 000
+// faces), and the near misses that are not overlaps: neighbours sharing an edge, faces back to
+// back, planes 1e-3 apart, normals turned by 0.01 rad.
+#include <cmath>
+#include <vector>
+
+#include <catch2/catch.hpp>
+#include <glm/geometric.hpp>
+
+#include "hrad/core/coplanar_overlap.hpp"
+
+namespace {
+
+using glm::vec3;
+
+// The rectangle [x0, x1] × [y0, y1] at height z, facing +z (or -z), tilted about the x axis by
+// `tilt` radians and moved by `t`.
+hrad::InputFace rect(float x0, float x1, float y0, float y1, float z = 0.0f, bool up = true,
+                     float tilt = 0.0f, vec3 t = vec3(0.0f)) {
+  auto at = [&](float x, float y) {
+    const float c = std::cos(tilt), s = std::sin(tilt);
+    return vec3(x, c * y - s * z, s * y + c * z) + t;
+  };
+  return up ? hrad::make_input_face({at(x0, y0), at(x1, y0), at(x1, y1), at(x0, y1)})
+            : hrad::make_input_face({at(x0, y0), at(x0, y1), at(x1, y1), at(x1, y0)});
+}
+
+}  // namespace
+
+TEST_CASE("coplanar_overlaps: overlaps worked by hand", "[coplanar]") {
+  SECTION("two unit squares sharing half") {
+    const std::vector<hrad::InputFace> f = {rect(0, 1, 0, 1), rect(0.5f, 1.5f, 0, 1)};
+    const auto o = hrad::coplanar_overlaps(f);
+    REQUIRE(o.size() == 1);
+    CHECK(o[0].a == 0);
+    CHECK(o[0].b == 1);
+    CHECK(o[0].area == Approx(0.5).epsilon(1e-6));
+  }
+  SECTION("a triangle over a square, on a tilted plane far from the origin") {
+    const float tilt = 0.7f;
+    const vec3 t(1e3f, -2e3f, 5e2f);
+    auto at = [&](float x, float y) {
+      return vec3(x, std::cos(tilt) * y, std::sin(tilt) * y) + t;
+    };
+    const std::vector<hrad::InputFace> f = {
+        rect(0, 2, 0, 2, 0, true, tilt, t),
+        hrad::make_input_face({at(1, 1), at(3, 1), at(1, 3)})};  // [1, 2]² of it inside: 1
+    const auto o = hrad::coplanar_overlaps(f);
+    REQUIRE(o.size() == 1);
+    CHECK(o[0].area == Approx(1.0).epsilon(1e-3));
+  }
+  SECTION("a copy of one face of a tessellated floor, among 20 000") {
+    std::vector<hrad::InputFace> f;
+    for (int i = 0; i < 100; ++i)
+      for (int j = 0; j < 100; ++j) {
+        const float x = float(i) * 0.01f, y = float(j) * 0.01f;
+        f.push_back(hrad::make_input_face({{x, y, 0}, {x + 0.01f, y, 0}, {x + 0.01f, y + 0.01f, 0}}));
+        f.push_back(hrad::make_input_face({{x, y, 0}, {x + 0.01f, y + 0.01f, 0}, {x, y + 0.01f, 0}}));
+      }
+    const std::size_t dup = 2 * (37 * 100 + 58);
+    f.push_back(f[dup]);
+    const auto o = hrad::coplanar_overlaps(f);
+    INFO(o.size() << " overlaps among " << f.size() << " faces");
+    REQUIRE(o.size() == 1);
+    CHECK(o[0].a == dup);
+    CHECK(o[0].b == f.size() - 1);
+    CHECK(o[0].area == Approx(0.5e-4).epsilon(1e-3));
+  }
+}
+
+TEST_CASE("coplanar_overlaps: near misses are not overlaps", "[coplanar]") {
+  const std::vector<std::pair<const char*, std::vector<hrad::InputFace>>> cases = {
+      {"neighbours sharing an edge", {rect(0, 1, 0, 1), rect(1, 2, 0, 1)}},
+      {"the two triangles of a quad",
+       {hrad::make_input_face({{0, 0, 0}, {1, 0, 0}, {1, 1, 0}}),
+        hrad::make_input_face({{0, 0, 0}, {1, 1, 0}, {0, 1, 0}})}},
+      {"back to back (a box's bottom on a floor)", {rect(0, 1, 0, 1), rect(0, 1, 0, 1, 0, false)}},
+      {"planes 1e-3 apart", {rect(0, 1, 0, 1), rect(0, 1, 0, 1, 1e-3f)}},
+      {"normals 0.01 rad apart", {rect(0, 1, 0, 1), rect(0, 1, 0, 1, 0, true, 0.01f)}},
+      {"one face", {rect(0, 1, 0, 1)}},
+  };
+  for (const auto& [name, faces] : cases) {
+    INFO(name);
+    CHECK(hrad::coplanar_overlaps(faces).empty());
+  }
+}
