@@ -116,7 +116,7 @@ template <class Solver>
 std::vector<double> leaf_factor_sums(const Solver& s) {
   const auto& forest = s.forest();
   std::vector<double> own(forest.nodes().size(), 0.0);
-  for (const hrad::Link& l : s.links())
+  for (const auto& l : s.links())
     own[l.receiver] += double(l.form_factor) * double(l.visibility);
   std::vector<double> sums;
   sums.reserve(forest.leaf_count());
@@ -166,7 +166,7 @@ void check_consistent(const Solver& s) {
   const auto& f = s.forest();
   const std::size_t n = f.nodes().size();
   std::size_t bad_links = 0, bad_nodes = 0, bad_b = 0, leaves = 0;
-  for (const hrad::Link& l : s.links()) {
+  for (const auto& l : s.links()) {
     const bool ok = l.receiver < n && l.source < n &&
                     f.node(l.receiver).root != f.node(l.source).root &&
                     std::isfinite(l.form_factor) && l.form_factor > 0.0f &&

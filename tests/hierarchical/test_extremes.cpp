@@ -13,6 +13,7 @@
 #include <catch2/catch.hpp>
 
 #include "hierarchical_test.hpp"
+#include "hrad/reconstruction/vertex_radiosity.hpp"
 
 using namespace hrad_test;
 
@@ -278,5 +279,87 @@ TEST_CASE("Extremes: the Cornell box scaled by 1e-4 and 1e4 and moved far from t
     CHECK(std::abs(double(o.c.leaves) - double(low.c.leaves)) <= 0.02 * double(low.c.leaves));
     CHECK(std::abs(double(o.c.links) - double(low.c.links)) <= 0.02 * double(low.c.links));
     CHECK(mean < 1.5e-2);
+  }
+}
+
+TEST_CASE("Precision: float and double builds of one solve agree, and double removes the float "
+          "limit of the rho = 0.999 furnace", "[hierarchical][extremes][precision]") {
+  SECTION("the Cornell box") {
+    static const hrad::Scene scene = hrad::cornell_box();
+    const hrad::Visibility vis(scene.faces());
+    EmbreeSolver<> f(scene.faces(), scene.materials(), vis);
+    EmbreeSolver<hrad::BFOracle, hrad::TbbExecutor, hrad::DoubleTraits> d(scene.faces(),
+                                                                         scene.materials(), vis);
+    const hrad::SolveResult rf = f.solve(), rd = d.solve();
+    const std::vector<glm::dvec3> mf = surface_means(f, scene), md = surface_means(d, scene);
+    double worst = 0.0, worst_leaf = 0.0;
+    for (std::size_t k = 0; k < mf.size(); ++k)
+      worst = std::max(worst, glm::length(md[k] - mf[k]) / glm::length(md[k]));
+    const std::vector<std::uint32_t> lf = leaves_of(f), ld = leaves_of(d);
+    if (lf.size() == ld.size())
+      for (std::size_t k = 0; k < lf.size(); ++k) {
+        const glm::dvec3 bd = d.forest().radiosity()[ld[k]];
+        const glm::dvec3 bf(f.forest().radiosity()[lf[k]]);
+        worst_leaf = std::max(worst_leaf, hrad::luminance(glm::abs(bd - bf)) /
+                                              std::max(hrad::luminance(bd), 1e-6));
+      }
+    WARN("Cornell box, float: " << f.counts().leaves << " leaves, " << f.counts().links
+                                << " links, " << f.counts().memory_bytes / 1e6 << " MB; double: "
+                                << d.counts().leaves << " leaves, " << d.counts().links << " links, "
+                                << d.counts().memory_bytes / 1e6 << " MB; worst relative "
+                                << "difference of a surface's mean B " << worst << ", of a leaf's "
+                                << worst_leaf);
+    CHECK(rf.status == hrad::SolveStatus::converged);
+    CHECK(rd.status == hrad::SolveStatus::converged);
+    CHECK(sizeof(decltype(d)::Link) == 40);
+    // The stored factors round differently, which could flip an oracle decision at its
+    // threshold; none did (measured: the same leaves and links).
+    CHECK(std::abs(double(d.counts().leaves) - double(f.counts().leaves)) <= 0.01 * f.counts().leaves);
+    CHECK(std::abs(double(d.counts().links) - double(f.counts().links)) <= 0.01 * f.counts().links);
+    // Sums are double in both, so what differs is the rounding of each stored factor and B
+    // (about 6e-8 relative), amplified by the interreflection 1 / (1 − ρ ΣF) ≈ 2 here.
+    CHECK(worst < 1e-6);
+    CHECK(worst_leaf < 1e-5);
+    // The outputs take a double solve as they take a float one: smooth values agree too.
+    const hrad::VertexRadiosity<> vf(f.forest(), scene.faces());
+    const hrad::VertexRadiosity<hrad::DoubleTraits> vd(d.forest(), scene.faces());
+    double worst_corner = 0.0;
+    if (lf.size() == ld.size())
+      for (std::size_t k = 0; k < lf.size(); ++k) {
+        const glm::dvec3 cd = vd.corner(ld[k], 0), cf(vf.corner(lf[k], 0));
+        worst_corner = std::max(worst_corner, hrad::luminance(glm::abs(cd - cf)) /
+                                                  std::max(hrad::luminance(cd), 1e-6));
+      }
+    INFO("worst relative difference of a smooth corner value " << worst_corner);
+    CHECK(worst_corner < 1e-5);
+  }
+  SECTION("the rho = 0.999 furnace") {
+    const hrad::Scene scene = box_scene({grey_material("white", 0.999f, kE)}, {0, 0, 0, 0, 0, 0});
+    const hrad::Unoccluded vis;
+    const double exact = double(scene.materials()[0].emission().x) / (1.0 - double(0.999f));
+    hrad::HierarchicalOptions o;
+    o.max_iterations = 100000;
+    o.tolerance = 1e-10;
+    FreeSolver<hrad::BFOracle> f(scene.faces(), scene.materials(), vis, {}, o);
+    hrad::HierarchicalSolver<hrad::DoubleTraits, hrad::BFOracle, hrad::PointPolygonEstimator,
+                             hrad::Unoccluded>
+        d(scene.faces(), scene.materials(), vis, {}, o);
+    const hrad::SolveResult rf = f.solve(), rd = d.solve();
+    double worst_f = 0.0, worst_d = 0.0;
+    for (const std::uint32_t i : leaves_of(f))
+      worst_f = std::max(worst_f, std::abs(double(f.forest().radiosity()[i].x) / exact - 1.0));
+    for (const std::uint32_t i : leaves_of(d))
+      worst_d = std::max(worst_d, std::abs(d.forest().radiosity()[i].x / exact - 1.0));
+    WARN("rho = 0.999 furnace to a change of 1e-10: float " << worst_f << " (" << rf.iterations
+                                                            << " iterations), double " << worst_d
+                                                            << " (" << rd.iterations << ")");
+    CHECK(rf.status == hrad::SolveStatus::converged);
+    CHECK(rd.status == hrad::SolveStatus::converged);
+    // Float: the factors' rounding (≈ 6e-8 of each sum), amplified by ρ / (1 − ρ) ≈ 1000, and B
+    // itself stored in float (6e-8). Double: the stop at a change of 1e-10 of E leaves
+    // 1e-10 · ρ / (1 − ρ) of E, 1e-10 of B.
+    CHECK(worst_f > 1e-6);  // the limit is real: double must remove it
+    CHECK(worst_f < 1e-4);
+    CHECK(worst_d < 1e-8);
   }
 }

@@ -26,6 +26,16 @@ using Rgb = glm::vec3;
 /// One channel: a grey scene solved in a third of the memory.
 using Grey = glm::vec1;
 
+/// Linear RGB in double (DoubleTraits). A glm::dvec3 that also scales by a float, as the colour
+/// concept asks (GLM's own operators take a double only).
+struct RgbD : glm::dvec3 {
+  using glm::dvec3::dvec3;
+  RgbD() : glm::dvec3(0.0) {}
+  RgbD(const glm::dvec3& v) : glm::dvec3(v) {}  // NOLINT: the results of GLM's operators
+  friend RgbD operator*(const RgbD& a, float s) { return glm::dvec3(a) * double(s); }
+  friend RgbD operator*(float s, const RgbD& a) { return glm::dvec3(a) * double(s); }
+};
+
 /// Requirements on a colour type C (checked by the ColorType concept below):
 /// - C supports +, - and * with C and with float (component-wise), and default-constructs to 0;
 /// - ColorTraits<C>::Accum is the double-precision type sums are kept in, convertible to and
@@ -41,6 +51,15 @@ struct ColorTraits<Rgb> {
   static Rgb from_rgb(const glm::vec3& c) { return c; }
   static glm::vec3 to_rgb(const Rgb& c) { return c; }
   static float max_channel(const Rgb& c) { return std::max({c.x, c.y, c.z}); }
+};
+
+template <>
+struct ColorTraits<RgbD> {
+  using Accum = glm::dvec3;
+  static constexpr int channels = 3;
+  static RgbD from_rgb(const glm::vec3& c) { return glm::dvec3(c); }
+  static glm::vec3 to_rgb(const RgbD& c) { return glm::vec3(c); }
+  static double max_channel(const RgbD& c) { return std::max({c.x, c.y, c.z}); }
 };
 
 /// Grey from RGB: the Rec. 709 luminance, so a grey scene (equal channels) keeps its value.

@@ -16,6 +16,17 @@ struct DefaultTraits {
   using Color = Rgb;
   /// Index of nodes and links: 32 bits hold 4 billion elements and keep links small.
   using Index = std::uint32_t;
+  /// The precision links store their form factors and visibilities in. Sums are made in double
+  /// whatever it is; float keeps a link at 28 bytes.
+  using Real = float;
+};
+
+/// Everything in double: B, E and ρ (RgbD) and the links' factors (40 bytes a link). For the
+/// solutions float rounding limits: measured on the ρ = 0.999 furnace, B within 3e-5 of
+/// E / (1 − ρ) in float and within 1e-10 in double (tests/hierarchical/test_extremes.cpp).
+struct DoubleTraits : DefaultTraits {
+  using Color = RgbD;
+  using Real = double;
 };
 
 }  // namespace hrad

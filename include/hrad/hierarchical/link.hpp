@@ -1,6 +1,8 @@
 // A link of the hierarchy (Hanrahan, Salzman, Aupperle 1991): energy moves from a source node to a
-// receiver node through it, as ρ_r · F · V · B_s. 28 bytes, so that the links of a fine solution fit
-// in memory and a gather streams through them; the solver keeps them sorted by receiver.
+// receiver node through it, as ρ_r · F · V · B_s. 28 bytes in float (the default Traits::Real),
+// so that the links of a fine solution fit in memory and a gather streams through them; 40 in
+// double (DoubleTraits), for solutions whose factor rounding would show (ρ near 1: B = E/(1 − ρΣF)
+// amplifies a factor's float rounding by ρ/(1 − ρ)). The solver keeps them sorted by receiver.
 #pragma once
 
 #include <algorithm>
@@ -12,21 +14,22 @@
 
 namespace hrad {
 
-struct Link {
+template <class Real>
+struct BasicLink {
   std::uint32_t receiver = 0;  ///< node index
   std::uint32_t source = 0;    ///< node index
-  float form_factor = 0.0f;    ///< F_rs, unoccluded, from the receiver to the source
-  float visibility = 0.0f;     ///< fraction of the source visible from the receiver, in (0, 1]
+  Real form_factor = 0;        ///< F_rs, unoccluded, from the receiver to the source
+  Real visibility = 0;         ///< fraction of the source visible from the receiver, in (0, 1]
   /// How the point factor departs from F at the estimator's sample points of the receiver
   /// (FormFactorEstimate::deviation): deviation_scale · deviation[k] / 32767. Sixteen bits a
   /// sample: the solver adds the deviations of a receiver's links, and where they cancel (a
   /// closed room under even light) eight bits would leave a rounding residue of about 1 % of one
   /// link's, enough to refine a furnace that needs no refinement.
-  float deviation_scale = 0.0f;
+  Real deviation_scale = 0;
   std::array<std::int16_t, kVariationSamples> deviation{};
 
   /// The factor the receiver gathers with: F · V.
-  float transport() const { return form_factor * visibility; }
+  Real transport() const { return form_factor * visibility; }
 
   /// The departure at sample k, as a factor.
   double deviation_at(int k) const { return double(deviation_scale) * deviation[k] / 32767.0; }
@@ -40,12 +43,14 @@ struct Link {
   void set_deviation(const FormFactorEstimate& e) {
     double m = 0.0;
     for (double d : e.deviation) m = std::max(m, std::abs(d));
-    deviation_scale = float(m);
+    deviation_scale = Real(m);
     for (int k = 0; k < kVariationSamples; ++k)
       deviation[k] = m > 0.0 ? std::int16_t(std::lround(32767.0 * e.deviation[k] / m)) : 0;
   }
 };
 
+/// The link of the default traits (float).
+using Link = BasicLink<float>;
 static_assert(sizeof(Link) == 28, "a link is 28 bytes");
 
 }  // namespace hrad

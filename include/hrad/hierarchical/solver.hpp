@@ -86,6 +86,8 @@ class HierarchicalSolver {
  public:
   using Color = typename Traits::Color;
   using Accum = typename ColorTraits<Color>::Accum;
+  /// Links store their factors in Traits::Real (hierarchical/link.hpp).
+  using Link = BasicLink<typename Traits::Real>;
   static_assert(RefinementOracle<Oracle>,
                 "Oracle must be callable as Refine(const LinkState&, const OracleContext&) and "
                 "have min_area and a static uses_radiosity (hierarchical/oracle.hpp)");
@@ -274,7 +276,7 @@ class HierarchicalSolver {
     // A link none of whose sample rays got through is kept while refining: it may be mostly, not
     // wholly, hidden, and its children can see what its samples missed. Refinement drops it if
     // the oracle keeps it as it is (refine_all).
-    out = {r, s, float(f.value), v.fraction};
+    out = {r, s, typename Traits::Real(f.value), typename Traits::Real(v.fraction)};
     out.set_deviation(f);
     return true;
   }

@@ -50,7 +50,7 @@ Statistics statistics_of(const Solver& solver, const SolveResult& result) {
   st.time_s.solve = c.time_solve;
   st.time_s.total = c.time_link + c.time_refine + c.time_solve;
   st.solver_bytes = c.memory_bytes;
-  st.bytes_per_link = sizeof(Link);
+  st.bytes_per_link = sizeof(typename Solver::Link);
   set_energy(st, solver.energy());
   return st;
 }
