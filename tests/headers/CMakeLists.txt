@@ -59,3 +59,21 @@ endforeach()
 add_test(NAME "headers: core includes only GLM and the standard library"
          COMMAND ${CMAKE_COMMAND} -DINCLUDE_DIR=${_hrad_inc}
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/check_core_includes.cmake)
+
+# Game engines build with -fno-exceptions -fno-rtti. Every core and Embree header compiles so,
+# and a solve built so runs and gives the furnace's closed form; its bad input goes to
+# HRAD_ERROR_FAIL (core/error.hpp). The IO and OpenMesh parts need exceptions (tinygltf, OpenEXR
+# and OpenMesh's readers report errors by them), so they are not in this build.
+if(HRAD_WITH_EMBREE AND CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+  add_library(hrad_headers_no_exceptions OBJECT ${_sources_core} ${_sources_embree})
+  target_compile_options(hrad_headers_no_exceptions PRIVATE -fno-exceptions -fno-rtti)
+  target_link_libraries(hrad_headers_no_exceptions PRIVATE hrad::embree hrad_warnings)
+  add_executable(hrad_no_exceptions no_exceptions.cpp)
+  target_compile_options(hrad_no_exceptions PRIVATE -fno-exceptions -fno-rtti)
+  target_link_libraries(hrad_no_exceptions PRIVATE hrad::embree hrad_warnings)
+  add_test(NAME "headers: a solve built with -fno-exceptions -fno-rtti" COMMAND hrad_no_exceptions)
+  add_test(NAME "headers: without exceptions, bad input goes to HRAD_ERROR_FAIL"
+           COMMAND ${CMAKE_COMMAND} "-DCOMMAND=$<TARGET_FILE:hrad_no_exceptions>;bad"
+                   "-DEXPECT=engine log: hrad: Visibility: a vertex has a non-finite coordinate"
+                   -P ${PROJECT_SOURCE_DIR}/tests/expect_failure.cmake)
+endif()

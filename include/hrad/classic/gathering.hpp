@@ -204,7 +204,7 @@ class GatheringSolver {
       << double(n) * double(n) * double(sizeof(float)) / 1e6
       << " MB (N² floats), more than the limit of "
       << double(limit) / 1e6 << " MB; ask for fewer elements or allow more memory";
-    throw Error(m.str());
+    HRAD_THROW(Error(m.str()));
   }
 
   Color gather(std::size_t i) const {

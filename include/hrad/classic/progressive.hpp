@@ -197,7 +197,7 @@ class ProgressiveSolver {
     m << "progressive solver: " << n << " elements need about " << bytes / 1e6
       << " MB, more than the limit of " << double(limit) / 1e6
       << " MB; ask for fewer elements or allow more memory";
-    throw Error(m.str());
+    HRAD_THROW(Error(m.str()));
   }
 
   double unshot_share() const {

@@ -1,10 +1,24 @@
 // The exceptions hrad throws. Programmer errors are HRAD_CHECK failures (core/check.hpp) and
 // numerical outcomes are returned statuses; exceptions are for bad input and failed IO only.
+//
+// Game engines build without exceptions (-fno-exceptions), and the core and Embree headers work
+// there: each error they would throw goes to HRAD_ERROR_FAIL(error) instead, which by default
+// prints the message and aborts, and which a user may define, before including any hrad header,
+// to log it their way (it must not return). Such a build should check its input first, since a
+// bad array then ends the program. The IO and OpenMesh parts need exceptions.
 #pragma once
 
+#include <cstdio>
+#include <cstdlib>
 #include <stdexcept>
 #include <string>
 #include <utility>
+
+#if defined(__cpp_exceptions) || defined(__EXCEPTIONS) || defined(_CPPUNWIND)
+#define HRAD_EXCEPTIONS 1
+#else
+#define HRAD_EXCEPTIONS 0
+#endif
 
 namespace hrad {
 
@@ -31,4 +45,34 @@ class InputError : public Error {
   std::string detail_;
 };
 
+namespace detail {
+
+[[noreturn]] inline void error_fail_default(const Error& e) {
+  std::fprintf(stderr, "hrad: %s\n", e.what());
+  std::fflush(stderr);
+  std::abort();
+}
+
+}  // namespace detail
 }  // namespace hrad
+
+#ifndef HRAD_ERROR_FAIL
+#define HRAD_ERROR_FAIL(error) ::hrad::detail::error_fail_default(error)
+#endif
+
+namespace hrad::detail {
+
+/// Throws `e`, or without exceptions hands it to HRAD_ERROR_FAIL.
+template <class E>
+[[noreturn]] void raise(const E& e) {
+#if HRAD_EXCEPTIONS
+  throw e;
+#else
+  HRAD_ERROR_FAIL(e);
+#endif
+}
+
+}  // namespace hrad::detail
+
+/// HRAD_THROW(hrad::InputError(...)): what every core and Embree header uses in place of throw.
+#define HRAD_THROW(...) ::hrad::detail::raise(__VA_ARGS__)

@@ -37,13 +37,13 @@ inline void validate(const Material& m, const std::string& source) {
   for (int c = 0; c < 3; ++c) {
     const float r = m.reflectance[c];
     if (!std::isfinite(r) || r < 0.0f || r > 1.0f)
-      throw InputError(source, name() + ": reflectance channel " + std::to_string(c) + " is " +
-                                   std::to_string(r) + ", outside [0, 1]");
+      HRAD_THROW(InputError(source, name() + ": reflectance channel " + std::to_string(c) + " is " +
+                                   std::to_string(r) + ", outside [0, 1]"));
     const float l = m.emitted_radiance[c];
     if (!std::isfinite(l) || l < 0.0f)
-      throw InputError(source, name() + ": emitted radiance channel " + std::to_string(c) +
+      HRAD_THROW(InputError(source, name() + ": emitted radiance channel " + std::to_string(c) +
                                    " is " + std::to_string(l) +
-                                   " (must be finite and non-negative)");
+                                   " (must be finite and non-negative)"));
   }
 }
 

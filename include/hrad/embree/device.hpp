@@ -46,16 +46,20 @@ struct EmbreeErrorLog {
   // The RTCErrorFunction. noexcept and catching everything: nothing may unwind into Embree.
   static void record(void* user, RTCError code, const char* str) noexcept {
     auto* log = static_cast<EmbreeErrorLog*>(user);
+#if HRAD_EXCEPTIONS
     try {
+#endif
       const std::lock_guard<std::mutex> lock(log->mutex);
       if (log->count++ == 0) {
         log->code = code;
         log->message = str ? str : "";
       }
+#if HRAD_EXCEPTIONS
     } catch (...) {
       // Out of memory while copying the message (or a failed lock): the code is kept by Embree
       // itself and rtcGetDeviceError still reports it.
     }
+#endif
   }
 };
 
@@ -81,8 +85,8 @@ class Device {
     device_ = rtcNewDevice(config);
     if (device_ == nullptr) {
       const RTCError code = rtcGetDeviceError(nullptr);  // the failed creation's code
-      throw Error(std::string("Embree: rtcNewDevice(\"") + (config ? config : "") +
-                  "\") failed: " + detail::embree_error_name(code));
+      HRAD_THROW(Error(std::string("Embree: rtcNewDevice(\"") + (config ? config : "") +
+                  "\") failed: " + detail::embree_error_name(code)));
     }
     rtcSetDeviceErrorFunction(device_, &detail::EmbreeErrorLog::record, log_.get());
   }
@@ -107,7 +111,7 @@ class Device {
   /// Throws hrad::Error("Embree: WHAT: CODE: MESSAGE") when Embree reported an error since the
   /// previous check (then the record is cleared); does nothing otherwise.
   void check(const std::string& what) const {
-    if (device_ == nullptr) throw Error("Embree: " + what + ": the device was moved from");
+    if (device_ == nullptr) HRAD_THROW(Error("Embree: " + what + ": the device was moved from"));
     RTCError code = RTC_ERROR_NONE;
     std::string message;
     int count = 0;
@@ -128,7 +132,7 @@ class Device {
     std::string text = "Embree: " + what + ": " + detail::embree_error_name(code);
     if (!message.empty()) text += ": " + message;
     if (count > 1) text += " (and " + std::to_string(count - 1) + " more)";
-    throw Error(text);
+    HRAD_THROW(Error(text));
   }
 
  private:

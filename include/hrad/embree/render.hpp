@@ -90,21 +90,21 @@ inline PinholeFrame pinhole_frame(const Camera& camera, int width, int height) {
     return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z);
   };
   if (!finite(camera.position) || !finite(camera.direction) || !finite(camera.up))
-    throw InputError(source, "position, direction or up is not finite");
+    HRAD_THROW(InputError(source, "position, direction or up is not finite"));
   if (!(camera.yfov > 0.0f && camera.yfov < 3.14159f))
-    throw InputError(source, "yfov " + std::to_string(camera.yfov) +
-                                 " is not a field of view in (0, pi) radians");
+    HRAD_THROW(InputError(source, "yfov " + std::to_string(camera.yfov) +
+                                 " is not a field of view in (0, pi) radians"));
   PinholeFrame f;
   f.position = camera.position;
   const float dlen = glm::length(camera.direction);
-  if (!(dlen > 0.0f)) throw InputError(source, "the direction is zero");
+  if (!(dlen > 0.0f)) HRAD_THROW(InputError(source, "the direction is zero"));
   f.forward = camera.direction / dlen;
   // right = direction × up (so +x is the left of a camera looking along +z with +y up), and up
   // made orthogonal to the direction again, in case it was not quite.
   const glm::vec3 r = glm::cross(f.forward, camera.up);
   const float rlen = glm::length(r);
   if (!(rlen > 1e-6f * glm::length(camera.up)))
-    throw InputError(source, "up is zero or parallel to the direction");
+    HRAD_THROW(InputError(source, "up is zero or parallel to the direction"));
   f.right = r / rlen;
   f.up = glm::cross(f.right, f.forward);
   f.tan_half_y = std::tan(0.5f * camera.yfov);
@@ -153,8 +153,8 @@ Image render(const Visibility& visibility, std::span<const InputFace> faces, con
   int height = options.height;
   if (height == 0) {
     if (!(camera.aspect > 0.0f) || !std::isfinite(camera.aspect))
-      throw InputError("camera '" + camera.name + "'",
-                       "aspect " + std::to_string(camera.aspect) + " is not positive");
+      HRAD_THROW(InputError("camera '" + camera.name + "'",
+                       "aspect " + std::to_string(camera.aspect) + " is not positive"));
     const double h = std::round(double(width) / double(camera.aspect));
     height = int(std::clamp(h, 1.0, double(std::numeric_limits<int>::max())));
   }

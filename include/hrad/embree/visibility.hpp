@@ -119,17 +119,17 @@ class Visibility {
                    "ray offsets must be non-negative");
     const std::size_t nt = soup.indices.size() / 3;
     if (soup.indices.size() != nt * 3)
-      throw InputError("Visibility", std::to_string(soup.indices.size()) +
-                                         " indices is not a whole number of triangles");
+      HRAD_THROW(InputError("Visibility", std::to_string(soup.indices.size()) +
+                                         " indices is not a whole number of triangles"));
     for (const glm::vec3& p : soup.positions) {
       if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z))
-        throw InputError("Visibility", "a vertex has a non-finite coordinate");
+        HRAD_THROW(InputError("Visibility", "a vertex has a non-finite coordinate"));
       bounds_.extend(p);
     }
     for (std::uint32_t i : soup.indices)
       if (i >= soup.positions.size())
-        throw InputError("Visibility", "vertex index " + std::to_string(i) + " is past the " +
-                                           std::to_string(soup.positions.size()) + " positions");
+        HRAD_THROW(InputError("Visibility", "vertex index " + std::to_string(i) + " is past the " +
+                                           std::to_string(soup.positions.size()) + " positions"));
     data_->offset = options.relative_offset * bounds_.diagonal() +
                     options.coordinate_ulps * FLT_EPSILON * bounds_.max_abs_coordinate();
     data_->ignore_endpoint_planes = options.ignore_endpoint_planes;
@@ -148,12 +148,16 @@ class Visibility {
     }
 
     // The constructor's own cleanup: a throwing constructor gets no destructor call.
+#if HRAD_EXCEPTIONS
     try {
       build(soup, options.build_quality);
     } catch (...) {
       release();
       throw;
     }
+#else
+    build(soup, options.build_quality);  // an error ends the program (core/error.hpp)
+#endif
   }
 
   Visibility(const Visibility&) = delete;
@@ -372,9 +376,9 @@ class Visibility {
   static TriangleSoup checked_soup(std::span<const InputFace> faces) {
     for (std::size_t f = 0; f < faces.size(); ++f)
       if (faces[f].vertex_count != 3 && faces[f].vertex_count != 4)
-        throw InputError("Visibility", "face " + std::to_string(f) + " has " +
+        HRAD_THROW(InputError("Visibility", "face " + std::to_string(f) + " has " +
                                            std::to_string(faces[f].vertex_count) +
-                                           " corners (3 or 4 are supported)");
+                                           " corners (3 or 4 are supported)"));
     return triangulate(faces);
   }
 
@@ -384,14 +388,14 @@ class Visibility {
     dev.check("before building the visibility scene (an earlier call on this device failed)");
     scene_ = rtcNewScene(dev.get());
     dev.check("rtcNewScene");
-    if (scene_ == nullptr) throw Error("Embree: rtcNewScene returned no scene");
+    if (scene_ == nullptr) HRAD_THROW(Error("Embree: rtcNewScene returned no scene"));
     rtcSetSceneFlags(scene_, RTC_SCENE_FLAG_ROBUST | RTC_SCENE_FLAG_CONTEXT_FILTER_FUNCTION);
     rtcSetSceneBuildQuality(scene_, quality);
     if (nt > 0) {
       RTCGeometry geom = rtcNewGeometry(dev.get(), RTC_GEOMETRY_TYPE_TRIANGLE);
       if (geom == nullptr) {
         dev.check("rtcNewGeometry");
-        throw Error("Embree: rtcNewGeometry returned no geometry");
+        HRAD_THROW(Error("Embree: rtcNewGeometry returned no geometry"));
       }
       // Embree owns these copies (aligned and padded as it needs), so the soup may go.
       auto* pos = static_cast<float*>(rtcSetNewGeometryBuffer(
@@ -403,7 +407,7 @@ class Visibility {
         rtcReleaseGeometry(geom);
         dev.check("rtcSetNewGeometryBuffer (" + std::to_string(soup.positions.size()) +
                   " vertices, " + std::to_string(nt) + " triangles)");
-        throw Error("Embree: rtcSetNewGeometryBuffer returned no buffer");
+        HRAD_THROW(Error("Embree: rtcSetNewGeometryBuffer returned no buffer"));
       }
       for (std::size_t i = 0; i < soup.positions.size(); ++i) {
         pos[3 * i] = soup.positions[i].x;
