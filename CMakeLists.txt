@@ -21,6 +21,8 @@ option(HRAD_WITH_EMBREE "hrad::embree (visibility on Embree 3)" ON)
 # glTF files load into a Scene, so hrad::io is offered only with hrad::openmesh.
 include(CMakeDependentOption)
 cmake_dependent_option(HRAD_WITH_IO "hrad::io (glTF, EXR, PNG)" ON "HRAD_WITH_OPENMESH" OFF)
+# The libFuzzer target of the glTF loader, tests/fuzz (clang only; make fuzz).
+option(HRAD_FUZZ "Build the libFuzzer target fuzz_gltf (needs clang)" OFF)
 
 list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
 include(hradTargets)

@@ -5,13 +5,15 @@
 #               test through CTest
 #   make bench  build and run the benchmarks (figures printed and saved, never asserted; quick)
 #   make bench-full  the speed/accuracy study in full, into benchmarks/RESULTS.md
+#   make fuzz   install clang, build the glTF loader's libFuzzer target in build/fuzz and fuzz it
+#               for FUZZ_SECONDS (60); fails if it finds anything
 # Everything is built under build/ by the CMake presets of CMakePresets.json.
 
 JOBS ?= $(shell nproc)
 PRESET ?= release
 BUILD := build/$(PRESET)
 
-.PHONY: all deps configure build demo test bench bench-deps bench-full clean
+.PHONY: all deps configure build demo test bench bench-deps bench-full fuzz clean
 
 all: build
 
@@ -60,6 +62,26 @@ bench-full: bench-deps build
 	$(BUILD)/benchmarks/bench_tradeoff
 	$(PYTHON) benchmarks/plot_tradeoff.py $(RESULTS) --plots benchmarks/plots \
 	    --markdown benchmarks/RESULTS.md --command "make bench-full"
+
+# The glTF loader under libFuzzer with ASan and UBSan (tests/fuzz), built by clang in its own
+# build/fuzz. It starts from a copy of the stored inputs (the broken files of tests/data/bad, the
+# good scenes of tests/data/gltf, the past findings) in build/fuzz/corpus, so tests/data is never
+# written. A finding is saved as build/fuzz/artifacts/crash-*, leak-*, timeout-* or oom-*, and
+# fails the target; tests/fuzz/README.md says how to make it a regression test.
+FUZZ_SECONDS ?= 60
+FUZZ_DIR := build/fuzz
+
+fuzz:
+	@bash cmake/debian-deps.sh --fuzz
+	cmake -S . -B $(FUZZ_DIR) -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+	    -DCMAKE_CXX_COMPILER=clang++-14 -DHRAD_FUZZ=ON -DHRAD_BUILD_BENCHMARKS=OFF
+	cmake --build $(FUZZ_DIR) -j $(JOBS) --target fuzz_gltf
+	@mkdir -p $(FUZZ_DIR)/corpus $(FUZZ_DIR)/artifacts
+	find tests/data/bad tests/data/gltf tests/fuzz/regressions -name '*.gl[tb]*' \
+	    -exec cp {} $(FUZZ_DIR)/corpus/ \;
+	$(FUZZ_DIR)/tests/fuzz/fuzz_gltf -max_total_time=$(FUZZ_SECONDS) -timeout=10 \
+	    -rss_limit_mb=2048 -dict=tests/fuzz/gltf.dict -artifact_prefix=$(FUZZ_DIR)/artifacts/ \
+	    -print_final_stats=1 $(FUZZ_DIR)/corpus
 
 clean:
 	rm -rf build

@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # Installs the Debian 12 packages that hrad's build, tests and examples need, and only those that
 # are missing. Run by `make demo` and `make test`; `--bench` adds what the benchmarks need (make
-# bench). Not root and something missing: says what to install and exits non-zero. Nothing is
-# downloaded but Debian's own packages.
+# bench), `--fuzz` the compiler of the libFuzzer target (make fuzz). Not root and something
+# missing: says what to install and exits non-zero. Nothing is downloaded but Debian's own packages.
 set -euo pipefail
 
 packages=(
@@ -24,6 +24,11 @@ packages=(
 if [ "${1:-}" = "--bench" ]; then
   # bench_kernels (Google Benchmark) and the plots of plot_tradeoff.py
   packages+=(libbenchmark-dev python3-matplotlib)
+fi
+if [ "${1:-}" = "--fuzz" ]; then
+  # clang++-14 with libFuzzer and the sanitizer runtimes (libclang_rt.fuzzer-x86_64.a is in
+  # libclang-rt-14-dev), for tests/fuzz
+  packages+=(clang-14 libclang-rt-14-dev)
 fi
 
 missing=()

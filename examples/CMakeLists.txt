@@ -113,7 +113,23 @@ if(TARGET hrad_cli)
       "--lightmaps /no/such/dir/maps|directory '/no/such/dir' does not exist"
       "--lightmaps ${PROJECT_SOURCE_DIR}/README.md|needs a directory, and this is a file"
       "--texel-size 0 --lightmaps maps|--texel-size must be a positive length"
-      "--lightmap-samples 0 --lightmaps maps|--lightmap-samples must be between 1 and 64")
+      "--lightmap-samples 0 --lightmaps maps|--lightmap-samples must be between 1 and 64"
+      "--oracle magic|--oracle magic: unknown"
+      "--tolerance 0|--tolerance must be a positive number"
+      "--tolerance inf|--tolerance must be a positive number"
+      "--eps nan|--eps must be a positive number"
+      "--max-iterations 0|--max-iterations must be at least 1"
+      "--visibility-samples 0|--visibility-samples must be at least 1"
+      "--width 0|--width and --spp must be at least 1"
+      "--height -1|--height at least 0"
+      "--width 2000000 --render x.png|--width and --height must be at most 16384 pixels"
+      "--spp 100000000|--spp must be at most 4096"
+      "--camera -1|--camera must be 0 or more"
+      "--threads -1|--threads must be 0"
+      "--stats /no/such/dir/x.json|x.json: cannot write the statistics: directory '/no/such/dir' does not exist"
+      "--stats ${CMAKE_CURRENT_BINARY_DIR}|cannot write the statistics: it is a directory"
+      "--render twice.png --render ./twice.png|given twice as an output \\(--render and --render\\)"
+      "--render same.png --stats ./same.png|given twice as an output \\(--render and --stats\\)")
   foreach(case IN LISTS _bad_options)
     string(REGEX MATCH "^([^|]*)\\|(.*)$" _ "${case}")
     set(label "${CMAKE_MATCH_1}")
@@ -126,6 +142,53 @@ if(TARGET hrad_cli)
   add_test(NAME "hrad solve refuses a missing scene file"
            COMMAND ${CMAKE_COMMAND} "-DCOMMAND=$<TARGET_FILE:hrad_cli>;solve;missing.glb"
                    "-DEXPECT=missing.glb: no such file" -P ${PROJECT_SOURCE_DIR}/tests/expect_failure.cmake)
+  # No output may be the scene being read (a copy, so that a broken check cannot harm the data),
+  # and a scene whose camera would make a 512 × 512,000,000 image is refused before the solve.
+  configure_file(${PROJECT_SOURCE_DIR}/tests/data/gltf/wall_on_floor.gltf
+                 ${CMAKE_CURRENT_BINARY_DIR}/overwrite_me.gltf COPYONLY)
+  add_test(NAME "hrad solve refuses to overwrite its scene file"
+           COMMAND ${CMAKE_COMMAND} "-DCOMMAND=$<TARGET_FILE:hrad_cli>;solve;${CMAKE_CURRENT_BINARY_DIR}/overwrite_me.gltf;--quiet;--export;${CMAKE_CURRENT_BINARY_DIR}/overwrite_me.gltf"
+                   "-DEXPECT=overwrite_me.gltf: --export would overwrite the scene file being solved"
+                   -P ${PROJECT_SOURCE_DIR}/tests/expect_failure.cmake)
+  add_test(NAME "hrad solve refuses a camera whose image would be 512,000,000 pixels tall"
+           COMMAND ${CMAKE_COMMAND} "-DCOMMAND=$<TARGET_FILE:hrad_cli>;solve;${PROJECT_SOURCE_DIR}/tests/data/bad/options/camera_aspect_1e-6.gltf;--quiet;--render;${CMAKE_CURRENT_BINARY_DIR}/slit.png"
+                   "-DEXPECT=camera_aspect_1e-6.gltf: camera 'slit' has aspect ratio 0.000001, so a 512-pixel-wide image would be more than 16384 pixels tall"
+                   -P ${PROJECT_SOURCE_DIR}/tests/expect_failure.cmake)
+
+  # The broken files of tests/data/bad (made by make_bad.py, listed in expected.txt as
+  # "FILE | FRAGMENT"): each must make `hrad solve` fail cleanly (no crash: expect_failure.cmake
+  # tells a signal from an exit code) with "FILE: ...FRAGMENT" — the file named as the message's
+  # source, then what is wrong — and within the TIMEOUT, so that a hang fails too.
+  set(_bad_dir ${PROJECT_SOURCE_DIR}/tests/data/bad)
+  set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${_bad_dir}/expected.txt)
+  file(STRINGS ${_bad_dir}/expected.txt _bad_files ENCODING UTF-8 REGEX "^[^#].*\\|")
+  foreach(line IN LISTS _bad_files)
+    string(REGEX MATCH "^([^|]*[^| ]) *\\| *(.*[^ ]) *$" _ "${line}")
+    set(file "${CMAKE_MATCH_1}")
+    # The fragment is plain text; expect_failure.cmake matches regular expressions, so its
+    # special characters are escaped, and ';' (a CMake list separator) becomes '.', which
+    # matches it.
+    string(REGEX REPLACE "([][+.*?()^$|\\])" "\\\\\\1" expect "${CMAKE_MATCH_2}")
+    string(REPLACE ";" "." expect "${expect}")
+    string(REPLACE "." "\\." file_re "${file}")
+    add_test(NAME "hrad solve refuses tests/data/bad/${file}"
+             COMMAND ${CMAKE_COMMAND}
+                     "-DCOMMAND=$<TARGET_FILE:hrad_cli>;solve;${_bad_dir}/${file};--quiet"
+                     "-DEXPECT=hrad: error: [^\n]*${file_re}: [^\n]*${expect}"
+                     -P ${PROJECT_SOURCE_DIR}/tests/expect_failure.cmake)
+    set_tests_properties("hrad solve refuses tests/data/bad/${file}" PROPERTIES TIMEOUT 30)
+  endforeach()
+  # The corpus is what make_bad.py writes (the script is its documentation).
+  find_program(HRAD_PYTHON3 python3)
+  if(HRAD_PYTHON3)
+    add_test(NAME "tests/data/bad is what make_bad.py writes"
+             COMMAND ${HRAD_PYTHON3} ${_bad_dir}/make_bad.py --check)
+    set_tests_properties("tests/data/bad is what make_bad.py writes" PROPERTIES
+      PASS_REGULAR_EXPRESSION "; 0 differ from what make_bad.py writes")
+  else()
+    add_test(NAME "tests/data/bad: python3 not found, make_bad.py --check cannot run"
+             COMMAND ${CMAKE_COMMAND} -E false)
+  endif()
 
   # The glTF export, checked by the Khronos glTF Validator (cmake/test-tools.sh installs it; make
   # test runs that first). Without Node.js or the validator these tests fail, saying so: a check

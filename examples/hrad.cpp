@@ -20,6 +20,7 @@
 #include <span>
 #include <sstream>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <CLI/CLI.hpp>
@@ -86,6 +87,39 @@ void check_output(const std::string& path, const char* what) {
   if (fs::is_directory(p, ec))
     throw hrad::Error(path + ": cannot write the " + what + ": it is a directory");
 }
+
+// The same file, whether or not it exists yet: "out/./a.png", "out/a.png" and a symbolic link to
+// it are one output. (Made absolute first: weakly_canonical leaves a relative path to a file that
+// does not exist yet as it is, so "a.png" and "./a.png" would differ.)
+bool same_file(const fs::path& a, const fs::path& b) {
+  std::error_code ec1, ec2;
+  const fs::path ca = fs::weakly_canonical(fs::absolute(a), ec1).lexically_normal();
+  const fs::path cb = fs::weakly_canonical(fs::absolute(b), ec2).lexically_normal();
+  return !ec1 && !ec2 && ca == cb;
+}
+
+// Nothing the user gave is overwritten unless asked: no output may be the scene being read, and
+// no two outputs the same file (the second would silently replace the first).
+void check_outputs_distinct(const Options& o) {
+  std::vector<std::pair<std::string, std::string>> outputs;  // path, option
+  for (const std::string& r : o.render) outputs.emplace_back(r, "--render");
+  if (!o.stats.empty()) outputs.emplace_back(o.stats, "--stats");
+  if (!o.export_path.empty()) outputs.emplace_back(o.export_path, "--export");
+  const bool scene_is_file = o.scene != "cornell";
+  for (std::size_t i = 0; i < outputs.size(); ++i) {
+    const auto& [path, option] = outputs[i];
+    if (scene_is_file && same_file(path, o.scene))
+      throw hrad::Error(path + ": " + option + " would overwrite the scene file being solved");
+    for (std::size_t k = 0; k < i; ++k)
+      if (same_file(path, outputs[k].first))
+        throw hrad::Error(path + ": given twice as an output (" + outputs[k].second + " and " +
+                          option + "); the second would overwrite the first");
+  }
+}
+
+// Images are at most this many pixels across and down: larger ones are typos (a 2,000,000-pixel
+// wide image is 24 GB and would fail only after the solve).
+constexpr int max_image_side = 16384;
 
 // Progress on stderr: one line redrawn in place on a terminal, a line per phase otherwise (a log
 // file gets no carriage returns), nothing with --quiet.
@@ -452,11 +486,16 @@ int main(int argc, char** argv) {
       throw hrad::Error("--eps must be a positive number");
     if (!(o.min_area > 0.0 && o.min_area < 1.0))
       throw hrad::Error("--min-area must be in (0, 1): a fraction of the scene's area");
-    if (!(o.tolerance > 0.0)) throw hrad::Error("--tolerance must be positive");
+    if (!(o.tolerance > 0.0 && std::isfinite(o.tolerance)))
+      throw hrad::Error("--tolerance must be a positive number");
     if (o.max_iterations < 1) throw hrad::Error("--max-iterations must be at least 1");
     if (o.visibility_samples < 1) throw hrad::Error("--visibility-samples must be at least 1");
     if (o.width < 1 || o.height < 0 || o.spp < 1)
       throw hrad::Error("--width and --spp must be at least 1, --height at least 0");
+    if (o.width > max_image_side || o.height > max_image_side)
+      throw hrad::Error("--width and --height must be at most " + std::to_string(max_image_side) +
+                        " pixels");
+    if (o.spp > 4096) throw hrad::Error("--spp must be at most 4096 samples per pixel");
     if (o.threads < 0) throw hrad::Error("--threads must be 0 (all cores) or more");
     if (o.camera < 0) throw hrad::Error("--camera must be 0 or more");
     for (const std::string& r : o.render) {
@@ -490,6 +529,7 @@ int main(int argc, char** argv) {
       throw hrad::Error("--lightmap-samples must be between 1 and 64");
     if (solve->count("--exposure") && !(o.exposure > 0.0f && std::isfinite(o.exposure)))
       throw hrad::Error("--exposure must be a positive number");
+    check_outputs_distinct(o);
 
     const auto t0 = clock_type::now();
     const hrad::Scene scene = hrad::load_scene(o.scene);
@@ -499,6 +539,17 @@ int main(int argc, char** argv) {
     if (!o.render.empty() && std::size_t(o.camera) >= scene.cameras().size())
       throw hrad::Error(o.scene + ": --camera " + std::to_string(o.camera) + ", but the scene has " +
                         std::to_string(scene.cameras().size()) + " cameras");
+    if (!o.render.empty() && o.height == 0) {
+      // The height follows from the camera's aspect ratio (hrad::render); a file's aspect of
+      // 1e-6 would ask for a 512 × 512,000,000 image, after the solve.
+      const hrad::Camera& cam = scene.cameras()[std::size_t(o.camera)];
+      const double h = std::round(double(o.width) / double(cam.aspect));
+      if (!(h <= double(max_image_side)))
+        throw hrad::Error(o.scene + ": camera '" + cam.name + "' has aspect ratio " +
+                          std::to_string(cam.aspect) + ", so a " + std::to_string(o.width) +
+                          "-pixel-wide image would be more than " +
+                          std::to_string(max_image_side) + " pixels tall; give --height");
+    }
     if (o.method != "hierarchical") return run_classic(o, scene, load_time);
     if (o.oracle == "f") return run_hierarchical(o, scene, load_time, hrad::FOracle{});
     return run_hierarchical(o, scene, load_time, hrad::BFOracle{});

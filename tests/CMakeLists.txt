@@ -36,6 +36,7 @@ if(HRAD_WITH_EMBREE AND HRAD_WITH_OPENMESH)  # the visibility tests build scenes
 endif()
 if(HRAD_WITH_IO)
   add_subdirectory(io)
+  add_subdirectory(fuzz)  # the glTF loader's fuzz harness, replayed; libFuzzer with HRAD_FUZZ
 endif()
 add_subdirectory(headers)
 if(HRAD_WITH_OPENMESH AND HRAD_WITH_EMBREE AND HRAD_WITH_IO)  # the consumer uses every part

@@ -6,11 +6,17 @@
 // buffer (as a data URI, a .bin side file, or a GLB BIN chunk) and PNG images with stb_image_write.
 #include <catch2/catch.hpp>
 
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <chrono>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <future>
 #include <initializer_list>
 #include <limits>
 #include <numbers>
@@ -912,6 +918,42 @@ TEST_CASE("broken files: the file itself", "[gltf][errors]") {
                           Contains("characters)"));
       CHECK(msg.size() < 400);  // not the whole base64 text
     }
+  }
+  SECTION("a buffer uri naming a FIFO is refused, not waited on") {
+    // tinygltf's own FileExists fopen()s the path, which blocks until a writer opens the FIFO.
+    const fs::path fifo = out_dir() / "fifo.bin";
+    fs::remove(fifo);
+    REQUIRE(::mkfifo(fifo.c_str(), 0600) == 0);
+    const fs::path p = good.save("fifo_uri");
+    std::ifstream in(p);
+    json j = json::parse(in);
+    in.close();
+    j["buffers"][0]["uri"] = "fifo.bin";
+    const std::string text = j.dump();
+    write_bytes(p, {text.begin(), text.end()});
+    // Loaded on another thread, so that a loader stuck on the FIFO fails the test instead of
+    // hanging it; Catch's assertions stay on this thread.
+    auto load = std::async(std::launch::async, [&]() -> std::string {
+      try {
+        (void)hrad::load_gltf(p);
+      } catch (const hrad::InputError& e) {
+        return e.what();
+      }
+      return "no error";
+    });
+    const bool done = load.wait_for(std::chrono::seconds(20)) == std::future_status::ready;
+    // Unblock a stuck loader: a writer that closes at once gives each of its opens end-of-file
+    // (tinygltf opens the path twice, in FileExists and in ReadWholeFile).
+    while (!done && load.wait_for(std::chrono::milliseconds(50)) != std::future_status::ready) {
+      const int fd = ::open(fifo.c_str(), O_WRONLY | O_NONBLOCK);
+      if (fd >= 0) ::close(fd);
+    }
+    const std::string msg = load.get();
+    fs::remove(fifo);
+    INFO("message: " << msg);
+    REQUIRE(done);  // false: load_gltf was still waiting on the FIFO after 20 s
+    CHECK_THAT(msg, Contains("fifo_uri.gltf") && Contains("fifo.bin") &&
+                        Contains("is not a regular file (a device, pipe or socket)"));
   }
   SECTION("an external .bin that is missing") {
     const fs::path p = good.save("no_bin", Buffers::side_file);

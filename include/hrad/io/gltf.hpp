@@ -107,8 +107,52 @@ inline bool load_image(tinygltf::Image* image, const int index, std::string* /*e
   return true;
 }
 
-/// Joins tinygltf's newline-separated messages into one line, and shortens the words of more
-/// than 120 characters: tinygltf quotes a whole data URI when it fails to decode one.
+/// tinygltf's file callbacks, for the files a .gltf names by uri (buffers and images). Its own
+/// open a path before asking what it is: a uri naming a FIFO blocks forever (FileExists fopen()s
+/// it and waits for a writer), and one naming a directory makes ReadWholeFile size its buffer by
+/// the directory's "length", 2⁶³ bytes. These only stat() the path, read only regular files, and
+/// know a file's size before allocating for it.
+///
+/// A uri that %-decodes to a NUL byte ("%00", or tinygltf's reading of "%%") names no file: the OS
+/// would see only the part before it (the .gltf's own directory, for one the fuzzer found).
+inline bool file_exists(const std::string& path, void* /*user*/) {
+  if (path.find('\0') != std::string::npos) return false;
+  std::error_code ec;
+  return std::filesystem::exists(path, ec);
+}
+
+inline bool read_whole_file(std::vector<unsigned char>* out, std::string* err,
+                            const std::string& path, void* /*user*/) {
+  namespace fs = std::filesystem;
+  auto refuse = [&](const std::string& why) {
+    if (err) *err += why + "\n";  // tinygltf's message names the path
+    return false;
+  };
+  if (path.find('\0') != std::string::npos) return refuse("contains a NUL byte");
+  std::error_code ec;
+  const fs::file_status st = fs::status(path, ec);
+  if (ec) return refuse("cannot be accessed (" + ec.message() + ")");
+  if (!fs::is_regular_file(st))
+    return refuse(fs::is_directory(st) ? "is a directory, not a file"
+                                       : "is not a regular file (a device, pipe or socket)");
+  const std::uintmax_t size = fs::file_size(path, ec);
+  if (ec) return refuse("cannot read its size (" + ec.message() + ")");
+  if (size == 0) return refuse("is empty");
+  if (size >= std::uintmax_t(UINT32_MAX)) return refuse("is 4 GiB or more");
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return refuse("cannot be opened for reading");
+  out->resize(std::size_t(size));
+  in.read(reinterpret_cast<char*>(out->data()), std::streamsize(size));
+  if (std::uintmax_t(in.gcount()) != size)
+    return refuse("could not be read (" + std::to_string(in.gcount()) + " of " +
+                  std::to_string(size) + " bytes)");
+  return true;
+}
+
+/// Joins tinygltf's newline-separated messages into one line, writes other control characters as
+/// \xHH (a %-decoded uri can hold a NUL, which would end the message where it is printed), and
+/// shortens the words of more than 120 characters: tinygltf quotes a whole data URI when it fails
+/// to decode one.
 inline std::string one_line(const std::string& s) {
   std::string out, word;
   auto flush = [&] {
@@ -126,7 +170,7 @@ inline std::string one_line(const std::string& s) {
       if (!out.empty() && out.back() != ' ') out += ' ';
     } else {
       if (word.empty() && !out.empty() && out.back() == ';') out += ' ';
-      word += c;
+      word += printable(std::string(1, c));
     }
   }
   flush();
@@ -141,12 +185,20 @@ class Loader {
       : path_(path), source_(path.string()), builder_(source_) {}
 
   Scene run() {
-    check_file();
-    parse();
-    check_model();
-    check_hierarchy();
-    traverse(roots());
-    return std::move(builder_).build(path_.stem().string());
+    try {
+      check_file();
+      parse();
+      check_model();
+      check_hierarchy();
+      traverse(roots());
+      return std::move(builder_).build(path_.stem().string());
+    } catch (const InputError& e) {
+      // Messages quote the file's names, which JSON lets hold any character: a "\u0000" in a
+      // mesh's name would end the message where it is printed, and a newline split it.
+      const std::string detail = printable(e.detail());
+      if (detail == e.detail()) throw;
+      throw InputError(e.source(), detail);
+    }
   }
 
  private:
@@ -330,6 +382,8 @@ class Loader {
     tinygltf::TinyGLTF tg;
     images_.model = &model_;
     tg.SetImageLoader(&load_image, &images_);
+    tg.SetFsCallbacks({&file_exists, &tinygltf::ExpandFilePath, &read_whole_file,
+                       &tinygltf::WriteWholeFile, nullptr});
     std::string err, warn_text;
     const std::string base_dir = path_.parent_path().string();
     bool ok = false;
@@ -882,7 +936,8 @@ class Loader {
 /// how the UVs cover the image); metallic and colour means are taken separately.
 ///
 /// Throws InputError (source: the path) for a missing, unreadable or empty file, an extension other
-/// than .gltf/.glb, a malformed GLB header (magic, version, truncation), whatever tinygltf refuses,
+/// than .gltf/.glb, a malformed GLB header (magic, version, truncation), a uri that names anything
+/// but a regular file (a directory, device or FIFO is never opened), whatever tinygltf refuses,
 /// an extension in extensionsRequired other than KHR_materials_emissive_strength, a node hierarchy
 /// that is not a forest, primitives of another mode than TRIANGLES, accessors of the wrong type or
 /// that read outside their bufferView or buffer (gltf_accessor.hpp), an index past its vertex

@@ -22,6 +22,24 @@
 
 namespace hrad::gltf {
 
+/// `s` with its control characters written as \xHH, for messages that quote the file's text.
+inline std::string printable(const std::string& s) {
+  std::string out;
+  out.reserve(s.size());
+  for (const char c : s) {
+    const auto u = static_cast<unsigned char>(c);
+    if (u < 0x20 || u == 0x7f) {
+      static const char* const hex = "0123456789abcdef";
+      out += "\\x";
+      out += hex[u >> 4];
+      out += hex[u & 15];
+    } else {
+      out += c;
+    }
+  }
+  return out;
+}
+
 /// " ('name')", or nothing for an unnamed element: error messages name elements by index and name.
 inline std::string name_note(const std::string& name) {
   return name.empty() ? std::string() : " ('" + name + "')";
