@@ -14,6 +14,9 @@ set(HRAD_TOP_LEVEL ${PROJECT_IS_TOP_LEVEL})
 option(HRAD_BUILD_TESTS "Build the tests" ${HRAD_TOP_LEVEL})
 option(HRAD_BUILD_EXAMPLES "Build the examples" ${HRAD_TOP_LEVEL})
 option(HRAD_BUILD_BENCHMARKS "Build the benchmarks" ${HRAD_TOP_LEVEL})
+# The tests of the build itself (headers self-contained and built without exceptions, the package
+# found and added): compile-time checks that a sanitizer build (the asan preset) need not repeat.
+option(HRAD_BUILD_CHECKS "Build the header and packaging checks with the tests" ON)
 option(HRAD_INSTALL "Generate the install target" ${HRAD_TOP_LEVEL})
 # Each optional part can be left out; the core needs GLM alone.
 option(HRAD_WITH_OPENMESH "hrad::openmesh (scene surfaces on OpenMesh)" ON)

@@ -2,7 +2,7 @@
 #   make demo   install what is missing, build (release), solve the built-in Cornell box and write
 #               out/cornell.exr, out/cornell.png and out/cornell.json
 #   make test   install what is missing (and the glTF validator the tests run), build, run every
-#               test through CTest
+#               test through CTest, then the library's tests again under ASan and UBSan
 #   make bench  build and run the benchmarks (figures printed and saved, never asserted; quick)
 #   make bench-full  the speed/accuracy study in full, into benchmarks/RESULTS.md
 #   make fuzz   install clang, build the glTF loader's libFuzzer target in build/fuzz and fuzz it
@@ -31,10 +31,15 @@ demo: build
 	$(BUILD)/examples/hrad solve cornell --render out/cornell.exr --render out/cornell.png \
 	    --stats out/cornell.json
 
-# The glTF export tests run the Khronos validator, which cmake/test-tools.sh installs (npm).
+# The glTF export tests run the Khronos validator, which cmake/test-tools.sh installs (npm). Then
+# the library's tests again, built with AddressSanitizer and UndefinedBehaviorSanitizer (the asan
+# preset: no examples, benchmarks or build checks, -O1) in build/asan.
 test: build
 	@bash cmake/test-tools.sh build/tools
 	ctest --preset $(PRESET) -j $(JOBS)
+	cmake --preset asan
+	cmake --build --preset asan -j $(JOBS)
+	ctest --preset asan -j $(JOBS)
 
 # Speed lives here, never in the tests: each benchmark prints its table and saves it under
 # build/$(PRESET)/benchmarks/results/ (with the plots and RESULTS.md of the speed/accuracy study).

@@ -38,7 +38,23 @@ if(HRAD_WITH_IO)
   add_subdirectory(io)
   add_subdirectory(fuzz)  # the glTF loader's fuzz harness, replayed; libFuzzer with HRAD_FUZZ
 endif()
-add_subdirectory(headers)
-if(HRAD_WITH_OPENMESH AND HRAD_WITH_EMBREE AND HRAD_WITH_IO)  # the consumer uses every part
-  add_subdirectory(package)
+if(HRAD_BUILD_CHECKS)
+  add_subdirectory(headers)
+  if(HRAD_WITH_OPENMESH AND HRAD_WITH_EMBREE AND HRAD_WITH_IO)  # the consumer uses every part
+    add_subdirectory(package)
+  endif()
+endif()
+
+# In a sanitizer build, proof that the sanitizers are on and report: each canary must be caught.
+if(CMAKE_CXX_FLAGS MATCHES "sanitize=[^ ]*address" AND CMAKE_CXX_FLAGS MATCHES "undefined")
+  add_executable(sanitizer_canary sanitizer_canary.cpp)
+  add_test(NAME "sanitizers: AddressSanitizer reports a heap overflow" COMMAND sanitizer_canary overflow)
+  # (exit, not abort, on the report: CTest fails a test that dies of a signal whatever it printed)
+  set_tests_properties("sanitizers: AddressSanitizer reports a heap overflow" PROPERTIES
+                       PASS_REGULAR_EXPRESSION "AddressSanitizer: heap-buffer-overflow"
+                       ENVIRONMENT "ASAN_OPTIONS=abort_on_error=0")
+  add_test(NAME "sanitizers: UndefinedBehaviorSanitizer reports a bad shift" COMMAND sanitizer_canary shift)
+  set_tests_properties("sanitizers: UndefinedBehaviorSanitizer reports a bad shift" PROPERTIES
+                       PASS_REGULAR_EXPRESSION "runtime error: shift exponent 40"
+                       ENVIRONMENT "ASAN_OPTIONS=abort_on_error=0")
 endif()

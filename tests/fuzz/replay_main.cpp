@@ -72,9 +72,14 @@ int main(int argc, char** argv) {
   }
   // The fuzzer runs with -rss_limit_mb=2048; here the same bound makes an unbounded allocation
   // a std::bad_alloc, which is reported below as a finding.
+  // Under AddressSanitizer (the asan preset) the address space holds its shadow memory, terabytes
+  // reserved up front, so no such limit can be set; there the asan test preset's
+  // max_allocation_size_mb=4096 makes ASan report a larger allocation as an error.
+#if !defined(__SANITIZE_ADDRESS__)
   const rlim_t limit = rlim_t(2048) << 20;
   rlimit rl{limit, limit};
   if (setrlimit(RLIMIT_AS, &rl) != 0) std::perror("setrlimit");
+#endif
 
   int failures = 0, inputs = 0;
   for (int a = 1; a < argc; ++a) {
