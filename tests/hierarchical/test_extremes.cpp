@@ -261,7 +261,7 @@ TEST_CASE("Extremes: the Cornell box scaled by 1e-4 and 1e4 and moved far from t
     // counts the two as touching: the ceiling above the light then sees the room through it
     // (measured: the ceiling's mean B 8.7 % off). That is the float input's limit, not a
     // threshold's: with the light 2 cm down the scene is resolved there too. What remains (the
-    // floor's mean, measured 0.8 %) is the strip of floor inside each block's footprint that lies
+    // floor's mean, measured 0.6 %) is the strip of floor inside each block's footprint that lies
     // within the offset of the block's sides, and so sees past them (coordinate_ulps).
     std::vector<hrad::InputFace> lowered(scene.faces().begin(), scene.faces().end());
     const std::uint32_t light = [&] {

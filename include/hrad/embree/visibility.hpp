@@ -48,7 +48,7 @@ struct VisibilityOptions {
   /// from the origin: 1 ulp still lets rounding occlude 1 pair in 1000, 2 suffice. More costs
   /// light: the offset is also how near an occluder a point may see past it, and the Cornell box
   /// 10⁴ sizes out (a 9.6 km coordinate) at 8 ulps (9 mm) lit a strip of the floor inside each
-  /// block's footprint: the floor's mean B 3 % high, 0.8 % at 2 ulps (2.3 mm). (At 10⁶ sizes the
+  /// block's footprint: the floor's mean B 3 % high, 0.6 % at 2 ulps (2.3 mm). (At 10⁶ sizes the
   /// offset is the size itself: float geometry that far out cannot resolve the scene, whatever
   /// the offset.)
   float coordinate_ulps = 2.0f;
