@@ -50,7 +50,7 @@ TEST_CASE("coplanar_overlaps: overlaps worked by hand", "[coplanar]") {
     REQUIRE(o.size() == 1);
     CHECK(o[0].area == Approx(1.0).epsilon(1e-3));
   }
-  SECTION("a copy of one face of a tessellated floor, among 20 000") {
+  SECTION("a copy of one face of a tessellated floor, among 20 000, and two ceilings") {
     std::vector<hrad::InputFace> f;
     for (int i = 0; i < 100; ++i)
       for (int j = 0; j < 100; ++j) {
@@ -60,12 +60,18 @@ TEST_CASE("coplanar_overlaps: overlaps worked by hand", "[coplanar]") {
       }
     const std::size_t dup = 2 * (37 * 100 + 58);
     f.push_back(f[dup]);
+    // And a ceiling over all of it twice: faces that span many cells are tested against all.
+    f.push_back(rect(0, 1, 0, 1, 0.5f, false));
+    f.push_back(rect(0.25f, 1, 0, 1, 0.5f, false));
     const auto o = hrad::coplanar_overlaps(f);
     INFO(o.size() << " overlaps among " << f.size() << " faces");
-    REQUIRE(o.size() == 1);
+    REQUIRE(o.size() == 2);
     CHECK(o[0].a == dup);
-    CHECK(o[0].b == f.size() - 1);
+    CHECK(o[0].b == f.size() - 3);
     CHECK(o[0].area == Approx(0.5e-4).epsilon(1e-3));
+    CHECK(o[1].a == f.size() - 2);
+    CHECK(o[1].b == f.size() - 1);
+    CHECK(o[1].area == Approx(0.75).epsilon(1e-5));
   }
 }
 

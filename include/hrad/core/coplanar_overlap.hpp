@@ -103,27 +103,33 @@ inline std::vector<CoplanarOverlap> coplanar_overlaps(std::span<const InputFace>
         for (int z = c0[2]; z <= c1[2]; ++z)
           cells[(std::uint64_t(x) << 40) | (std::uint64_t(y) << 20) | std::uint64_t(z)].push_back(i);
   }
+  auto test = [&](std::uint32_t i, std::uint32_t j) {
+    const InputFace &a = faces[i], &b = faces[j];
+    if (glm::dot(glm::dvec3(a.normal), glm::dvec3(b.normal)) < std::cos(1e-3)) return;
+    const glm::dvec3 n(a.normal), o(a.vertex[0]);
+    for (const glm::vec3& p : b.vertices())
+      if (std::abs(glm::dot(n, glm::dvec3(p) - o)) > tol) return;
+    const double shared = detail::convex_overlap_area(a.vertices(), b.vertices(), n);
+    if (shared > min_share * std::min(double(a.area), double(b.area))) out.push_back({i, j, shared});
+  };
+  // Pairs sharing a cell, each once however many cells they share.
   std::vector<std::pair<std::uint32_t, std::uint32_t>> pairs;
   for (const auto& [key, list] : cells)
     for (std::size_t i = 0; i < list.size(); ++i)
       for (std::size_t j = i + 1; j < list.size(); ++j) pairs.push_back({list[i], list[j]});
-  for (const std::uint32_t i : large)
-    for (std::uint32_t j = 0; j < faces.size(); ++j)
-      if (j != i && !(std::binary_search(large.begin(), large.end(), j) && j < i))
-        pairs.push_back({std::min(i, j), std::max(i, j)});
   std::sort(pairs.begin(), pairs.end());
   pairs.erase(std::unique(pairs.begin(), pairs.end()), pairs.end());
-  for (const auto& [i, j] : pairs) {
-    const InputFace &a = faces[i], &b = faces[j];
-    if (glm::dot(glm::dvec3(a.normal), glm::dvec3(b.normal)) < std::cos(1e-3)) continue;
-    const glm::dvec3 n(a.normal), o(a.vertex[0]);
-    bool coplanar = true;
-    for (const glm::vec3& p : b.vertices())
-      coplanar = coplanar && std::abs(glm::dot(n, glm::dvec3(p) - o)) <= tol;
-    if (!coplanar) continue;
-    const double shared = detail::convex_overlap_area(a.vertices(), b.vertices(), n);
-    if (shared > min_share * std::min(double(a.area), double(b.area))) out.push_back({i, j, shared});
-  }
+  for (const auto& [i, j] : pairs) test(i, j);
+  // A large face against every other (each pair of large faces once), tested as it is met rather
+  // than stored: a few large walls of a big scene would otherwise make a list of n pairs each.
+  std::vector<std::uint8_t> is_large(faces.size(), 0);
+  for (const std::uint32_t i : large) is_large[i] = 1;
+  for (const std::uint32_t i : large)
+    for (std::uint32_t j = 0; j < faces.size(); ++j)
+      if (j != i && !(is_large[j] && j < i)) test(std::min(i, j), std::max(i, j));
+  std::sort(out.begin(), out.end(), [](const CoplanarOverlap& x, const CoplanarOverlap& y) {
+    return x.a != y.a ? x.a < y.a : x.b < y.b;
+  });
   return out;
 }
 
