@@ -5,6 +5,7 @@
 #include "hrad/core/camera.hpp"
 #include "hrad/core/check.hpp"
 #include "hrad/core/color.hpp"
+#include "hrad/core/coplanar_overlap.hpp"
 #include "hrad/core/error.hpp"
 #include "hrad/core/error_metrics.hpp"
 #include "hrad/core/executor.hpp"
