@@ -110,6 +110,51 @@ struct QuadScene {
   }
 };
 
+// The scenes that both a geometry test and the energy test solve, their reflectances given.
+
+// A floor [0, 1]² (the lamp, facing +z) and a wall facing +y at y = -g, z in [g, 1 + g]: two squares
+// g from their common edge (Howell C-14 as g → 0).
+QuadScene perpendicular_squares(float g, float lamp_rho, float rho) {
+  QuadScene q;
+  const auto lamp = q.material(grey_material("lamp", lamp_rho, 1.0f));
+  const auto grey = q.material(grey_material("grey", rho));
+  q.add("floor", {{{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}}}, lamp);
+  q.add("wall", {{{0, -g, g}, {0, -g, 1 + g}, {1, -g, 1 + g}, {1, -g, g}}}, grey);
+  return q;
+}
+
+// A kSliverWidth × 1 strip at z = 0 across the middle of the unit square [0, 1]² at z = kSliverGap
+// (facing it); the one that emits is the lamp.
+constexpr float kSliverWidth = 1e-4f, kSliverGap = 0.5f;
+QuadScene sliver_and_square(bool sliver_emits, float lamp_rho, float rho) {
+  const float y0 = 0.5f - kSliverWidth / 2, y1 = 0.5f + kSliverWidth / 2, c = kSliverGap;
+  QuadScene q;
+  const auto lamp = q.material(grey_material("lamp", lamp_rho, 1.0f));
+  const auto grey = q.material(grey_material("grey", rho));
+  q.add("sliver", {{{0, y0, 0}, {1, y0, 0}, {1, y1, 0}, {0, y1, 0}}}, sliver_emits ? lamp : grey);
+  q.add("square", {{{0, 0, c}, {0, 1, c}, {1, 1, c}, {1, 0, c}}}, sliver_emits ? grey : lamp);
+  return q;
+}
+
+// A floor [-1, 1]² lit by a lamp [-0.8, -0.2] × [-0.3, 0.3] at z = 0.6 facing down; a
+// double-sided wall x = 0 standing on it and a closed box [-0.5, -0.3] × [0.5, 0.7] × [0, 0.2]
+// standing on it beside the lamp (wall and box of reflectance `solid_rho`).
+QuadScene wall_and_box(float lamp_rho, float floor_rho, float solid_rho) {
+  QuadScene q;
+  const auto lamp = q.material(grey_material("lamp", lamp_rho, 1.0f));
+  const auto solid = q.material(grey_material("solid", solid_rho));
+  hrad::Material two_sided = grey_material("solid two-sided", solid_rho);
+  two_sided.double_sided = true;
+  const auto wall = q.material(two_sided);
+  const auto floor = q.material(grey_material("floor", floor_rho));
+  q.add("floor", {{{-1, -1, 0}, {1, -1, 0}, {1, 1, 0}, {-1, 1, 0}}}, floor);
+  q.add("lamp", {{{-0.8f, -0.3f, 0.6f}, {-0.8f, 0.3f, 0.6f}, {-0.2f, 0.3f, 0.6f}, {-0.2f, -0.3f, 0.6f}}},
+        lamp);
+  q.add("wall", {{{0, -1, 0}, {0, 1, 0}, {0, 1, 1}, {0, -1, 1}}}, wall);
+  q.box("box", {-0.5f, 0.5f, 0}, {-0.3f, 0.7f, 0.2f}, solid, true);
+  return q;
+}
+
 // The solve of a scene with Embree visibility and the BF-oracle, and what the tests read of it.
 struct Solved {
   hrad::Scene scene;
@@ -184,13 +229,7 @@ TEST_CASE("Geometry: parallel squares 1e-6 of their size apart give bounded fact
 
 TEST_CASE("Geometry: perpendicular squares 1e-6 of their size from a common edge (C-14)",
           "[hierarchical][extremes][geometry]") {
-  const float g = 1e-6f;
-  QuadScene q;
-  const auto lamp = q.material(grey_material("lamp", 0.0f, 1.0f));
-  const auto grey = q.material(grey_material("grey", 0.5f));
-  q.add("floor", {{{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}}}, lamp);         // faces +z
-  q.add("wall", {{{0, -g, g}, {0, -g, 1 + g}, {1, -g, 1 + g}, {1, -g, g}}}, grey);  // faces +y
-  const Solved s(q);
+  const Solved s(perpendicular_squares(1e-6f, 0.0f, 0.5f));
   const double worst_sum = s.check();
   // The wall's mean factor to the floor, which the gap changes by O(g).
   const double mean = s.mean_irradiance("wall"), exact = perpendicular_rects(1, 1, 1);
@@ -205,23 +244,19 @@ TEST_CASE("Geometry: perpendicular squares 1e-6 of their size from a common edge
 TEST_CASE("Geometry: a sliver of aspect 1:1e4 under a square lamp, and as the lamp (B-3)",
           "[hierarchical][extremes][geometry]") {
   // A 1 × 1e-4 strip at z = 0 under the unit square [0, 1]² at z = 0.5, across its middle.
-  const float w = 1e-4f, y0 = 0.5f - w / 2, y1 = 0.5f + w / 2, c = 0.5f;
+  const double c = kSliverGap;
   // The strip's mean factor to the square (and, by reciprocity, the square's power to the strip).
   double exact = 0.0;
   const int n = 2000;
   for (int i = 0; i < n; ++i) exact += parallel_rect_factor((i + 0.5) / n, 0.5, 0, 1, 0, 1, c);
   exact /= n;
   auto solve = [&](bool sliver_emits, hrad::BFOracle oracle) {
-    QuadScene q;
-    const auto lamp = q.material(grey_material("lamp", 0.0f, 1.0f));
-    const auto grey = q.material(grey_material("grey", 0.5f));
-    q.add("sliver", {{{0, y0, 0}, {1, y0, 0}, {1, y1, 0}, {0, y1, 0}}}, sliver_emits ? lamp : grey);
-    q.add("square", {{{0, 0, c}, {0, 1, c}, {1, 1, c}, {1, 0, c}}}, sliver_emits ? grey : lamp);
-    const Solved s(q, oracle);
+    const Solved s(sliver_and_square(sliver_emits, 0.0f, 0.5f), oracle);
     const double worst_sum = s.check();
     // Sliver lit: its mean irradiance is its factor. Sliver lamp: the square receives
     // A_sliver · F_sliver→square in all, so its mean irradiance is that over its unit area.
-    const double got = sliver_emits ? s.mean_irradiance("square") / (double(y1) - double(y0))
+    const double sliver_area = s.scene.faces()[0].area;  // the sliver is face 0
+    const double got = sliver_emits ? s.mean_irradiance("square") / sliver_area
                                     : s.mean_irradiance("sliver");
     WARN((sliver_emits ? "the sliver emits" : "the square emits")
          << " (eps " << oracle.eps << ", min area " << oracle.min_area << "): "
@@ -321,18 +356,7 @@ TEST_CASE("Geometry: touching surfaces leak neither light nor shadow (a wall and
   // box [-0.5, -0.3] × [0.5, 0.7] × [0, 0.2] standing on it beside the lamp. Light leaks: the
   // floor beyond the wall and under the box must get nothing. Shadow leaks: the floor beside the
   // wall must get its whole direct light: no ray of a link there blocked, and B-3's power.
-  QuadScene q;
-  const auto lamp = q.material(grey_material("lamp", 0.0f, 1.0f));
-  const auto black = q.material(grey_material("black", 0.0f));
-  hrad::Material two_sided = grey_material("black two-sided", 0.0f);
-  two_sided.double_sided = true;
-  const auto wall_m = q.material(two_sided);
-  const auto grey = q.material(grey_material("grey", 0.5f));
-  q.add("floor", {{{-1, -1, 0}, {1, -1, 0}, {1, 1, 0}, {-1, 1, 0}}}, grey);
-  q.add("lamp", {{{-0.8f, -0.3f, 0.6f}, {-0.8f, 0.3f, 0.6f}, {-0.2f, 0.3f, 0.6f}, {-0.2f, -0.3f, 0.6f}}},
-        lamp);
-  q.add("wall", {{{0, -1, 0}, {0, 1, 0}, {0, 1, 1}, {0, -1, 1}}}, wall_m);
-  q.box("box", {-0.5f, 0.5f, 0}, {-0.3f, 0.7f, 0.2f}, black, true);
+  const QuadScene q = wall_and_box(0.0f, 0.5f, 0.0f);
   struct Leaks {
     std::size_t beyond = 0, under = 0, beside_wall = 0, blocked_beside = 0;
     double beyond_h = 0.0, under_h = 0.0, lit_h = 0.0, strip_h = 0.0;
@@ -447,23 +471,8 @@ TEST_CASE("Energy: in every test scene emitted = absorbed + escaped, and every B
   cases.push_back({"Cornell box", hrad::cornell_box()});
   cases.push_back({"furnished room", bench::furnished_room()});
   cases.push_back({"open yard", bench::open_yard()});
-  {
-    QuadScene q;  // perpendicular squares 1e-6 from a common edge
-    const auto lamp = q.material(grey_material("lamp", 0.5f, 1.0f));
-    const auto white = q.material(grey_material("white", 0.9f));
-    const float g = 1e-6f;
-    q.add("floor", {{{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}}}, lamp);
-    q.add("wall", {{{0, -g, g}, {0, -g, 1 + g}, {1, -g, 1 + g}, {1, -g, g}}}, white);
-    cases.push_back({"perpendicular squares 1e-6 apart", q.build()});
-  }
-  {
-    QuadScene q;  // a 1:1e4 sliver lamp over a square
-    const auto lamp = q.material(grey_material("lamp", 0.5f, 1.0f));
-    const auto white = q.material(grey_material("white", 0.9f));
-    q.add("sliver", {{{0, 0.49995f, 0}, {1, 0.49995f, 0}, {1, 0.50005f, 0}, {0, 0.50005f, 0}}}, lamp);
-    q.add("square", {{{0, 0, 0.5f}, {0, 1, 0.5f}, {1, 1, 0.5f}, {1, 0, 0.5f}}}, white);
-    cases.push_back({"sliver lamp", q.build()});
-  }
+  cases.push_back({"perpendicular squares 1e-6 apart", perpendicular_squares(1e-6f, 0.5f, 0.9f).build()});
+  cases.push_back({"sliver lamp", sliver_and_square(true, 0.5f, 0.9f).build()});
   {
     // Coplanar neighbours under a lamp, and a lamp below them facing away from everything.
     // (Coplanar faces that overlap are counted twice, and the scene says so: the coplanar test.)
@@ -476,20 +485,7 @@ TEST_CASE("Energy: in every test scene emitted = absorbed + escaped, and every B
     q.add("away", {{{0, 0, -1}, {0, 1, -1}, {1, 1, -1}, {1, 0, -1}}}, lamp);
     cases.push_back({"coplanar neighbours and a face facing away", q.build()});
   }
-  {
-    QuadScene q;  // a wall and a closed box standing on a floor
-    const auto lamp = q.material(grey_material("lamp", 0.5f, 1.0f));
-    const auto white = q.material(grey_material("white", 0.7f));
-    hrad::Material two_sided = grey_material("white two-sided", 0.7f);
-    two_sided.double_sided = true;
-    const auto wall_m = q.material(two_sided);
-    q.add("floor", {{{-1, -1, 0}, {1, -1, 0}, {1, 1, 0}, {-1, 1, 0}}}, white);
-    q.add("lamp", {{{-0.8f, -0.3f, 0.6f}, {-0.8f, 0.3f, 0.6f}, {-0.2f, 0.3f, 0.6f}, {-0.2f, -0.3f, 0.6f}}},
-          lamp);
-    q.add("wall", {{{0, -1, 0}, {0, 1, 0}, {0, 1, 1}, {0, -1, 1}}}, wall_m);
-    q.box("box", {-0.5f, 0.5f, 0}, {-0.3f, 0.7f, 0.2f}, white, true);
-    cases.push_back({"wall and box on a floor", q.build()});
-  }
+  cases.push_back({"wall and box on a floor", wall_and_box(0.5f, 0.7f, 0.7f).build()});
   for (const Case& c : cases) {
     const hrad::Visibility vis(c.scene.faces());
     EmbreeSolver<> s(c.scene.faces(), c.scene.materials(), vis);
