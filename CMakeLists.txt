@@ -1,4 +1,4 @@
-# hrad: header-only hierarchical radiosity. See README.md and ../shared/DESIGN.md.
+# hrad: header-only hierarchical radiosity. See README.md and docs/design.md.
 cmake_minimum_required(VERSION 3.21)
 # The version lives in one place, include/hrad/core/version.hpp (fmt's habit).
 file(STRINGS include/hrad/core/version.hpp _hrad_version_lines REGEX "#define HRAD_VERSION_(MAJOR|MINOR|PATCH) ")

@@ -14,8 +14,8 @@ function(hrad_add_benchmark name source)
     HRAD_BENCH_RESULTS_DIR="${CMAKE_CURRENT_BINARY_DIR}/results")
 endfunction()
 
-# Visibility queries per second: the wrapper against bare rtcOccluded1, one thread and all cores,
-# and the cost of Visibility::fraction per pair.
+# EmbreeVisibility queries per second: the wrapper against bare rtcOccluded1, one thread and all cores,
+# and the cost of EmbreeVisibility::fraction per pair.
 hrad_add_benchmark(bench_visibility visibility_throughput.cpp LIBS TBB::tbb)
 # The hierarchical solver on the Cornell box: time per phase, links, memory, rays per second.
 hrad_add_benchmark(bench_hierarchical hierarchical_cornell.cpp)

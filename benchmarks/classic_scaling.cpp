@@ -64,7 +64,7 @@ int main(int argc, char** argv) {
   const bool quick = options.quick;
   const std::string& out = options.out;
   const hrad::Scene scene = hrad::cornell_box();
-  const hrad::Visibility vis(scene.faces());
+  const hrad::EmbreeVisibility vis(scene.faces());
   const std::vector<hrad::Material> relit = doubled(scene);
   std::vector<Row> rows;
 
@@ -108,7 +108,7 @@ int main(int argc, char** argv) {
     hrad::BFOracle oracle;
     oracle.eps = e;
     hrad::HierarchicalSolver<hrad::DefaultTraits, hrad::BFOracle, hrad::PointPolygonEstimator,
-                             hrad::Visibility, hrad::TbbExecutor>
+                             hrad::EmbreeVisibility, hrad::TbbExecutor>
         s(scene.faces(), scene.materials(), vis, oracle);
     const hrad::SolveResult r = s.solve();
     const auto& c = s.counts();

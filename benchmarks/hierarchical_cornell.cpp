@@ -29,12 +29,12 @@ struct Row {
   hrad::Statistics stats;
 };
 
-Row run(const hrad::Scene& scene, const hrad::Visibility& vis, double eps, int threads,
+Row run(const hrad::Scene& scene, const hrad::EmbreeVisibility& vis, double eps, int threads,
         const std::string& label) {
   hrad::BFOracle oracle;
   oracle.eps = eps;
   hrad::HierarchicalSolver<hrad::DefaultTraits, hrad::BFOracle, hrad::PointPolygonEstimator,
-                           hrad::Visibility, hrad::TbbExecutor>
+                           hrad::EmbreeVisibility, hrad::TbbExecutor>
       solver(scene.faces(), scene.materials(), vis, oracle, {}, {}, hrad::TbbExecutor(threads));
   const hrad::SolveResult r = solver.solve();
   return {label, threads, eps, hrad::statistics_of(solver, r)};
@@ -51,7 +51,7 @@ int main(int argc, char** argv) {
   std::printf("machine: %d hardware threads; Cornell box, BF-oracle, point-to-polygon, Embree\n", cores);
 
   const hrad::Scene scene = hrad::cornell_box();
-  const hrad::Visibility vis(scene.faces());
+  const hrad::EmbreeVisibility vis(scene.faces());
   run(scene, vis, 2e-5, cores, "warm-up");  // first touches: TBB's threads, page faults
 
   std::vector<Row> rows;

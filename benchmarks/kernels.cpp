@@ -21,8 +21,8 @@ const hrad::Scene& cornell() {
   static const hrad::Scene scene = hrad::cornell_box();
   return scene;
 }
-const hrad::Visibility& cornell_vis() {
-  static const hrad::Visibility vis(cornell().faces());
+const hrad::EmbreeVisibility& cornell_vis() {
+  static const hrad::EmbreeVisibility vis(cornell().faces());
   return vis;
 }
 
@@ -82,7 +82,7 @@ BENCHMARK(BM_HemicubeRow)->Args({500, 128})->Args({2000, 128})->Args({2000, 64})
 // manual time (the linking and refinement around it are not counted).
 void BM_GatherPushPull(benchmark::State& state) {
   using Solver = hrad::HierarchicalSolver<hrad::DefaultTraits, hrad::BFOracle,
-                                          hrad::PointPolygonEstimator, hrad::Visibility,
+                                          hrad::PointPolygonEstimator, hrad::EmbreeVisibility,
                                           hrad::SerialExecutor>;
   std::size_t links = 0;
   for (auto _ : state) {

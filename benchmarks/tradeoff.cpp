@@ -3,7 +3,7 @@
 //
 //   bench_tradeoff [--quick] [--out DIR] [--scenes a,b,c]
 //
-// For each scene (the Cornell box, a furnished room, an open yard: bench_scenes.hpp):
+// For each scene (the Cornell box, a furnished room, an open yard: tests/support/scenes.hpp):
 // 1. the reference: B at area-stratified surface points and at the scene camera's pixel centres,
 //    by random walks with a standard error each (cached in DIR, keyed by the scene and the mode);
 // 2. runs, each in a process of its own (so that its peak memory is its own): the hierarchical
@@ -46,7 +46,7 @@
 #include <hrad/embree.hpp>
 #include <hrad/openmesh.hpp>
 
-#include "bench_scenes.hpp"
+#include "../tests/support/scenes.hpp"
 
 namespace fs = std::filesystem;
 using clock_type = std::chrono::steady_clock;
@@ -133,7 +133,7 @@ bool load_reference(Reference& r, const fs::path& path) {
 
 // Radiance B/π through each pixel centre of the scene camera: `shade(face, point, front)`.
 template <class Shade>
-std::vector<glm::dvec3> pixel_values(const hrad::Visibility& vis, const hrad::Scene& scene,
+std::vector<glm::dvec3> pixel_values(const hrad::EmbreeVisibility& vis, const hrad::Scene& scene,
                                      int width, const Shade& shade) {
   hrad::RenderOptions ro;
   ro.width = width;
@@ -147,7 +147,7 @@ std::vector<glm::dvec3> pixel_values(const hrad::Visibility& vis, const hrad::Sc
 }
 
 Reference make_reference(const hrad::Scene& scene, const Mode& m) {
-  const hrad::Visibility vis(scene.faces());
+  const hrad::EmbreeVisibility vis(scene.faces());
   hrad::PathReferenceOptions po;
   po.paths = m.paths();
   const hrad::PathReference ref(vis, scene.faces(), scene.materials(), po);
@@ -275,7 +275,7 @@ Row from_csv(const std::string& line) {
 // The errors of a forest's solution (any solver's), smooth and constant, against the reference.
 // `enclosed`: the forest's Enclosure::leaf_enclosure (its geometry's, whatever its radiosities).
 template <class Forest>
-void measure(Row& row, const hrad::Scene& scene, const hrad::Visibility& vis, const Forest& forest,
+void measure(Row& row, const hrad::Scene& scene, const hrad::EmbreeVisibility& vis, const Forest& forest,
              const Reference& ref, const hrad::Enclosure& enclosure,
              std::span<const hrad::LeafEnclosure> enclosed) {
   const hrad::VertexRadiosity<> smooth(forest, scene.faces(), {}, enclosed);
@@ -313,7 +313,7 @@ int run_one(const std::string& scene_name, const std::string& method, double a, 
     std::fprintf(stderr, "no reference for %s in %s\n", scene_name.c_str(), dir.c_str());
     return 1;
   }
-  const hrad::Visibility vis(scene.faces());
+  const hrad::EmbreeVisibility vis(scene.faces());
   const hrad::Enclosure enclosure(vis, scene.faces(), scene.materials());
   Row row;
   row.scene = scene_name;
@@ -333,7 +333,7 @@ int run_one(const std::string& scene_name, const std::string& method, double a, 
     oracle.min_area = b;
     const auto t = clock_type::now();
     hrad::HierarchicalSolver<hrad::DefaultTraits, decltype(oracle), hrad::PointPolygonEstimator,
-                             hrad::Visibility, hrad::TbbExecutor>
+                             hrad::EmbreeVisibility, hrad::TbbExecutor>
         solver(scene.faces(), scene.materials(), vis, oracle);
     const hrad::SolveResult r = solver.solve();
     row.time = seconds_since(t);

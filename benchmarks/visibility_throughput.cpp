@@ -1,6 +1,6 @@
-// bench_visibility: how many point-to-point visibility queries per second hrad::Visibility answers
+// bench_visibility: how many point-to-point visibility queries per second hrad::EmbreeVisibility answers
 // on the Cornell box, single-threaded and on all cores, against a bare loop of rtcOccluded1 over
-// the very same rays, and what Visibility::fraction costs per pair of faces at 16 and 64 samples.
+// the very same rays, and what EmbreeVisibility::fraction costs per pair of faces at 16 and 64 samples.
 //
 //   bench_visibility [--rays N] [--out FILE]
 //     --rays N   point pairs to trace (default 2,000,000)
@@ -8,7 +8,7 @@
 //                build directory, HRAD_BENCH_RESULTS_DIR)
 //
 // The pairs are uniform by area over all of the box's surfaces (seeded, so every run traces the
-// same rays). The bare loop builds each RTCRay by hand with the offsets Visibility uses
+// same rays). The bare loop builds each RTCRay by hand with the offsets EmbreeVisibility uses
 // (org p, dir q − p, t in [ε/|q−p|, 1 − ε/|q−p|]) and a plain intersection context, so the ratio of
 // the two is what the wrapper costs: its endpoint-plane filter, its symmetric ordering of p and q,
 // the call. Each figure is the best of three runs, which keeps a concurrent build's noise out of
@@ -117,7 +117,7 @@ int main(int argc, char** argv) {
   const hrad::Scene scene = hrad::cornell_box();
   const auto faces = scene.faces();
   const auto t_build0 = std::chrono::steady_clock::now();
-  const hrad::Visibility vis(faces);
+  const hrad::EmbreeVisibility vis(faces);
   const double build_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t_build0).count();
   std::cout << "scene: " << faces.size() << " faces, " << vis.triangle_count()
@@ -140,7 +140,7 @@ int main(int argc, char** argv) {
   std::vector<glm::vec3> ps(n_rays), qs(n_rays);
   for (std::uint64_t i = 0; i < n_rays; ++i) {
     glm::vec3 p = random_point(), q = random_point();
-    // Visibility orders each pair this way for symmetry; doing it here too gives the bare loop
+    // EmbreeVisibility orders each pair this way for symmetry; doing it here too gives the bare loop
     // the very same rays.
     if (std::tie(q.x, q.y, q.z) < std::tie(p.x, p.y, p.z)) std::swap(p, q);
     ps[i] = p;
@@ -204,8 +204,8 @@ int main(int argc, char** argv) {
   for (std::uint64_t i = 0; i < n_rays; ++i) differ += wrapper(i, i + 1) != bare(i, i + 1);
 
   std::vector<Row> rows = {
-      {"(a) Visibility::visible", 1, n_rays, n_rays, ta, ta / tc},
-      {"(b) Visibility::visible, parallel_for", threads, n_rays, n_rays, tb, tb / td},
+      {"(a) EmbreeVisibility::visible", 1, n_rays, n_rays, ta, ta / tc},
+      {"(b) EmbreeVisibility::visible, parallel_for", threads, n_rays, n_rays, tb, tb / td},
       {"(c) bare rtcOccluded1", 1, n_rays, n_rays, tc, 0.0},
       {"(d) bare rtcOccluded1, parallel_for", threads, n_rays, n_rays, td, 0.0},
   };
@@ -237,7 +237,7 @@ int main(int argc, char** argv) {
                           rays += run(r.begin(), r.end());
                         });
     });
-    const std::string name = "(e) Visibility::fraction, " + std::to_string(samples) + " samples";
+    const std::string name = "(e) EmbreeVisibility::fraction, " + std::to_string(samples) + " samples";
     rows.push_back({name, 1, calls, r1, t1, 0.0});
     rows.push_back({name + ", parallel_for", threads, calls, rays.load(), tn, 0.0});
   }

@@ -9,12 +9,12 @@
 
 int main() {
   const hrad::Scene scene = hrad::cornell_box();
-  const hrad::Visibility visibility(scene.faces());
+  const hrad::EmbreeVisibility visibility(scene.faces());
 
   // Policies: RGB colour, the energy-weighted oracle, the exact point-to-polygon factor, Embree
   // visibility, TBB threads. Each has a default; these are spelled out to show where they go.
   using Solver = hrad::HierarchicalSolver<hrad::DefaultTraits, hrad::BFOracle,
-                                          hrad::PointPolygonEstimator, hrad::Visibility,
+                                          hrad::PointPolygonEstimator, hrad::EmbreeVisibility,
                                           hrad::TbbExecutor>;
   hrad::BFOracle oracle;  // eps 1e-5 of the emitted power per link, min area 1e-5 of the scene's
   Solver solver(scene.faces(), scene.materials(), visibility, oracle);

@@ -26,10 +26,10 @@ struct SharpShadowOracle {
 
 int main() {
   const hrad::Scene scene = hrad::cornell_box();
-  const hrad::Visibility vis(scene.faces());
+  const hrad::EmbreeVisibility vis(scene.faces());
   auto solve = [&](auto oracle, const char* name) {
     hrad::HierarchicalSolver<hrad::DefaultTraits, decltype(oracle), hrad::PointPolygonEstimator,
-                             hrad::Visibility, hrad::TbbExecutor>
+                             hrad::EmbreeVisibility, hrad::TbbExecutor>
         s(scene.faces(), scene.materials(), vis, oracle);
     const hrad::SolveResult r = s.solve();
     std::size_t partial = 0;

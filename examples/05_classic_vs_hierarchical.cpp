@@ -33,11 +33,11 @@ double seconds(std::chrono::steady_clock::time_point t) {
 
 int main() {
   const hrad::Scene scene = hrad::cornell_box();
-  const hrad::Visibility vis(scene.faces());
+  const hrad::EmbreeVisibility vis(scene.faces());
 
   auto t0 = std::chrono::steady_clock::now();
   hrad::HierarchicalSolver<hrad::DefaultTraits, hrad::BFOracle, hrad::PointPolygonEstimator,
-                           hrad::Visibility, hrad::TbbExecutor>
+                           hrad::EmbreeVisibility, hrad::TbbExecutor>
       hierarchical(scene.faces(), scene.materials(), vis);
   const hrad::SolveResult rh = hierarchical.solve();
   const double th = seconds(t0);

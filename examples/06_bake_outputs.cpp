@@ -21,12 +21,12 @@ int main(int argc, char** argv) {
     const std::filesystem::path out = argc > 2 ? argv[2] : "baked";
     std::filesystem::create_directories(out);
     const hrad::Scene scene = hrad::load_gltf(scene_path);
-    const hrad::Visibility visibility(scene.faces());
+    const hrad::EmbreeVisibility visibility(scene.faces());
 
     hrad::BFOracle oracle;
     oracle.eps = 2e-6;  // finer than the default: the penumbra beside the box is what we bake
     hrad::HierarchicalSolver<hrad::DefaultTraits, hrad::BFOracle, hrad::PointPolygonEstimator,
-                             hrad::Visibility, hrad::TbbExecutor>
+                             hrad::EmbreeVisibility, hrad::TbbExecutor>
         solver(scene.faces(), scene.materials(), visibility, oracle);
     const hrad::SolveResult result = solver.solve();
     const auto& forest = solver.forest();

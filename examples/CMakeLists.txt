@@ -52,7 +52,7 @@ if(HRAD_WITH_IO AND HRAD_WITH_EMBREE)
     PASS_REGULAR_EXPRESSION "converged.*baked.glb: [0-9]+ triangles.*2 lightmaps listed")
 endif()
 
-# The command line, `hrad solve SCENE ...` (DESIGN.md).
+# The command line, `hrad solve SCENE ...` (docs/design.md).
 if(HRAD_WITH_IO AND HRAD_WITH_EMBREE)
   find_package(CLI11 2 CONFIG REQUIRED)
   add_executable(hrad_cli hrad.cpp)

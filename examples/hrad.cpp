@@ -1,4 +1,4 @@
-// hrad: the command line (DESIGN.md, "The command line").
+// hrad: the command line (docs/design.md, "The command line").
 //
 //   hrad solve SCENE [options]    SCENE: a .gltf/.glb file, or `cornell` for the built-in box
 //
@@ -157,7 +157,7 @@ struct OutputTimes {
 // The picture, the glTF export and the lightmaps, from any reconstruction of the forest
 // (hrad::Reconstruction: smooth or constant).
 template <class Forest, hrad::Reconstruction<hrad::Rgb> Rec>
-void write_outputs(const Options& o, const hrad::Scene& scene, const hrad::Visibility& vis,
+void write_outputs(const Options& o, const hrad::Scene& scene, const hrad::EmbreeVisibility& vis,
                    const Forest& forest, const hrad::Enclosure& enclosure,
                    std::span<const hrad::LeafEnclosure> enclosed, const Rec& rec,
                    OutputTimes& times) {
@@ -218,7 +218,7 @@ void write_outputs(const Options& o, const hrad::Scene& scene, const hrad::Visib
 
 // Writes the outputs, the statistics and the summary: the same for every method.
 template <class Solver>
-int finish(const Options& o, const hrad::Scene& scene, const hrad::Visibility& vis,
+int finish(const Options& o, const hrad::Scene& scene, const hrad::EmbreeVisibility& vis,
            const Solver& solver, const hrad::SolveResult& result, double load_time,
            double solve_total, std::map<std::string, std::string> options) {
   OutputTimes times;
@@ -313,9 +313,9 @@ int run_hierarchical(const Options& o, const hrad::Scene& scene, double load_tim
   ho.max_iterations = o.max_iterations;
   ho.visibility_samples = o.visibility_samples;
 
-  const hrad::Visibility vis(scene.faces());
+  const hrad::EmbreeVisibility vis(scene.faces());
   hrad::HierarchicalSolver<hrad::DefaultTraits, Oracle, hrad::PointPolygonEstimator,
-                           hrad::Visibility, hrad::TbbExecutor>
+                           hrad::EmbreeVisibility, hrad::TbbExecutor>
       solver(scene.faces(), scene.materials(), vis, oracle, ho, {}, hrad::TbbExecutor(o.threads));
   Progress bar(o.quiet);
   const hrad::SolveResult result = solver.solve([&](const hrad::SolveProgress& p) { return bar(p); });
@@ -330,7 +330,7 @@ int run_hierarchical(const Options& o, const hrad::Scene& scene, double load_tim
 
 int run_classic(const Options& o, const hrad::Scene& scene, double load_time) {
   const auto t_start = clock_type::now();
-  const hrad::Visibility vis(scene.faces());  // for the picture
+  const hrad::EmbreeVisibility vis(scene.faces());  // for the picture
   const std::map<std::string, std::string> options = {
       {"elements", std::to_string(o.elements)},
       {"hemicube", std::to_string(o.hemicube)},

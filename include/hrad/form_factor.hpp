@@ -2,7 +2,6 @@
 #pragma once
 
 #include "hrad/form_factor/area_quadrature.hpp"
-#include "hrad/form_factor/clip_polygon_to_halfspace.hpp"
 #include "hrad/form_factor/gauss_legendre.hpp"
 #include "hrad/form_factor/point_disk.hpp"
 #include "hrad/form_factor/point_polygon.hpp"

@@ -5,6 +5,5 @@
 #include "hrad/hierarchical/estimator.hpp"
 #include "hrad/hierarchical/link.hpp"
 #include "hrad/hierarchical/oracle.hpp"
-#include "hrad/hierarchical/patch_forest.hpp"
 #include "hrad/hierarchical/solver.hpp"
 #include "hrad/hierarchical/statistics.hpp"

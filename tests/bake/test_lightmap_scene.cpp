@@ -68,7 +68,7 @@ hrad::Scene wall_on_floor() {
 
 // The floor's exact radiosity at p: ρ·E·F(p → lamp)·V by a 24 × 24 midpoint sum over the lamp with
 // a shadow ray to each point.
-double exact_floor(const hrad::Visibility& vis, const glm::vec3& p) {
+double exact_floor(const hrad::EmbreeVisibility& vis, const glm::vec3& p) {
   const int n = 24;
   double f = 0.0;
   const double da = 0.16 / (n * n);
@@ -105,9 +105,9 @@ Footprint footprint(int x, int y) {
 TEST_CASE("Lightmaps on a wall standing on a floor: no light or shadow leaks, padded borders",
           "[bake][leak]") {
   const hrad::Scene scene = wall_on_floor();
-  const hrad::Visibility vis(scene.faces());
+  const hrad::EmbreeVisibility vis(scene.faces());
   hrad::HierarchicalSolver<hrad::DefaultTraits, hrad::BFOracle, hrad::PointPolygonEstimator,
-                           hrad::Visibility>
+                           hrad::EmbreeVisibility>
       solver(scene.faces(), scene.materials(), vis, hrad::BFOracle{2e-6});
   REQUIRE(solver.solve().status == hrad::SolveStatus::converged);
   const auto& forest = solver.forest();

@@ -1,5 +1,5 @@
 // What the tests of hrad/classic share: grey materials and the unit box of
-// ../shared/data/analytic_radiosity.md as InputFaces (core only, no SceneBuilder).
+// docs/reference/analytic_radiosity.md as InputFaces (core only, no SceneBuilder).
 #pragma once
 
 #include <array>

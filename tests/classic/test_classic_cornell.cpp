@@ -39,11 +39,11 @@ std::vector<glm::dvec3> surface_means(const Forest& f, const hrad::Scene& scene)
 TEST_CASE("Cornell box: classic gathering at a fine mesh agrees with hierarchical at a small eps",
           "[classic][cornell]") {
   const hrad::Scene scene = hrad::cornell_box();
-  const hrad::Visibility vis(scene.faces());
+  const hrad::EmbreeVisibility vis(scene.faces());
   hrad::BFOracle oracle;
   oracle.eps = 1e-6;
   hrad::HierarchicalSolver<hrad::DefaultTraits, hrad::BFOracle, hrad::PointPolygonEstimator,
-                           hrad::Visibility, hrad::TbbExecutor>
+                           hrad::EmbreeVisibility, hrad::TbbExecutor>
       h(scene.faces(), scene.materials(), vis, oracle, {}, {}, hrad::TbbExecutor(2));
   REQUIRE(h.solve().status == hrad::SolveStatus::converged);
   hrad::GatheringOptions o;
@@ -115,7 +115,7 @@ TEST_CASE("Hemisphere form factors by rays: rows of a closed box sum to 1, the f
   const std::vector<hrad::InputFace> faces = classic_test::box({0, 0, 0, 0, 0, 0});
   const float rho = 0.9f;
   const std::vector<hrad::Material> m = {classic_test::grey(rho, 1.0f)};
-  const hrad::Visibility vis(faces);
+  const hrad::EmbreeVisibility vis(faces);
   const hrad::HemisphereFactors rays(vis, faces, 4096);
   hrad::GatheringOptions o;
   o.elements = 96;

@@ -1,5 +1,5 @@
 // Tests of the classic solvers (classic/gathering.hpp, classic/progressive.hpp) against
-// ../shared/data/analytic_radiosity.md: the furnace (case 1), the two opposed squares (case 4) and
+// docs/reference/analytic_radiosity.md: the furnace (case 1), the two opposed squares (case 4) and
 // the 6-patch cube (case 5), progressive refinement against gathering, a lighting change that
 // keeps the form factors, and the memory limit. The scenes are built from InputFaces (core only).
 #include <algorithm>
@@ -35,7 +35,7 @@ TEST_CASE("Uniform meshing: about N elements of about the same size", "[classic]
 TEST_CASE("Classic furnace: B = E / (1 - rho sum F), the hemicube's row sums its delta sum",
           "[classic][gathering][furnace]") {
   // In a closed box every hemicube pixel sees an element, so each row of F sums to the
-  // hemicube's delta sum s exactly (view_factors.md: 1.000054 at 100 pixels per face) and the
+  // hemicube's delta sum s exactly (docs/reference/view_factors.md: 1.000054 at 100 pixels per face) and the
   // furnace gives B = E / (1 - ρ s) on every element, by Gauss-Seidel and by Jacobi.
   const auto faces = box({0, 0, 0, 0, 0, 0});
   for (const float rho : {0.5f, 0.9f}) {

@@ -1,4 +1,4 @@
-// Tests of the hemicube (classic/hemicube.hpp) against ../shared/data/view_factors.md: the sum of
+// Tests of the hemicube (classic/hemicube.hpp) against docs/reference/view_factors.md: the sum of
 // the delta form factors, the closed forms B-3 and the perpendicular element, and Lambert's
 // point-to-polygon factor (form_factor/point_polygon.hpp, itself tested against Howell) for
 // occlusion, straddling and a closed box.
@@ -30,7 +30,7 @@ double single(const hrad::Hemicube& h, glm::dvec3 x, glm::dvec3 n, const hrad::H
 
 TEST_CASE("Hemicube: the delta form factors sum to 1 as the resolution grows",
           "[classic][hemicube]") {
-  // view_factors.md: 1.00546 at 10 x 10 pixels per full face, 1.000054 at 100, 1.000003 at 400.
+  // docs/reference/view_factors.md: 1.00546 at 10 x 10 pixels per full face, 1.000054 at 100, 1.000003 at 400.
   const struct {
     int r;
     double sum;

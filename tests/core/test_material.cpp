@@ -1,4 +1,4 @@
-// Material validation and the radiometric convention E = π·L_e (DESIGN.md).
+// Material validation and the radiometric convention E = π·L_e (docs/design.md).
 #include <catch2/catch.hpp>
 
 #include <limits>

@@ -2,7 +2,7 @@
 // floor. Under a closed box (its bottom coplanar with the floor) and under a box without a bottom:
 // enclosed; beside them, on the top of a box, in the corners of a closed room whose walls face
 // inwards, under a table top and under a wide double-sided plank: not. The same answers with the scene scaled by 1e-4 and 1e4 and moved 1e4 sizes away
-// (the rays start at the Visibility's relative offset). And leaf_enclosure measures the open
+// (the rays start at the EmbreeVisibility's relative offset). And leaf_enclosure measures the open
 // fraction of a leaf that a box's edge crosses.
 #include <cstdint>
 #include <string>
@@ -13,7 +13,7 @@
 
 #include "hrad/embree/enclosure.hpp"
 #include "hrad/embree/visibility.hpp"
-#include "hrad/hierarchical/patch_forest.hpp"
+#include "hrad/core/patch_forest.hpp"
 
 namespace {
 
@@ -83,7 +83,7 @@ TEST_CASE("Enclosure: under boxes standing on a floor, and nowhere else", "[encl
         std::tuple{1e4f, glm::vec3(0.0f), "x 1e4"},
         std::tuple{1.0f, glm::vec3(5e4f, -3e4f, 2e4f), "moved 1e4 sizes"}}) {
     const Scene sc = make_scene(s, t);
-    const hrad::Visibility vis(sc.faces);
+    const hrad::EmbreeVisibility vis(sc.faces);
     const hrad::Enclosure enclosure(vis, sc.faces, sc.materials);
     for (const Probe& pr : probes) {
       INFO(name << ": " << pr.what << " (ray offset " << vis.ray_offset() / s << " of the unit)");
@@ -102,7 +102,7 @@ TEST_CASE("Enclosure: under boxes standing on a floor, and nowhere else", "[encl
 
 TEST_CASE("Enclosure: leaf_enclosure measures what a box's edge leaves open", "[enclosure]") {
   const Scene sc = make_scene(1.0f, glm::vec3(0.0f));
-  const hrad::Visibility vis(sc.faces);
+  const hrad::EmbreeVisibility vis(sc.faces);
   hrad::PatchForest<> forest(sc.faces, sc.materials);
   // The room's floor, cut to 1 m squares: the square [1, 2] × [1, 2] is half under the closed box.
   std::uint32_t floor_root = 0;

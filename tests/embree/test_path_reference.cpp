@@ -1,5 +1,5 @@
 // The Monte Carlo reference (embree/path_reference.hpp) against closed forms of the continuous
-// radiosity problem (../shared/data/analytic_radiosity.md, view_factors.md), each within a few of
+// radiosity problem (docs/reference/analytic_radiosity.md, docs/reference/view_factors.md), each within a few of
 // its own standard errors:
 // - the furnace: a closed box, uniform ρ and E, B = E / (1 − ρ) at every point;
 // - direct light: a unit square emitting E over a parallel unit square of reflectance ρ at
@@ -49,7 +49,7 @@ TEST_CASE("Path reference: the furnace gives E / (1 − rho) within its error ba
   for (const float rho : {0.0f, 0.5f, 0.9f}) {
     const std::vector<hrad::Material> mats = {{"furnace", glm::vec3(rho), glm::vec3(1.0f / std::numbers::pi_v<float>), false}};
     const auto faces = closed_box(0);
-    const hrad::Visibility vis(faces);
+    const hrad::EmbreeVisibility vis(faces);
     hrad::PathReferenceOptions o;
     o.paths = 4096;
     const hrad::PathReference ref(vis, faces, mats, o);
@@ -81,7 +81,7 @@ TEST_CASE("Path reference: direct light from a square matches Howell's point-to-
       hrad::make_input_face({{0, 0, 0}, {0, 0, 1}, {1, 0, 1}, {1, 0, 0}}, 1)};
   REQUIRE(faces[0].normal.y < -0.99f);
   REQUIRE(faces[1].normal.y > 0.99f);
-  const hrad::Visibility vis(faces);
+  const hrad::EmbreeVisibility vis(faces);
   hrad::PathReferenceOptions o;
   o.paths = 16384;
   const hrad::PathReference ref(vis, faces, mats, o);
@@ -114,7 +114,7 @@ TEST_CASE("Path reference: a double-sided lamp lights both ways; one bounce is t
       hrad::make_input_face({{0, 0, 0}, {0, 0, 1}, {1, 0, 1}, {1, 0, 0}}, 1),
       hrad::make_input_face({{0, 2, 0}, {1, 2, 0}, {1, 2, 1}, {0, 2, 1}}, 1)};
   REQUIRE(faces[2].normal.y < -0.99f);
-  const hrad::Visibility vis(faces);
+  const hrad::EmbreeVisibility vis(faces);
   for (const int bounces : {100000, 1}) {
     hrad::PathReferenceOptions o;
     o.paths = 16384;
@@ -172,7 +172,7 @@ TEST_CASE("Path reference: the sphere with an emitting cap", "[reference]") {
   const std::vector<hrad::Material> mats = {
       {"cap", glm::vec3(float(rho)), glm::vec3(1.0f / std::numbers::pi_v<float>), false},
       {"rest", glm::vec3(float(rho)), glm::vec3(0.0f), false}};
-  const hrad::Visibility vis(faces);
+  const hrad::EmbreeVisibility vis(faces);
   hrad::PathReferenceOptions o;
   o.paths = 8192;
   const hrad::PathReference ref(vis, faces, mats, o);

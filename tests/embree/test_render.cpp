@@ -111,7 +111,7 @@ bool contains(const std::vector<std::uint32_t>& v, std::uint32_t x) {
 TEST_CASE("render: the Cornell box from its official camera, against brute force", "[render]") {
   const hrad::Scene scene = hrad::cornell_box();
   const auto faces = scene.faces();
-  const hrad::Visibility vis(faces);
+  const hrad::EmbreeVisibility vis(faces);
   const hrad::Camera& cam = scene.cameras()[0];
   const CornellFaces roles = cornell_roles(scene);
   REQUIRE(roles.red.size() == 2);  // the non-planar red wall is two triangles
@@ -264,7 +264,7 @@ TEST_CASE("render: a square's pixel count is its projected area", "[render]") {
 
   for (bool away : {false, true}) {
     const std::vector<hrad::InputFace> faces{rect_at(x0, x1, y0, y1, z, away)};
-    const hrad::Visibility vis(faces);
+    const hrad::EmbreeVisibility vis(faces);
     const auto shade = [](std::uint32_t, vec3 p, bool front) {
       return vec3(1.0f, front ? 1.0f : 0.0f, p.z);
     };
@@ -334,7 +334,7 @@ TEST_CASE("render: supersampling averages a pixel that an edge crosses", "[rende
   auto world_x = [&](double u) { return -(2.0 * u - 1.0) * th; };  // at depth 1
   const std::vector<hrad::InputFace> faces{
       rect_at(world_x(0.725), world_x(0.265), -0.3, 0.3, 1.0)};
-  const hrad::Visibility vis(faces);
+  const hrad::EmbreeVisibility vis(faces);
   const hrad::Camera cam = forward_camera(th);
   const auto one = [](std::uint32_t, vec3, bool) { return vec3(1.0f); };
   hrad::RenderOptions opt;
@@ -378,7 +378,7 @@ TEST_CASE("render: supersampling averages a pixel that an edge crosses", "[rende
 TEST_CASE("render: the same image for 1 and 2 threads; the seed picks the jitter", "[render]") {
   const hrad::Scene scene = hrad::cornell_box();
   const auto faces = scene.faces();
-  const hrad::Visibility vis(faces);
+  const hrad::EmbreeVisibility vis(faces);
   // A value that depends on the exact hit point, so any difference in the rays would show.
   const auto shade = [](std::uint32_t face, vec3 p, bool) {
     return vec3(p.x, p.y, p.z) + vec3(float(face));
@@ -409,7 +409,7 @@ TEST_CASE("render: the same image for 1 and 2 threads; the seed picks the jitter
 
 TEST_CASE("render: progress, cancellation, the default height and bad cameras", "[render]") {
   const std::vector<hrad::InputFace> faces{rect_at(-1, 1, -1, 1, 3.0)};
-  const hrad::Visibility vis(faces);
+  const hrad::EmbreeVisibility vis(faces);
   hrad::Camera cam = forward_camera(0.5);
   cam.aspect = 2.0f;
   const auto shade = [](std::uint32_t, vec3, bool) { return vec3(1.0f); };

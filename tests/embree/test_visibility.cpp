@@ -1,4 +1,4 @@
-// Tests of hrad/embree (Device, RegionSampler, Visibility) and of the RNG they use
+// Tests of hrad/embree (Device, RegionSampler, EmbreeVisibility) and of the RNG they use
 // (hrad/core/random.hpp). Every check compares with a number found independently: a closed form,
 // a brute-force segment test in double, or the same query on a transformed scene.
 #include <algorithm>
@@ -145,7 +145,7 @@ struct SeedStats {
   double mean_error = 0.0, rms = 0.0, max_abs = 0.0;
 };
 
-SeedStats fraction_stats(const hrad::Visibility& vis, const hrad::InputFace& a,
+SeedStats fraction_stats(const hrad::EmbreeVisibility& vis, const hrad::InputFace& a,
                          const hrad::InputFace& b, int n, int seeds, double exact) {
   SeedStats s;
   for (int k = 0; k < seeds; ++k) {
@@ -169,7 +169,7 @@ TEST_CASE("fraction: two parallel squares and a blocker converge to 7/8", "[frac
   // uniform on [0, 1]: P(px + qx < 1/2) = (1/2)²/2, so the exact fraction is 1 − 1/8 = 0.875.
   const double exact = 0.875;
   const auto faces = squares_scene(Blocker::partial);
-  const hrad::Visibility vis(faces);
+  const hrad::EmbreeVisibility vis(faces);
   const int seeds = 256;
   // Variance of one pair: p(1−p) = 0.109. A Latin hypercube never does worse than n/(n−1) times
   // independent pairs (Owen 1997; asserted here for our pairing of 2-D strata), and asymptotically
@@ -229,7 +229,7 @@ TEST_CASE("fraction: triangles and trapezoids match their closed forms", "[fract
   for (const Case& c : cases) {
     std::vector<hrad::InputFace> faces = {c.a, c.b,
                                           make_face(Rect{{-1, -2, 1}, {1.25, 0, 0}, {0, 5, 0}})};
-    const hrad::Visibility vis(faces);
+    const hrad::EmbreeVisibility vis(faces);
     const int n = 1024, seeds = 64;
     const SeedStats s = fraction_stats(vis, faces[0], faces[1], n, seeds, c.exact);
     const double independent = std::sqrt(c.exact * (1.0 - c.exact) / n);
@@ -244,7 +244,7 @@ TEST_CASE("fraction: triangles and trapezoids match their closed forms", "[fract
 TEST_CASE("fraction: no blocker gives exactly 1, a full blocker exactly 0", "[fraction]") {
   const auto open = squares_scene(Blocker::none);
   const auto closed = squares_scene(Blocker::full);
-  const hrad::Visibility vo(open), vc(closed);
+  const hrad::EmbreeVisibility vo(open), vc(closed);
   for (int n : {1, 7, 16, 64, 256}) {
     for (std::uint64_t seed = 0; seed < 8; ++seed) {
       const auto eo = vo.fraction(open[0], open[1], n, seed);
@@ -271,7 +271,7 @@ TEST_CASE("closed empty box: no self-shadowing, no leaks, at edges and grazing",
     for (bool filter : {true, false}) {
       hrad::VisibilityOptions opt;
       opt.ignore_endpoint_planes = filter;
-      const hrad::Visibility vis(faces, opt);
+      const hrad::EmbreeVisibility vis(faces, opt);
       std::mt19937_64 gen(11);
       std::uniform_real_distribution<double> u01(0.0, 1.0);
       std::uniform_int_distribution<int> wall(0, 5);
@@ -368,7 +368,7 @@ TEST_CASE("box with a closed inner cube agrees with a brute-force segment test",
   const ConvexSolid cube = ConvexSolid::box(clo, chi);
   for (const Transform& xf :
        {Transform{}, Transform{1.0, {1.0, 2.0, 3.0}, 0.7, dvec3(0.0), "rotated"}}) {
-    const hrad::Visibility vis(faces_of(rects, xf));
+    const hrad::EmbreeVisibility vis(faces_of(rects, xf));
     std::mt19937_64 gen(3);
     std::uniform_real_distribution<double> u01(0.0, 1.0);
     std::uniform_int_distribution<int> wall(0, 5);
@@ -471,7 +471,7 @@ TEST_CASE("touching surfaces: a thin wall standing on a floor", "[touching]") {
                          "floor -> behind (blocked)",     "floor -> floor same side (visible)"};
   for (const Transform& xf :
        {Transform{}, Transform{1.0, {1.0, 2.0, 3.0}, 0.7, dvec3(0.0), "rotated"}}) {
-    const hrad::Visibility vis(faces_of(sc.rects(), xf));
+    const hrad::EmbreeVisibility vis(faces_of(sc.rects(), xf));
     int wrong[6] = {};
     for (const Pair& pr : pairs) wrong[pr.kind] += vis.visible(xf(pr.p), xf(pr.q)) != pr.visible;
     for (int k = 0; k < 6; ++k) {
@@ -510,14 +510,14 @@ TEST_CASE("scale invariance: scaled by 1e-4 and 1e4, translated 1e4 sizes away",
       if (j == i) j = (i + 1) % 6;
       pairs.push_back({walls[i].at(u01(gen), u01(gen)), walls[j].at(u01(gen), u01(gen))});
     }
-    const hrad::Visibility base(faces_of(rects, {}));
+    const hrad::EmbreeVisibility base(faces_of(rects, {}));
     std::vector<bool> base_answer;
     for (const auto& [p, q] : pairs) base_answer.push_back(base.visible(vec3(p), vec3(q)));
     for (const Transform& xf :
          {Transform{1e-4, {0, 0, 1}, 0.0, dvec3(0.0), "scaled 1e-4"},
           Transform{1e4, {0, 0, 1}, 0.0, dvec3(0.0), "scaled 1e4"},
           Transform{1.0, {0, 0, 1}, 0.0, dvec3(far * size), "translated 1e4 sizes"}}) {
-      const hrad::Visibility vis(faces_of(rects, xf));
+      const hrad::EmbreeVisibility vis(faces_of(rects, xf));
       // Far from the origin a float is only good to about 1e4·size·FLT_EPSILON ≈ 1.2e-3 of the
       // size: pairs whose segment passes that close to the cube may change answer; others may not.
       const double margin = 4.0 * (xf.shift.x / size) * 1.2e-7 + 1e-6;
@@ -543,7 +543,7 @@ TEST_CASE("scale invariance: scaled by 1e-4 and 1e4, translated 1e4 sizes away",
     const auto pairs = wall_pairs(sc, 100);
     for (double s : {1e-4, 1.0, 1e4}) {
       const Transform xf{s, {0, 0, 1}, 0.0, dvec3(0.0), "scaled"};
-      const hrad::Visibility vis(faces_of(sc.rects(), xf));
+      const hrad::EmbreeVisibility vis(faces_of(sc.rects(), xf));
       int wrong = 0;
       for (const Pair& pr : pairs) wrong += vis.visible(xf(pr.p), xf(pr.q)) != pr.visible;
       INFO("scale " << s << ": " << wrong << " of " << pairs.size() << " wrong");
@@ -552,14 +552,14 @@ TEST_CASE("scale invariance: scaled by 1e-4 and 1e4, translated 1e4 sizes away",
   }
   SECTION("fraction() between the parallel squares") {
     const auto base_faces = squares_scene(Blocker::partial);
-    const hrad::Visibility base(base_faces);
+    const hrad::EmbreeVisibility base(base_faces);
     const double size = base.bounds().diagonal();
     for (const Transform& xf :
          {Transform{1e-4, {0, 0, 1}, 0.0, dvec3(0.0), "scaled 1e-4"},
           Transform{1e4, {0, 0, 1}, 0.0, dvec3(0.0), "scaled 1e4"},
           Transform{1.0, {0, 0, 1}, 0.0, dvec3(far * size), "translated 1e4 sizes"}}) {
       const auto faces = squares_scene(Blocker::partial, xf);
-      const hrad::Visibility vis(faces);
+      const hrad::EmbreeVisibility vis(faces);
       int differ = 0;
       std::uint32_t pairs_changed = 0;
       for (std::uint64_t seed = 0; seed < 32; ++seed) {
@@ -586,7 +586,7 @@ TEST_CASE("scale invariance: scaled by 1e-4 and 1e4, translated 1e4 sizes away",
 TEST_CASE("determinism: serial and parallel agree, seeds, symmetry", "[determinism]") {
   const hrad::Scene scene = hrad::cornell_box();
   const auto faces = scene.faces();
-  const hrad::Visibility vis(faces);
+  const hrad::EmbreeVisibility vis(faces);
   const std::size_t nf = faces.size();
   const int n = 64;
   std::vector<std::pair<std::uint32_t, std::uint32_t>> pairs;
@@ -667,7 +667,7 @@ TEST_CASE("Embree errors become hrad::Error", "[errors]") {
       CHECK(what.find("unknown readable property") != std::string::npos);
     }
     CHECK_NOTHROW(d.check("cleared after the throw"));
-    // A buffer allocation Embree refuses, as Visibility's build would meet it.
+    // A buffer allocation Embree refuses, as EmbreeVisibility's build would meet it.
     RTCGeometry g = rtcNewGeometry(d.get(), RTC_GEOMETRY_TYPE_TRIANGLE);
     void* buf = rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 12,
                                         std::size_t(1) << 60);
@@ -696,25 +696,25 @@ TEST_CASE("Embree errors become hrad::Error", "[errors]") {
     rtcReleaseScene(s);
     rtcReleaseGeometry(g);
   }
-  SECTION("a Visibility on a device with a pending error, and bad input") {
+  SECTION("an EmbreeVisibility on a device with a pending error, and bad input") {
     auto dev = std::make_shared<hrad::Device>();
     (void)rtcGetDeviceProperty(dev->get(), static_cast<RTCDeviceProperty>(12345));
     const auto faces = squares_scene(Blocker::none);
-    CHECK_THROWS_AS(hrad::Visibility(dev, faces), hrad::Error);
-    CHECK_NOTHROW(hrad::Visibility(dev, faces));  // the error was reported once and cleared
+    CHECK_THROWS_AS(hrad::EmbreeVisibility(dev, faces), hrad::Error);
+    CHECK_NOTHROW(hrad::EmbreeVisibility(dev, faces));  // the error was reported once and cleared
     auto bad = faces;
     bad[0].vertex[1].x = std::nanf("");
-    CHECK_THROWS_AS(hrad::Visibility(bad), hrad::InputError);
+    CHECK_THROWS_AS(hrad::EmbreeVisibility(bad), hrad::InputError);
     bad = faces;
     bad[0].vertex_count = 5;
-    CHECK_THROWS_AS(hrad::Visibility(bad), hrad::InputError);
+    CHECK_THROWS_AS(hrad::EmbreeVisibility(bad), hrad::InputError);
   }
 }
 
 TEST_CASE("Cornell box: the light, the back wall, the ceiling and the floor", "[cornell]") {
   const hrad::Scene scene = hrad::cornell_box();
   const auto faces = scene.faces();
-  const hrad::Visibility vis(faces);
+  const hrad::EmbreeVisibility vis(faces);
   auto surface_face = [&](const std::string& name) -> const hrad::InputFace& {
     for (const hrad::InputFace& f : faces)
       if (scene.surfaces()[f.surface].name == name) return f;

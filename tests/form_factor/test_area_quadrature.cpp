@@ -1,6 +1,6 @@
 // Tests of hrad/form_factor/gauss_legendre.hpp and area_quadrature.hpp: the rules against their
 // closed forms and error term, the area-to-area factor against Howell's C-11 and C-14
-// (view_factors.md), the cube's closure, reciprocity, and triangle and quad receivers.
+// (docs/reference/view_factors.md), the cube's closure, reciprocity, and triangle and quad receivers.
 
 #include "form_factor_test.hpp"  // first: it defines HRAD_CHECK_FAIL
 
@@ -25,7 +25,7 @@ namespace {
 using hrad_test::draw3;
 using hrad_test::kPi;
 
-// ---- closed forms, written from view_factors.md (independent of the library) -------------------
+// ---- closed forms, written from docs/reference/view_factors.md (independent of the library) -------------------
 
 // C-11: identical, parallel, directly opposed a x b rectangles at separation c.
 double c11_parallel(double a, double b, double c) {

@@ -1,4 +1,4 @@
-// Tests of hrad/form_factor/point_disk.hpp: exact for the coaxial disk (view_factors.md), the
+// Tests of hrad/form_factor/point_disk.hpp: exact for the coaxial disk (docs/reference/view_factors.md), the
 // point-to-point kernel far away, and its error against the exact point-to-polygon factor.
 #include "form_factor_test.hpp"  // first: it defines HRAD_CHECK_FAIL
 
@@ -23,7 +23,7 @@ using hrad_test::draw3;
 using hrad_test::kPi;
 
 
-// Element to a coaxial disk of radius a at distance h (view_factors.md).
+// Element to a coaxial disk of radius a at distance h (docs/reference/view_factors.md).
 double coaxial_disk(double a, double h) { return a * a / (a * a + h * h); }
 
 }  // namespace

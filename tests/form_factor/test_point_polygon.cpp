@@ -1,5 +1,5 @@
 // Tests of hrad/form_factor/point_polygon.hpp and clip_polygon_to_halfspace.hpp against the closed
-// forms of /work/shared/data/view_factors.md (Howell's catalogue), an independent area integral of
+// forms of docs/reference/view_factors.md (Howell's catalogue), an independent area integral of
 // the kernel, and closure inside a box.
 #include "form_factor_test.hpp"  // first: it defines HRAD_CHECK_FAIL
 
@@ -17,7 +17,7 @@
 #include <glm/geometric.hpp>
 #include <glm/vec3.hpp>
 
-#include "hrad/form_factor/clip_polygon_to_halfspace.hpp"
+#include "hrad/core/clip_polygon_to_halfspace.hpp"
 #include "hrad/form_factor/gauss_legendre.hpp"
 #include "hrad/form_factor/point_polygon.hpp"
 
@@ -26,7 +26,7 @@ namespace {
 using hrad_test::draw3;
 using hrad_test::kPi;
 
-// ---- closed forms, written from view_factors.md (independent of the library) -------------------
+// ---- closed forms, written from docs/reference/view_factors.md (independent of the library) -------------------
 
 // B-3: element parallel to an a x b rectangle at distance c, its normal through one corner.
 double b3_corner(double a, double b, double c) {

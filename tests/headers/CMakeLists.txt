@@ -74,6 +74,6 @@ if(HRAD_WITH_EMBREE AND CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
   add_test(NAME "headers: a solve built with -fno-exceptions -fno-rtti" COMMAND hrad_no_exceptions)
   add_test(NAME "headers: without exceptions, bad input goes to HRAD_ERROR_FAIL"
            COMMAND ${CMAKE_COMMAND} "-DCOMMAND=$<TARGET_FILE:hrad_no_exceptions>;bad"
-                   "-DEXPECT=engine log: hrad: Visibility: a vertex has a non-finite coordinate"
+                   "-DEXPECT=engine log: hrad: EmbreeVisibility: a vertex has a non-finite coordinate"
                    -P ${PROJECT_SOURCE_DIR}/tests/expect_failure.cmake)
 endif()

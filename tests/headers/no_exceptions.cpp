@@ -2,7 +2,7 @@
 // are set on this file by tests/headers/CMakeLists.txt). It solves a closed box of ρ = 0.5
 // emitting E = 1 on every wall with the hierarchical solver (Embree visibility, TBB threads) and
 // with classic gathering, and checks B = E / (1 − ρ) = 2 on every leaf and element (the furnace of
-// ../shared/data/analytic_radiosity.md). With the argument "bad" it gives Visibility a NaN vertex:
+// docs/reference/analytic_radiosity.md). With the argument "bad" it gives EmbreeVisibility a NaN vertex:
 // without exceptions that error goes to HRAD_ERROR_FAIL, defined here as an engine would (log,
 // then leave), so the test sees the message and exit code 3.
 #include <cmath>
@@ -52,16 +52,16 @@ int main(int argc, char** argv) {
   std::vector<hrad::InputFace> faces = box();
   if (argc > 1 && std::strcmp(argv[1], "bad") == 0) {
     faces[2].vertex[1].x = std::numeric_limits<float>::quiet_NaN();
-    const hrad::Visibility vis(faces);
+    const hrad::EmbreeVisibility vis(faces);
     std::printf("Visibility accepted a NaN vertex\n");
     return 1;
   }
   const std::vector<hrad::Material> materials = {
       {"white", glm::vec3(0.5f), glm::vec3(1.0f / 3.14159265f), false}};
   const double want = double(materials[0].emission().x) / (1.0 - 0.5);
-  const hrad::Visibility vis(faces);
+  const hrad::EmbreeVisibility vis(faces);
   hrad::HierarchicalSolver<hrad::DefaultTraits, hrad::BFOracle, hrad::PointPolygonEstimator,
-                           hrad::Visibility, hrad::TbbExecutor>
+                           hrad::EmbreeVisibility, hrad::TbbExecutor>
       h(faces, materials, vis, {}, {}, {}, hrad::TbbExecutor(2));
   const hrad::SolveResult rh = h.solve();
   double worst_h = 0.0;

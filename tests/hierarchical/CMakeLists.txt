@@ -1,5 +1,5 @@
 # tests of hrad/hierarchical: the hierarchical solver against the closed forms of
-# ../shared/data/analytic_radiosity.md, and on the Cornell box (Embree visibility) against a Monte
+# docs/reference/analytic_radiosity.md, and on the Cornell box (Embree visibility) against a Monte
 # Carlo energy count, a fine reference solution and itself across thread counts.
 hrad_add_test(test_hierarchical
   SOURCES test_closed_forms.cpp test_cornell.cpp test_extremes.cpp test_extremes_geometry.cpp

@@ -1,4 +1,4 @@
-// What the tests of hrad/hierarchical share: the scenes of ../shared/data/analytic_radiosity.md (a
+// What the tests of hrad/hierarchical share: the scenes of docs/reference/analytic_radiosity.md (a
 // box of six quads, two opposed squares), solver types, a user's oracle that makes a uniform mesh,
 // and the measurements the tests compare: per-leaf form-factor sums, leaves per surface, and a
 // check that a hierarchy is consistent (after a cancelled solve, say).
@@ -61,7 +61,7 @@ inline hrad::Scene box_scene(const std::vector<hrad::Material>& materials,
   return std::move(b).build("box");
 }
 
-/// Two directly opposed unit squares at distance 1 (analytic_radiosity.md, case 4): face 0 at z = 0
+/// Two directly opposed unit squares at distance 1 (docs/reference/analytic_radiosity.md, case 4): face 0 at z = 0
 /// facing +z with material `a`, face 1 at z = 1 facing -z with material `b`.
 inline hrad::Scene opposed_squares(const hrad::Material& a, const hrad::Material& b) {
   hrad::SceneBuilder sb("squares");
@@ -98,7 +98,7 @@ using FreeSolver = hrad::HierarchicalSolver<Traits, Oracle, Estimator, hrad::Uno
 template <class Oracle = hrad::BFOracle, class Exec = hrad::TbbExecutor,
           class Traits = hrad::DefaultTraits>
 using EmbreeSolver =
-    hrad::HierarchicalSolver<Traits, Oracle, hrad::PointPolygonEstimator, hrad::Visibility, Exec>;
+    hrad::HierarchicalSolver<Traits, Oracle, hrad::PointPolygonEstimator, hrad::EmbreeVisibility, Exec>;
 
 /// The leaves of a solver's forest, in for_each_leaf order.
 template <class Solver>
@@ -211,16 +211,16 @@ struct Escape {
 /// distribution of a Lambertian radiosity), their number proportional to its power A·B: about
 /// `rays_per_replica` in all, stratified over the directions (a jittered grid) and repeated in
 /// `replicas` independent replicas, whose spread gives the standard error. A ray escapes when
-/// Visibility::nearest_hit finds nothing on the open scene; it is lost into a back when the first
+/// EmbreeVisibility::nearest_hit finds nothing on the open scene; it is lost into a back when the first
 /// face it meets faces away from it and is one-sided (a double-sided face's back is a patch).
 /// `light`, when given, is a surface whose own escaping share is measured (light_fraction).
 template <class Solver>
-Escape monte_carlo_escape(const Solver& s, const hrad::Scene& scene, const hrad::Visibility& vis,
+Escape monte_carlo_escape(const Solver& s, const hrad::Scene& scene, const hrad::EmbreeVisibility& vis,
                           double rays_per_replica, int replicas,
                           std::uint32_t light = hrad::PatchNode::none) {
   const auto& forest = s.forest();
   const std::vector<std::uint32_t> leaves = leaves_of(s);
-  const hrad::TriangleSoup soup = hrad::triangulate(scene.faces());  // Visibility's primIDs
+  const hrad::TriangleSoup soup = hrad::triangulate(scene.faces());  // EmbreeVisibility's primIDs
   std::vector<double> weight(leaves.size());
   double total = 0.0;
   for (std::size_t k = 0; k < leaves.size(); ++k) {

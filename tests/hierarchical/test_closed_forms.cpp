@@ -1,5 +1,5 @@
 // Tests of the hierarchical solver against the closed forms of
-// ../shared/data/analytic_radiosity.md: the furnace (case 1), two opposed squares (case 4), the
+// docs/reference/analytic_radiosity.md: the furnace (case 1), two opposed squares (case 4), the
 // 6-patch cube (case 5), and the Jacobi iteration's own closed form (B after k iterations), which
 // also fixes the iteration counts and the iteration-limit status. Nothing occludes in these convex
 // scenes, so visibility is Unoccluded.
@@ -213,7 +213,7 @@ TEST_CASE("A closed box lit from its ceiling: per-leaf factor sums within the es
 
 TEST_CASE("Furnace: scaling the box changes the hierarchy and B no more than rounding",
           "[hierarchical][furnace]") {
-  // DESIGN.md, "Units": every threshold is relative. Children of one quad have equal areas up to
+  // docs/design.md, "Units": every threshold is relative. Children of one quad have equal areas up to
   // rounding, which must not decide which side of a link is split.
   auto solve = [](float scale, auto oracle) {
     const hrad::Scene scene =

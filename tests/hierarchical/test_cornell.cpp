@@ -29,8 +29,8 @@ const hrad::Scene& cornell() {
   static const hrad::Scene scene = hrad::cornell_box();
   return scene;
 }
-const hrad::Visibility& cornell_visibility() {
-  static const hrad::Visibility vis(cornell().faces());
+const hrad::EmbreeVisibility& cornell_visibility() {
+  static const hrad::EmbreeVisibility vis(cornell().faces());
   return vis;
 }
 std::uint32_t surface_index(const hrad::Scene& scene, const std::string& name) {

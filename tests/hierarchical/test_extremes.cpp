@@ -124,7 +124,7 @@ TEST_CASE("Extremes: emission from 1e-6 to 1e9 scales B linearly, with the same 
     const hrad::Scene scene = hrad::cornell_box();
     std::vector<hrad::Material> m(scene.materials().begin(), scene.materials().end());
     for (hrad::Material& x : m) x.emitted_radiance *= e;
-    const hrad::Visibility vis(scene.faces());
+    const hrad::EmbreeVisibility vis(scene.faces());
     EmbreeSolver<> s(scene.faces(), m, vis);
     const hrad::SolveResult r = s.solve();
     std::vector<glm::vec3> b;
@@ -202,7 +202,7 @@ TEST_CASE("Extremes: the Cornell box scaled by 1e-4 and 1e4 and moved far from t
   };
   auto solve = [&](std::span<const hrad::InputFace> base_faces, double s, const glm::dvec3& t) {
     const std::vector<hrad::InputFace> faces = moved(base_faces, s, t);
-    const hrad::Visibility vis(faces);
+    const hrad::EmbreeVisibility vis(faces);
     EmbreeSolver<> solver(faces, scene.materials(), vis);
     const hrad::SolveResult r = solver.solve();
     std::vector<glm::vec3> b;
@@ -286,7 +286,7 @@ TEST_CASE("Precision: float and double builds of one solve agree, and double rem
           "limit of the rho = 0.999 furnace", "[hierarchical][extremes][precision]") {
   SECTION("the Cornell box") {
     static const hrad::Scene scene = hrad::cornell_box();
-    const hrad::Visibility vis(scene.faces());
+    const hrad::EmbreeVisibility vis(scene.faces());
     EmbreeSolver<> f(scene.faces(), scene.materials(), vis);
     EmbreeSolver<hrad::BFOracle, hrad::TbbExecutor, hrad::DoubleTraits> d(scene.faces(),
                                                                          scene.materials(), vis);

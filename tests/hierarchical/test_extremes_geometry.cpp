@@ -2,7 +2,7 @@
 // at a right angle), slivers of aspect 1:1e4, coplanar overlapping faces, faces that face away from
 // everything, and surfaces that touch (a wall standing on a floor, a box standing on it). Each is
 // solved with Embree visibility and compared with Howell's closed forms
-// (../shared/data/view_factors.md): the emitters are black (ρ = 0, B = E = 1) and no receiver
+// (docs/reference/view_factors.md): the emitters are black (ρ = 0, B = E = 1) and no receiver
 // sees another, so a receiver leaf's irradiance H is its mean form factor to the emitters. The
 // receivers are grey (ρ = 0.5), not black: the BF-oracle refines for the error of ρ·F·B, which
 // is nothing on a black receiver.
@@ -17,7 +17,7 @@
 #include <catch2/catch.hpp>
 
 #include "hierarchical_test.hpp"
-#include "../../benchmarks/bench_scenes.hpp"  // the study's furnished room and open yard
+#include "../support/scenes.hpp"  // the study's furnished room and open yard
 
 using namespace hrad_test;
 
@@ -158,7 +158,7 @@ QuadScene wall_and_box(float lamp_rho, float floor_rho, float solid_rho) {
 // The solve of a scene with Embree visibility and the BF-oracle, and what the tests read of it.
 struct Solved {
   hrad::Scene scene;
-  hrad::Visibility vis;
+  hrad::EmbreeVisibility vis;
   std::unique_ptr<EmbreeSolver<>> solver;
   hrad::SolveResult result;
 
@@ -487,7 +487,7 @@ TEST_CASE("Energy: in every test scene emitted = absorbed + escaped, and every B
   }
   cases.push_back({"wall and box on a floor", wall_and_box(0.5f, 0.7f, 0.7f).build()});
   for (const Case& c : cases) {
-    const hrad::Visibility vis(c.scene.faces());
+    const hrad::EmbreeVisibility vis(c.scene.faces());
     EmbreeSolver<> s(c.scene.faces(), c.scene.materials(), vis);
     const hrad::SolveResult r = s.solve();
     check_consistent(s);  // finite, non-negative B everywhere; sound links

@@ -22,7 +22,7 @@
 #include <glm/vec3.hpp>
 #include <tiny_gltf.h>
 
-#include "hrad/hierarchical/patch_forest.hpp"
+#include "hrad/core/patch_forest.hpp"
 #include "hrad/io/gltf.hpp"
 #include "hrad/io/gltf_export.hpp"
 #include "hrad/openmesh/scene_builder.hpp"

@@ -1,4 +1,4 @@
-// The built-in Cornell box against the official data of ../shared/data/cornell_box.md.
+// The built-in Cornell box against the official data of docs/reference/cornell_box.md.
 #include <catch2/catch.hpp>
 
 #include <cmath>

@@ -12,7 +12,7 @@
 #include <glm/vec3.hpp>
 
 #include "hrad/core/random.hpp"
-#include "hrad/hierarchical/patch_forest.hpp"
+#include "hrad/core/patch_forest.hpp"
 #include "hrad/reconstruction/vertex_radiosity.hpp"
 
 namespace {

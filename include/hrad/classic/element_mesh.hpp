@@ -17,7 +17,7 @@
 #include "hrad/core/input_face.hpp"
 #include "hrad/core/material.hpp"
 #include "hrad/core/traits.hpp"
-#include "hrad/hierarchical/patch_forest.hpp"
+#include "hrad/core/patch_forest.hpp"
 
 namespace hrad {
 

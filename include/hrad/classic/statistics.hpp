@@ -11,7 +11,6 @@
 #include "hrad/classic/progressive.hpp"
 #include "hrad/core/solve_status.hpp"
 #include "hrad/core/statistics.hpp"
-#include "hrad/hierarchical/statistics.hpp"
 
 namespace hrad {
 

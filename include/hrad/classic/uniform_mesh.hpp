@@ -11,7 +11,7 @@
 #include <vector>
 
 #include "hrad/core/check.hpp"
-#include "hrad/hierarchical/patch_forest.hpp"
+#include "hrad/core/patch_forest.hpp"
 
 namespace hrad {
 

@@ -20,7 +20,7 @@ struct Bounds {
     hi = glm::max(hi, p);
   }
   bool empty() const { return !(lo.x <= hi.x); }
-  /// Length of the diagonal: "the scene's size" of DESIGN.md, the unit of relative thresholds.
+  /// Length of the diagonal: "the scene's size" of docs/design.md, the unit of relative thresholds.
   float diagonal() const { return empty() ? 0.0f : glm::distance(lo, hi); }
   /// The largest absolute coordinate: with float geometry, positions are only as precise as
   /// this times FLT_EPSILON, which matters for a scene translated far from the origin.

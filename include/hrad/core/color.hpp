@@ -1,4 +1,4 @@
-// The radiometric colour type is a template parameter (DESIGN.md, "Colour"): RGB by default, one
+// The radiometric colour type is a template parameter (docs/design.md, "Colour"): RGB by default, one
 // channel where a scene is grey. ColorTraits<C> says how to make one from the scene's linear-RGB
 // materials and how to read one back; users add a specialisation for a spectral type of their own.
 #pragma once

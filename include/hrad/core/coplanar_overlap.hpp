@@ -19,7 +19,7 @@
 
 #include "hrad/core/bounds.hpp"
 #include "hrad/core/input_face.hpp"
-#include "hrad/form_factor/clip_polygon_to_halfspace.hpp"
+#include "hrad/core/clip_polygon_to_halfspace.hpp"
 
 namespace hrad {
 

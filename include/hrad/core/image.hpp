@@ -15,7 +15,7 @@ namespace hrad {
 /// A width × height grid of linear RGB pixels (glm::vec3, three tightly packed floats), stored row
 /// by row from the TOP row: pixel (x, y) has x growing to the right and y downwards, as in EXR and
 /// PNG files. What the values mean is the producer's business; hrad's renders store radiance B/π
-/// (DESIGN.md, "Radiometry"), linear and scene-referred.
+/// (docs/design.md, "Radiometry"), linear and scene-referred.
 ///
 /// A value type (copyable, movable, comparable with ==); const access is thread-safe, and
 /// different pixels may be written from different threads at once.

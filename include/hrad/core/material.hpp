@@ -1,4 +1,4 @@
-// A diffuse material: what the radiosity equation needs of a surface (DESIGN.md, "Radiometry").
+// A diffuse material: what the radiosity equation needs of a surface (docs/design.md, "Radiometry").
 #pragma once
 
 #include <cmath>

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include <glm/geometric.hpp>
+#include <glm/vec2.hpp>
 #include <glm/vec3.hpp>
 
 namespace hrad {
@@ -112,6 +113,49 @@ std::vector<std::array<std::uint32_t, 3>> triangulate_polygon(std::span<const Ve
   }
   tris.push_back({left[0], left[1], left[2]});
   return tris;
+}
+
+/// Interpolation weights of the corners of a triangle or convex quad at p, a point of its plane
+/// (they sum to 1): barycentric on a triangle, the inverse of the bilinear map on a quad, clamped
+/// to it.
+inline std::array<double, 4> corner_weights(std::span<const glm::vec3> corner,
+                                           const glm::vec3& p) {
+  std::array<double, 4> w{};
+  const glm::dvec3 c0(corner[0]), c1(corner[1]), c2(corner[2]), q(p);
+  const glm::dvec3 normal = glm::cross(c1 - c0, c2 - c0);
+  const glm::dvec3 e1 = glm::normalize(c1 - c0), e2 = glm::normalize(glm::cross(normal, e1));
+  auto flat = [&](const glm::dvec3& x) {
+    return glm::dvec2(glm::dot(x - c0, e1), glm::dot(x - c0, e2));
+  };
+  if (corner.size() == 3) {
+    const glm::dvec2 a = flat(c0), b = flat(c1), c = flat(c2), x = flat(q);
+    const double d = (b.x - a.x) * (c.y - a.y) - (c.x - a.x) * (b.y - a.y);
+    w[1] = ((x.x - a.x) * (c.y - a.y) - (c.x - a.x) * (x.y - a.y)) / d;
+    w[2] = ((b.x - a.x) * (x.y - a.y) - (x.x - a.x) * (b.y - a.y)) / d;
+    w[0] = 1.0 - w[1] - w[2];
+    return w;
+  }
+  // p = (1-u)(1-v) a + u(1-v) b + u v c + (1-u) v d: solve for (u, v) (Quilez's inverse
+  // bilinear), then clamp to the quad.
+  const glm::dvec2 a = flat(c0), b = flat(c1), c = flat(c2), d = flat(glm::dvec3(corner[3]));
+  const glm::dvec2 x = flat(q);
+  const glm::dvec2 e = b - a, f = d - a, g = a - b + c - d, h = x - a;
+  auto cross2 = [](glm::dvec2 s, glm::dvec2 t) { return s.x * t.y - s.y * t.x; };
+  const double k2 = cross2(g, f), k1 = cross2(e, f) + cross2(h, g), k0 = cross2(h, e);
+  double v;
+  if (std::abs(k2) < 1e-12 * std::max(1.0, std::abs(k1))) {
+    v = -k0 / k1;
+  } else {
+    const double disc = std::sqrt(std::max(0.0, k1 * k1 - 4.0 * k0 * k2));
+    v = (-k1 - disc) / (2.0 * k2);
+    if (v < -1e-9 || v > 1.0 + 1e-9) v = (-k1 + disc) / (2.0 * k2);
+  }
+  const glm::dvec2 den = e + g * v;
+  const double u = std::abs(den.x) > std::abs(den.y) ? (h.x - f.x * v) / den.x
+                                                      : (h.y - f.y * v) / den.y;
+  const double uu = std::clamp(u, 0.0, 1.0), vv = std::clamp(v, 0.0, 1.0);
+  w = {(1 - uu) * (1 - vv), uu * (1 - vv), uu * vv, (1 - uu) * vv};
+  return w;
 }
 
 }  // namespace hrad

@@ -1,7 +1,7 @@
 // Small, fast, reproducible random numbers: the PCG32 generator, a 64-bit mixing function and the
 // seed of a pair of elements. Nothing here is global or thread-local: every user makes its own
 // generator from a seed, so a computation that seeds from its inputs gives the same numbers on
-// any thread, in any order, with any thread count (DESIGN.md, "Determinism").
+// any thread, in any order, with any thread count (docs/design.md, "Determinism").
 #pragma once
 
 #include <cstdint>
@@ -21,7 +21,7 @@ constexpr std::uint64_t mix64(std::uint64_t x) noexcept {
 
 /// The seed for the random numbers of a pair of elements (two patches, two faces), from their ids.
 /// Symmetric: pair_seed(a, b) == pair_seed(b, a), so that the estimate for a link a→b and for b→a
-/// draws the same numbers and, with Visibility::fraction (which also orders its two regions), gives
+/// draws the same numbers and, with EmbreeVisibility::fraction (which also orders its two regions), gives
 /// the same answer in both directions. Different unordered pairs give unrelated seeds (the ids go
 /// through mix64 one after the other, so (a, b) and (a + 1, b - 1) do not collide as they would
 /// under a plain sum or xor). `salt` separates independent uses of the same pair (another

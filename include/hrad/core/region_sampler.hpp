@@ -1,5 +1,5 @@
 // Stratified, jittered points on a triangle or a convex planar quad, uniform by area: the sample
-// points of Visibility::fraction. Depends on GLM and hrad/core/random.hpp only (no Embree); it
+// points of EmbreeVisibility::fraction. Depends on GLM and hrad/core/random.hpp only (no Embree); it
 // lives beside its one user for now.
 #pragma once
 

@@ -1,7 +1,8 @@
-// The statistics of a solve, with the names of DESIGN.md's statistics JSON (io/statistics_json.hpp
+// The statistics of a solve, with the names of docs/design.md's statistics JSON (io/statistics_json.hpp
 // writes them; benchmarks and tests read them).
 #pragma once
 
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <map>
@@ -39,5 +40,23 @@ struct Statistics {
   /// Every option, with the value used (as text).
   std::map<std::string, std::string> options;
 };
+
+/// Fills st.energy from a forest's energy bookkeeping (PatchForest::Energy), channels averaged.
+template <class Energy>
+void set_energy(Statistics& st, const Energy& e) {
+  auto mean = [](const auto& v) {
+    double s = 0.0;
+    for (int c = 0; c < v.length(); ++c) s += v[c];
+    return s / double(v.length());
+  };
+  st.energy.emitted_w = mean(e.emitted);
+  st.energy.absorbed_w = mean(e.absorbed);
+  st.energy.escaped_w = mean(e.leaving - e.arriving);
+  st.energy.balance_error =
+      st.energy.emitted_w > 0.0
+          ? std::abs(st.energy.emitted_w - st.energy.absorbed_w - st.energy.escaped_w) /
+                st.energy.emitted_w
+          : 0.0;
+}
 
 }  // namespace hrad

@@ -76,7 +76,7 @@ struct EmbreeErrorLog {
 ///
 /// Move-only. Thread-safety: the device itself is thread-safe as Embree's is; check() may be called
 /// from any thread, but it reports every error recorded on the device since the previous check,
-/// whichever thread caused it, so call it where one thread builds (construction of a Visibility),
+/// whichever thread caused it, so call it where one thread builds (construction of an EmbreeVisibility),
 /// not around concurrent queries (which on a committed scene do not fail).
 class Device {
  public:

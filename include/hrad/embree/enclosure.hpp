@@ -21,8 +21,8 @@
 #include "hrad/core/input_face.hpp"
 #include "hrad/core/material.hpp"
 #include "hrad/core/region_sampler.hpp"
-#include "hrad/hierarchical/patch_forest.hpp"
-#include "hrad/reconstruction/vertex_radiosity.hpp"
+#include "hrad/core/patch_forest.hpp"
+#include "hrad/reconstruction/leaf_enclosure.hpp"
 #include "hrad/embree/visibility.hpp"
 
 namespace hrad {
@@ -40,20 +40,20 @@ namespace hrad {
 /// solid: its back counts as a front. One ray may slip along a face at a grazing angle without
 /// deciding.
 ///
-/// The rays start ray_offset() along the ray (Visibility's relative offset), so the answer does
+/// The rays start ray_offset() along the ray (EmbreeVisibility's relative offset), so the answer does
 /// not change when the scene is scaled.
 ///
-/// Thread-safe: const queries on a committed Visibility.
+/// Thread-safe: const queries on a committed EmbreeVisibility.
 class Enclosure {
  public:
   /// `faces` must be those `visibility` was built from (for the triangles' faces and normals);
   /// `materials` are the scene's (which faces are double-sided). Both must outlive it.
-  Enclosure(const Visibility& visibility, std::span<const InputFace> faces,
+  Enclosure(const EmbreeVisibility& visibility, std::span<const InputFace> faces,
             std::span<const Material> materials)
       : vis_(&visibility), faces_(faces), face_of_triangle_(triangulate(faces).face_of_triangle) {
     HRAD_CHECK_MSG(face_of_triangle_.size() == visibility.triangle_count(),
                    "Enclosure: the faces make " << face_of_triangle_.size()
-                                                << " triangles, the Visibility holds "
+                                                << " triangles, the EmbreeVisibility holds "
                                                 << visibility.triangle_count());
     one_sided_.resize(faces.size());
     for (std::size_t f = 0; f < faces.size(); ++f) {
@@ -120,7 +120,7 @@ class Enclosure {
   }
 
  private:
-  const Visibility* vis_;
+  const EmbreeVisibility* vis_;
   std::span<const InputFace> faces_;
   std::vector<std::uint32_t> face_of_triangle_;
   std::vector<std::uint8_t> one_sided_;  ///< per face

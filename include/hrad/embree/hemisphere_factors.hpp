@@ -35,7 +35,7 @@ namespace hrad {
 /// visibility object (built from the same faces) and the faces must outlive it. Thread-safe.
 class HemisphereFactors {
  public:
-  HemisphereFactors(const Visibility& vis, std::span<const InputFace> faces, int rays)
+  HemisphereFactors(const EmbreeVisibility& vis, std::span<const InputFace> faces, int rays)
       : vis_(&vis), faces_(faces), soup_(triangulate(faces)) {
     HRAD_CHECK_GE(rays, 1);
     side_ = std::max(1, int(std::floor(std::sqrt(double(rays)))));
@@ -80,7 +80,7 @@ class HemisphereFactors {
     return mesh.element_of(forest.locate(root, p));
   }
 
-  const Visibility* vis_;
+  const EmbreeVisibility* vis_;
   std::span<const InputFace> faces_;
   TriangleSoup soup_;
   int side_ = 1;

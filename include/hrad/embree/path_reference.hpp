@@ -70,7 +70,7 @@ struct ReferenceEstimate {
 /// visibility must outlive it. Thread-safe: every query is const and seeds its own generator.
 class PathReference {
  public:
-  PathReference(const Visibility& visibility, std::span<const InputFace> faces,
+  PathReference(const EmbreeVisibility& visibility, std::span<const InputFace> faces,
                 std::span<const Material> materials, PathReferenceOptions options = {})
       : vis_(&visibility),
         faces_(faces),
@@ -82,7 +82,7 @@ class PathReference {
     HRAD_CHECK_GT(options.max_bounces, 0);
     HRAD_CHECK_MSG(face_of_triangle_.size() == visibility.triangle_count(),
                    "PathReference: the faces make " << face_of_triangle_.size()
-                                                    << " triangles, the Visibility holds "
+                                                    << " triangles, the EmbreeVisibility holds "
                                                     << visibility.triangle_count());
     // The emitting sides, chosen in proportion to their power A·(mean of E).
     emitter_of_.assign(faces.size() * 2, -1);
@@ -246,7 +246,7 @@ class PathReference {
     return glm::normalize(hrad::cosine_direction(n, tangent_frame(n), u1, u2));
   }
 
-  const Visibility* vis_;
+  const EmbreeVisibility* vis_;
   std::span<const InputFace> faces_;
   std::span<const Material> materials_;
   PathReferenceOptions options_;

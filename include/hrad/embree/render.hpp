@@ -1,5 +1,5 @@
-// Images from a camera: primary rays on a Visibility's Embree scene, each hit shaded by a function
-// of the face, the point and the side hit (DESIGN.md, "outputs: images from a camera").
+// Images from a camera: primary rays on an EmbreeVisibility's Embree scene, each hit shaded by a function
+// of the face, the point and the side hit (docs/design.md, "outputs: images from a camera").
 #pragma once
 
 #include <algorithm>
@@ -115,7 +115,7 @@ inline PinholeFrame pinhole_frame(const Camera& camera, int width, int height) {
 }  // namespace detail
 
 /// Renders the faces that `visibility` holds as seen by `camera`: for each pixel, options.spp
-/// primary rays (Visibility::nearest_hit: rtcIntersect1, the nearest hit, either side of a
+/// primary rays (EmbreeVisibility::nearest_hit: rtcIntersect1, the nearest hit, either side of a
 /// face), each shaded by `radiance(face, point, front)` or options.background on a miss, averaged
 /// in double.
 ///
@@ -131,10 +131,10 @@ inline PinholeFrame pinhole_frame(const Camera& camera, int width, int height) {
 /// only on the inputs, not on the thread that computed it or the thread count. Rows are rendered
 /// in parallel with TBB (use tbb::global_control or a task_arena to limit the threads).
 ///
-/// `faces` must be the faces `visibility` was built from (Visibility(faces) or
-/// Visibility(device, faces)): they give each Embree triangle its face (hrad::triangulate's
+/// `faces` must be the faces `visibility` was built from (EmbreeVisibility(faces) or
+/// EmbreeVisibility(device, faces)): they give each Embree triangle its face (hrad::triangulate's
 /// order) and the face normals for `front`; a different triangle count is a programmer error
-/// (HRAD_CHECK). A Visibility built from a TriangleSoup of one's own is not supported.
+/// (HRAD_CHECK). A EmbreeVisibility built from a TriangleSoup of one's own is not supported.
 ///
 /// Returns the width × height Image, or an empty Image when options.progress cancelled. Throws
 /// hrad::InputError for a camera that is not a valid pinhole (non-finite, yfov outside (0, π),
@@ -144,7 +144,7 @@ inline PinholeFrame pinhole_frame(const Camera& camera, int width, int height) {
 /// Cost: width · height · spp rays and calls of `radiance`; memory: the image and a copy of the
 /// triangle-to-face map.
 template <RadianceFunction Radiance>
-Image render(const Visibility& visibility, std::span<const InputFace> faces, const Camera& camera,
+Image render(const EmbreeVisibility& visibility, std::span<const InputFace> faces, const Camera& camera,
              const Radiance& radiance, const RenderOptions& options = {}) {
   HRAD_CHECK_GT(options.width, 0);
   HRAD_CHECK_GE(options.height, 0);
@@ -163,7 +163,7 @@ Image render(const Visibility& visibility, std::span<const InputFace> faces, con
   const std::vector<std::uint32_t> face_of_triangle = triangulate(faces).face_of_triangle;
   HRAD_CHECK_MSG(face_of_triangle.size() == visibility.triangle_count(),
                  "render: the " << faces.size() << " faces make " << face_of_triangle.size()
-                                << " triangles, the Visibility holds "
+                                << " triangles, the EmbreeVisibility holds "
                                 << visibility.triangle_count()
                                 << " (pass the faces it was built from)");
   const auto spp = static_cast<std::uint32_t>(options.spp);

@@ -1,5 +1,5 @@
 // Visibility between points and between surface regions, by shadow rays on an Embree 3 BVH over
-// the input faces (DESIGN.md, "The hierarchical solver": visibility is a policy; this is the Embree
+// the input faces (docs/design.md, "The hierarchical solver": visibility is a policy; this is the Embree
 // one).
 #pragma once
 
@@ -31,7 +31,7 @@
 
 namespace hrad {
 
-/// How a Visibility is built. The defaults suit any scene; the offsets are relative (DESIGN.md,
+/// How an EmbreeVisibility is built. The defaults suit any scene; the offsets are relative (docs/design.md,
 /// "Units"), so they need no change when the scene is scaled.
 struct VisibilityOptions {
   /// The ray offset's share of the scene's size (the bounding-box diagonal). 1e-5 is
@@ -53,14 +53,14 @@ struct VisibilityOptions {
   /// the offset.)
   float coordinate_ulps = 2.0f;
   /// Ignore, for a segment p→q, the triangles whose plane passes within the offset of p or of q
-  /// (see Visibility). Off only to measure what it prevents.
+  /// (see EmbreeVisibility). Off only to measure what it prevents.
   bool ignore_endpoint_planes = true;
   /// Embree's BVH build quality: HIGH (spatial splits) builds slower and traces faster, the right
   /// trade for a BVH built once and queried millions of times.
   RTCBuildQuality build_quality = RTC_BUILD_QUALITY_HIGH;
 };
 
-// Visibility::fraction returns a VisibilityEstimate (core/visibility.hpp); a pair closer than
+// EmbreeVisibility::fraction returns a VisibilityEstimate (core/visibility.hpp); a pair closer than
 // 2·ray_offset() needs no ray and counts as visible.
 
 /// Point-to-point and region-to-region visibility among a set of faces, traced with Embree 3.
@@ -96,22 +96,22 @@ struct VisibilityOptions {
 /// not depend on the thread count or the order of calls.
 ///
 /// Units: positions in scene units; ray_offset() in scene units.
-class Visibility {
+class EmbreeVisibility {
  public:
   /// Builds the BVH over `faces` (triangles and planar quads, as Scene::faces() gives them) on a
   /// device of its own. Throws hrad::Error when Embree fails (out of memory, ...), hrad::InputError
   /// for a face with a non-finite corner or a corner count other than 3 or 4.
-  explicit Visibility(std::span<const InputFace> faces, VisibilityOptions options = {})
-      : Visibility(std::make_shared<const Device>(), faces, options) {}
+  explicit EmbreeVisibility(std::span<const InputFace> faces, VisibilityOptions options = {})
+      : EmbreeVisibility(std::make_shared<const Device>(), faces, options) {}
 
   /// As above, on a device shared with other users (each Embree device starts its own
   /// configuration; one per process is enough).
-  Visibility(std::shared_ptr<const Device> device, std::span<const InputFace> faces,
+  EmbreeVisibility(std::shared_ptr<const Device> device, std::span<const InputFace> faces,
              VisibilityOptions options = {})
-      : Visibility(std::move(device), checked_soup(faces), options) {}
+      : EmbreeVisibility(std::move(device), checked_soup(faces), options) {}
 
   /// Builds the BVH over a triangle soup (positions, three indices per triangle).
-  Visibility(std::shared_ptr<const Device> device, const TriangleSoup& soup,
+  EmbreeVisibility(std::shared_ptr<const Device> device, const TriangleSoup& soup,
              VisibilityOptions options = {})
       : device_(std::move(device)), data_(std::make_unique<Data>()) {
     HRAD_CHECK(device_ != nullptr);
@@ -160,15 +160,15 @@ class Visibility {
 #endif
   }
 
-  Visibility(const Visibility&) = delete;
-  Visibility& operator=(const Visibility&) = delete;
-  Visibility(Visibility&& o) noexcept
+  EmbreeVisibility(const EmbreeVisibility&) = delete;
+  EmbreeVisibility& operator=(const EmbreeVisibility&) = delete;
+  EmbreeVisibility(EmbreeVisibility&& o) noexcept
       : device_(std::move(o.device_)),
         data_(std::move(o.data_)),
         scene_(std::exchange(o.scene_, nullptr)),
         bounds_(o.bounds_),
         triangles_(o.triangles_) {}
-  Visibility& operator=(Visibility&& o) noexcept {
+  EmbreeVisibility& operator=(EmbreeVisibility&& o) noexcept {
     if (this != &o) {
       release();
       device_ = std::move(o.device_);
@@ -179,7 +179,7 @@ class Visibility {
     }
     return *this;
   }
-  ~Visibility() { release(); }
+  ~EmbreeVisibility() { release(); }
 
   /// True when nothing occludes the open segment between `p` and `q` (points on the faces, or
   /// anywhere), with the ends handled as the class comment says. Symmetric: visible(p, q) ==
@@ -295,7 +295,7 @@ class Visibility {
     glm::vec3 normal;
   };
   // What the filter needs; on the heap so that its address, given to Embree in every query's
-  // context, stays valid if the Visibility is moved.
+  // context, stays valid if the EmbreeVisibility is moved.
   struct Data {
     std::vector<Plane> planes;  ///< per triangle (primID)
     float offset = 0.0f;

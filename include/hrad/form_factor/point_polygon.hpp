@@ -15,7 +15,7 @@
 #include <glm/geometric.hpp>
 #include <glm/vec3.hpp>
 
-#include "hrad/form_factor/clip_polygon_to_halfspace.hpp"
+#include "hrad/core/clip_polygon_to_halfspace.hpp"
 
 namespace hrad {
 
@@ -24,7 +24,7 @@ namespace detail {
 /// Sums β·(n·u) over the edges of a polygon as seen from the receiving point, for an edge from a to
 /// b (relative to that point) given with c = a × b: u = c/|c| and β = atan2(|c|, a·b), the angle
 /// the edge subtends (atan2 stays accurate for small and near-π angles, where acos does not). The
-/// caller chooses how to form c accurately. The sum is kept in double (DESIGN.md, "Precision").
+/// caller chooses how to form c accurately. The sum is kept in double (docs/design.md, "Precision").
 template <class Real>
 struct ContourIntegral {
   using V = glm::vec<3, Real>;

@@ -1,5 +1,5 @@
 // Form-factor estimators, the policies that say how much of a source node a receiver node sees
-// before occlusion (DESIGN.md: point-to-disk, the exact point-to-polygon factor, quadrature).
+// before occlusion (docs/design.md: point-to-disk, the exact point-to-polygon factor, quadrature).
 //
 // Requirements on an estimator E (checked by the FormFactorEstimator concept):
 //   FormFactorEstimate e(const PatchNode& receiver, const glm::vec3& receiver_normal,
@@ -25,10 +25,10 @@
 #include <glm/vec3.hpp>
 
 #include "hrad/form_factor/area_quadrature.hpp"
-#include "hrad/form_factor/clip_polygon_to_halfspace.hpp"
+#include "hrad/core/clip_polygon_to_halfspace.hpp"
 #include "hrad/form_factor/point_disk.hpp"
 #include "hrad/form_factor/point_polygon.hpp"
-#include "hrad/hierarchical/patch_forest.hpp"
+#include "hrad/core/patch_forest.hpp"
 
 namespace hrad {
 

@@ -6,7 +6,7 @@
 //   Refine o(const LinkState& link, const OracleContext& scene) const;
 // A link is refined only on a side that may still be split (its area over 4 is at least the
 // minimum element area): `link.receiver_splittable`, `link.source_splittable` say which.
-// Thresholds are relative (DESIGN.md, "Units"): the oracles below compare fractions of the
+// Thresholds are relative (docs/design.md, "Units"): the oracles below compare fractions of the
 // scene's total area or emitted power, so scaling the scene changes nothing.
 #pragma once
 

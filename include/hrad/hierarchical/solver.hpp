@@ -40,7 +40,7 @@
 #include "hrad/hierarchical/estimator.hpp"
 #include "hrad/hierarchical/link.hpp"
 #include "hrad/hierarchical/oracle.hpp"
-#include "hrad/hierarchical/patch_forest.hpp"
+#include "hrad/core/patch_forest.hpp"
 
 namespace hrad {
 
@@ -58,7 +58,7 @@ struct HierarchicalOptions {
   int visibility_samples = 16;
 };
 
-/// Counts and times of the last solve (the statistics JSON of DESIGN.md is made from these).
+/// Counts and times of the last solve (the statistics JSON of docs/design.md is made from these).
 struct HierarchicalCounts {
   std::size_t roots = 0, elements = 0, leaves = 0, links = 0;
   std::uint64_t shadow_rays = 0;
@@ -74,7 +74,7 @@ struct HierarchicalCounts {
 ///   hierarchical/oracle.hpp for the contract and examples/04_custom_oracle.cpp);
 /// - Estimator: the unoccluded form factor of a link (PointPolygonEstimator; PointDiskEstimator;
 ///   AreaQuadratureEstimator), see hierarchical/estimator.hpp;
-/// - Vis: visibility between two nodes (Unoccluded; hrad::Visibility on Embree);
+/// - Vis: visibility between two nodes (Unoccluded; hrad::EmbreeVisibility on Embree);
 /// - Exec: how loops run (SerialExecutor; TbbExecutor from hrad/embree/tbb_executor.hpp).
 ///
 /// The faces, materials and visibility object must outlive the solver. Not thread-safe itself

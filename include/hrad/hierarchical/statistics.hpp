@@ -11,24 +11,6 @@
 
 namespace hrad {
 
-/// Fills st.energy from a forest's energy bookkeeping (PatchForest::Energy), channels averaged.
-template <class Energy>
-void set_energy(Statistics& st, const Energy& e) {
-  auto mean = [](const auto& v) {
-    double s = 0.0;
-    for (int c = 0; c < v.length(); ++c) s += v[c];
-    return s / double(v.length());
-  };
-  st.energy.emitted_w = mean(e.emitted);
-  st.energy.absorbed_w = mean(e.absorbed);
-  st.energy.escaped_w = mean(e.leaving - e.arriving);
-  st.energy.balance_error =
-      st.energy.emitted_w > 0.0
-          ? std::abs(st.energy.emitted_w - st.energy.absorbed_w - st.energy.escaped_w) /
-                st.energy.emitted_w
-          : 0.0;
-}
-
 /// Counts, times, memory and energy of `solver` after `result`. What the solver does not know is
 /// left for the caller: the scene's name, the input face count, load and render times, the
 /// process's peak memory, the options, and time_s.total (set here to link + refine + solve).

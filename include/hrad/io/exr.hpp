@@ -1,5 +1,5 @@
 // OpenEXR output and input of an hrad::Image: linear 32-bit float RGB, never tone-mapped
-// (DESIGN.md, "Radiometry": images store radiance B/π, scene-referred).
+// (docs/design.md, "Radiometry": images store radiance B/π, scene-referred).
 #pragma once
 
 #include <cstdint>

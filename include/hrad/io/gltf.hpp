@@ -1,5 +1,5 @@
 // Loading a glTF 2.0 scene (.gltf with external or data-URI buffers, or .glb) into a Scene, on
-// top of tinygltf (DESIGN.md, "The data flow" and "Radiometry").
+// top of tinygltf (docs/design.md, "The data flow" and "Radiometry").
 #pragma once
 
 #include <algorithm>
@@ -839,7 +839,7 @@ class Loader {
           strength = s.GetNumberAsDouble();
         }
       }
-      le *= strength;  // emissiveFactor × strength is the emitted radiance L_e (DESIGN.md)
+      le *= strength;  // emissiveFactor × strength is the emitted radiance L_e (docs/design.md)
 
       out.reflectance = glm::vec3(rho);
       out.emitted_radiance = glm::vec3(le);

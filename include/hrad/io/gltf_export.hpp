@@ -1,4 +1,4 @@
-// Exporting a solved scene as glTF 2.0 (DESIGN.md, "outputs: vertex colours"): the leaves of the
+// Exporting a solved scene as glTF 2.0 (docs/design.md, "outputs: vertex colours"): the leaves of the
 // patch forest become the exported triangles, each vertex carrying the reconstructed radiosity as
 // COLOR_0, under KHR_materials_unlit materials so that a viewer shows the baked light as it is.
 #pragma once
@@ -29,11 +29,11 @@
 
 #include "hrad/core/color.hpp"
 #include "hrad/core/error.hpp"
+#include "hrad/core/polygon.hpp"
 #include "hrad/core/version.hpp"
-#include "hrad/hierarchical/patch_forest.hpp"
+#include "hrad/core/patch_forest.hpp"
 #include "hrad/io/atomic_file.hpp"
 #include "hrad/openmesh/scene.hpp"
-#include "hrad/reconstruction/vertex_radiosity.hpp"
 
 namespace hrad {
 
@@ -315,7 +315,7 @@ GltfExportReport export_gltf(const Scene& scene, const PatchForest<Traits>& fore
             if (s.has_uv1) {
               // Weights over the front root's corners, which are the face's own corners.
               const std::array<double, 4> w =
-                  VertexRadiosity<Traits>::weights(face_node, node.corner[k]);
+                  corner_weights(face_node.polygon(), node.corner[k]);
               glm::dvec2 sum(0.0);
               for (std::uint32_t c = 0; c < f.vertex_count; ++c) sum += w[c] * glm::dvec2(uv[c]);
               t = glm::vec2(sum);

@@ -1,4 +1,4 @@
-// Lightmaps for a scene (DESIGN.md, "outputs: lightmaps"): one float EXR of radiosity per surface
+// Lightmaps for a scene (docs/design.md, "outputs: lightmaps"): one float EXR of radiosity per surface
 // that has lightmap coordinates (glTF TEXCOORD_1), baked by bake_lightmap, and a lightmaps.json
 // that lists them. Every file is written atomically.
 #pragma once

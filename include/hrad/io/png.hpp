@@ -1,5 +1,5 @@
 // PNG previews of an hrad::Image: exposure, a tone curve, then sRGB encoding to 8 bits
-// (DESIGN.md, "Radiometry": PNG previews are tone-mapped and sRGB-encoded; EXR files are not).
+// (docs/design.md, "Radiometry": PNG previews are tone-mapped and sRGB-encoded; EXR files are not).
 #pragma once
 
 #include <algorithm>

@@ -1,4 +1,4 @@
-// Statistics (core/statistics.hpp) as the JSON object of DESIGN.md, written atomically.
+// Statistics (core/statistics.hpp) as the JSON object of docs/design.md, written atomically.
 #pragma once
 
 #include <filesystem>

@@ -1,5 +1,5 @@
 // The built-in Cornell box: the measured box of the Cornell Program of Computer Graphics, with the
-// linear-RGB materials of Mitsuba 3's RGB Cornell box (../shared/data/cornell_box.md).
+// linear-RGB materials of Mitsuba 3's RGB Cornell box (docs/reference/cornell_box.md).
 #pragma once
 
 #include <array>

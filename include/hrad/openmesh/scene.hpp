@@ -1,4 +1,4 @@
-// A scene: surfaces held as OpenMesh meshes, their materials and cameras (DESIGN.md, "The data
+// A scene: surfaces held as OpenMesh meshes, their materials and cameras (docs/design.md, "The data
 // flow"). A Scene is immutable once built; SceneBuilder (scene_builder.hpp) is the only way to make
 // one, whether from a glTF file, the built-in Cornell box or a user's own arrays.
 #pragma once

@@ -27,7 +27,7 @@
 
 namespace hrad {
 
-/// The tolerances of scene building, relative (DESIGN.md: no absolute thresholds).
+/// The tolerances of scene building, relative (docs/design.md: no absolute thresholds).
 struct SceneTolerances {
   /// A quad stays one quad when no vertex lies further than this times its longer diagonal from
   /// its mean plane. The Cornell box's red wall (0.8 mm over 0.78 m, about 1e-3) is split;

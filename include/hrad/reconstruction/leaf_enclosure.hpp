@@ -9,7 +9,7 @@
 #include <glm/vec3.hpp>
 
 #include "hrad/core/color.hpp"
-#include "hrad/hierarchical/patch_forest.hpp"
+#include "hrad/core/patch_forest.hpp"
 
 namespace hrad {
 

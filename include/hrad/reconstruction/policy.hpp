@@ -1,4 +1,4 @@
-// Reconstruction is a policy (DESIGN.md, "outputs"): how a solution of constant elements becomes a
+// Reconstruction is a policy (docs/design.md, "outputs"): how a solution of constant elements becomes a
 // function over the surfaces. Renderers, exporters and bakers take any type with this interface,
 // so a higher-order reconstruction (quadratic or cubic patches against Mach bands) plugs in
 // without touching them or the solvers.
@@ -12,7 +12,7 @@
 
 #include "hrad/core/color.hpp"
 #include "hrad/core/check.hpp"
-#include "hrad/hierarchical/patch_forest.hpp"
+#include "hrad/core/patch_forest.hpp"
 #include "hrad/reconstruction/leaf_enclosure.hpp"
 
 namespace hrad {

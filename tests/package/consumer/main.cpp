@@ -6,7 +6,7 @@
 
 int main() {
   const hrad::Scene scene = hrad::load_scene("cornell");
-  const hrad::Visibility vis(scene.faces());
+  const hrad::EmbreeVisibility vis(scene.faces());
   // From the middle of the floor, the middle of the ceiling is hidden by nothing.
   const bool open = vis.visible({0.278f, 0.0f, 0.1f}, {0.278f, 0.5488f, 0.1f});
   // Across the tall block, 10 cm above the floor: the block is in the way.
