@@ -13,13 +13,14 @@
 #include <vector>
 
 #include <catch2/catch.hpp>
-#include <tbb/parallel_for.h>
 #include <glm/geometric.hpp>
 #include <glm/vec3.hpp>
 
 #include "hrad/core/random.hpp"
 #include "hrad/core/region_sampler.hpp"
 #include "hrad/core/visibility.hpp"
+#include "hrad/embree/escape.hpp"
+#include "hrad/embree/solvers.hpp"
 #include "hrad/embree/tbb_executor.hpp"
 #include "hrad/embree/visibility.hpp"
 #include "hrad/hierarchical.hpp"
@@ -91,14 +92,11 @@ struct UniformOracle {
 };
 static_assert(hrad::RefinementOracle<UniformOracle>);
 
-/// The solvers the tests use: nothing occludes (closed convex boxes, facing squares), or Embree.
+/// The solver of the scenes where nothing occludes (closed convex boxes, facing squares); the
+/// others use hrad::EmbreeHierarchicalSolver.
 template <class Oracle, class Estimator = hrad::PointPolygonEstimator,
           class Traits = hrad::DefaultTraits>
 using FreeSolver = hrad::HierarchicalSolver<Traits, Oracle, Estimator, hrad::Unoccluded>;
-template <class Oracle = hrad::BFOracle, class Exec = hrad::TbbExecutor,
-          class Traits = hrad::DefaultTraits>
-using EmbreeSolver =
-    hrad::HierarchicalSolver<Traits, Oracle, hrad::PointPolygonEstimator, hrad::EmbreeVisibility, Exec>;
 
 /// The leaves of a solver's forest, in for_each_leaf order.
 template <class Solver>
@@ -192,106 +190,6 @@ void check_consistent(const Solver& s) {
   CHECK(bad_nodes == 0);
   CHECK(bad_b == 0);
   CHECK(leaves == f.leaf_count());
-}
-
-// ---- Monte Carlo: where the light leaving the leaves goes ----
-
-/// Power (per channel, W) that leaves the leaves and reaches the front of no face: what leaves the
-/// box, and what enters the back of a one-sided face (the light's back, a block's inside from the
-/// part of a floor leaf beneath it). No link can deliver either, so together they are what the
-/// solver's bookkeeping calls escaped: emitted - absorbed.
-struct Escape {
-  glm::dvec3 out{0.0}, backs{0.0};  // through the opening; into the back of a face
-  glm::dvec3 standard_error{0.0};   // of out + backs, from independent replicas
-  double light_fraction = 0.0;      // the share of the light's own power that leaves the box
-  std::uint64_t rays = 0;
-};
-
-/// Each leaf shoots rays from points uniform on it in cosine-distributed directions (the
-/// distribution of a Lambertian radiosity), their number proportional to its power A·B: about
-/// `rays_per_replica` in all, stratified over the directions (a jittered grid) and repeated in
-/// `replicas` independent replicas, whose spread gives the standard error. A ray escapes when
-/// EmbreeVisibility::nearest_hit finds nothing on the open scene; it is lost into a back when the first
-/// face it meets faces away from it and is one-sided (a double-sided face's back is a patch).
-/// `light`, when given, is a surface whose own escaping share is measured (light_fraction).
-template <class Solver>
-Escape monte_carlo_escape(const Solver& s, const hrad::Scene& scene, const hrad::EmbreeVisibility& vis,
-                          double rays_per_replica, int replicas,
-                          std::uint32_t light = hrad::PatchNode::none) {
-  const auto& forest = s.forest();
-  const std::vector<std::uint32_t> leaves = leaves_of(s);
-  const hrad::TriangleSoup soup = hrad::triangulate(scene.faces());  // EmbreeVisibility's primIDs
-  std::vector<double> weight(leaves.size());
-  double total = 0.0;
-  for (std::size_t k = 0; k < leaves.size(); ++k) {
-    const glm::vec3 b = forest.radiosity()[leaves[k]];
-    weight[k] = double(forest.node(leaves[k]).area) * (double(b.x) + double(b.y) + double(b.z));
-    total += weight[k];
-  }
-  std::vector<glm::dvec3> out_r(std::size_t(replicas), glm::dvec3(0.0)),
-      backs_r(std::size_t(replicas), glm::dvec3(0.0));
-  std::vector<double> light_out(std::size_t(replicas), 0.0);
-  double light_power = 0.0;
-  Escape e;
-  std::vector<std::array<std::uint32_t, 2>> counts(leaves.size());
-  std::vector<std::uint32_t> side(leaves.size());
-  for (std::size_t k = 0; k < leaves.size(); ++k)
-    side[k] = std::max(
-        2u, std::uint32_t(std::ceil(std::sqrt(rays_per_replica * weight[k] / total))));
-  for (int r = 0; r < replicas; ++r) {
-    tbb::parallel_for(std::size_t(0), leaves.size(), [&](std::size_t k) {
-      const hrad::PatchNode& n = forest.node(leaves[k]);
-      const glm::vec3 normal = forest.root_of(leaves[k]).normal;
-      const glm::vec3 t = std::abs(normal.x) > 0.5f ? glm::vec3(0, 1, 0) : glm::vec3(1, 0, 0);
-      const glm::vec3 u = glm::normalize(glm::cross(t, normal)), v = glm::cross(normal, u);
-      const hrad::RegionSampler region(n.polygon());
-      hrad::Pcg32 rng(hrad::pair_seed(n.key, std::uint64_t(r), 0x65736361706521ull));
-      const std::uint32_t m = side[k];
-      std::array<std::uint32_t, 2> c{0, 0};
-      for (std::uint32_t i = 0; i < m; ++i) {
-        for (std::uint32_t j = 0; j < m; ++j) {
-          const float u1 = (float(i) + rng.uniform_float()) / float(m);
-          const float u2 = (float(j) + rng.uniform_float()) / float(m);
-          const glm::vec3 p = region.map({rng.uniform_float(), rng.uniform_float()});
-          const float radius = std::sqrt(u1), phi = 2.0f * kPi * u2;
-          const glm::vec3 d = radius * std::cos(phi) * u + radius * std::sin(phi) * v +
-                              std::sqrt(std::max(0.0f, 1.0f - u1)) * normal;
-          const auto hit = vis.nearest_hit(p, d, vis.ray_offset());
-          if (!hit)
-            ++c[0];
-          else if (const hrad::InputFace& f = scene.faces()[soup.face_of_triangle[hit->triangle]];
-                   glm::dot(f.normal, d) > 0.0f && !scene.material_of(f).double_sided)
-            ++c[1];
-        }
-      }
-      counts[k] = c;
-    });
-    for (std::size_t k = 0; k < leaves.size(); ++k) {
-      const double rays = double(side[k]) * double(side[k]);
-      const glm::dvec3 power =
-          double(forest.node(leaves[k]).area) * glm::dvec3(forest.radiosity()[leaves[k]]);
-      out_r[std::size_t(r)] += power * (double(counts[k][0]) / rays);
-      backs_r[std::size_t(r)] += power * (double(counts[k][1]) / rays);
-      e.rays += std::uint64_t(rays);
-      if (scene.faces()[forest.root_of(leaves[k]).face].surface == light) {
-        light_out[std::size_t(r)] += power.x * (double(counts[k][0]) / rays);
-        if (r == 0) light_power += power.x;
-      }
-    }
-  }
-  glm::dvec3 mean(0.0), var(0.0);
-  for (int r = 0; r < replicas; ++r) {
-    e.out += out_r[std::size_t(r)] / double(replicas);
-    e.backs += backs_r[std::size_t(r)] / double(replicas);
-    mean += (out_r[std::size_t(r)] + backs_r[std::size_t(r)]) / double(replicas);
-    if (light_power > 0.0) e.light_fraction += light_out[std::size_t(r)] / light_power / double(replicas);
-  }
-  for (int r = 0; r < replicas; ++r) {
-    const glm::dvec3 d = out_r[std::size_t(r)] + backs_r[std::size_t(r)] - mean;
-    var += d * d / double(replicas - 1);
-  }
-  e.standard_error = glm::sqrt(var / double(replicas));
-  return e;
 }
 
 }  // namespace hrad_test

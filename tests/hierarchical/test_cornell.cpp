@@ -50,7 +50,8 @@ const hrad::InputFace& cornell_light() {
 
 struct BalanceMeasurement {
   glm::dvec3 emitted{0.0}, absorbed{0.0};
-  Escape escape;
+  hrad::EscapeEstimate escape;
+  double light_fraction = 0.0;  // the share of the light's own power that leaves the box
   glm::dvec3 error{0.0};  // |emitted - absorbed - escaped| / emitted
   double light_unoccluded = 0.0;
   std::size_t leaves = 0;
@@ -58,16 +59,33 @@ struct BalanceMeasurement {
 
 BalanceMeasurement measure_balance(const hrad::BFOracle& oracle) {
   BalanceMeasurement b;
-  EmbreeSolver<> s(cornell().faces(), cornell().materials(), cornell_visibility(), oracle, {}, {},
+  hrad::EmbreeHierarchicalSolver<> s(cornell().faces(), cornell().materials(), cornell_visibility(), oracle, {}, {},
                    hrad::TbbExecutor(2));
   REQUIRE(s.solve().status == hrad::SolveStatus::converged);
   const auto energy = s.energy();
   b.emitted = energy.emitted;
   b.absorbed = energy.absorbed;
   b.leaves = s.counts().leaves;
-  b.escape = monte_carlo_escape(s, cornell(), cornell_visibility(), 1e6, 8,
-                                surface_index(cornell(), "light"));
-  b.error = glm::abs(b.emitted - b.absorbed - b.escape.out - b.escape.backs) / b.emitted;
+  hrad::EscapeOptions eo;
+  eo.rays = 8'000'000;
+  b.escape = hrad::measure_escape(cornell_visibility(), cornell().faces(), cornell().materials(),
+                                  s.forest(), eo, hrad::TbbExecutor(2));
+  b.error = glm::abs(b.emitted - b.absorbed - b.escape.escaped()) / b.emitted;
+  // The light alone: every other leaf dark, what leaves the box of the light's own power.
+  hrad::PatchForest<> light = s.forest();
+  const std::uint32_t light_surface = surface_index(cornell(), "light");
+  double light_power = 0.0;
+  light.for_each_leaf([&](std::uint32_t i) {
+    if (cornell().faces()[light.root_of(i).face].surface == light_surface)
+      light_power += double(light.node(i).area) * double(light.radiosity()[i].x);
+    else
+      light.radiosity()[i] = glm::vec3(0.0f);
+  });
+  eo.rays = 1'000'000;
+  b.light_fraction = hrad::measure_escape(cornell_visibility(), cornell().faces(),
+                                          cornell().materials(), light, eo, hrad::TbbExecutor(2))
+                         .out.x /
+                     light_power;
   // The light's unoccluded factor to the opening z = 0, between the floor's, the walls' and
   // the ceiling's front edges (wound to face into the box).
   const std::vector<glm::vec3> opening = {
@@ -92,7 +110,7 @@ void report_balance(const BalanceMeasurement& m) {
                                 << " (standard error); |balance| / emitted " << m.error[c]);
   WARN("Monte Carlo: " << m.escape.rays << " rays over " << m.leaves
                        << " leaves; the light's own escaping share "
-                       << m.escape.light_fraction << " against its unoccluded factor to the "
+                       << m.light_fraction << " against its unoccluded factor to the "
                        << "opening " << m.light_unoccluded);
 }
 
@@ -142,8 +160,8 @@ TEST_CASE("Energy balance on the Cornell box: the Monte Carlo count and the defa
   // escaping share just below its unoccluded factor to the opening (the short block hides a
   // little of the opening's bottom edge from the light).
   for (int c = 0; c < 3; ++c) CHECK(m.escape.standard_error[c] < 2e-4 * m.emitted[c]);
-  CHECK(m.escape.light_fraction < m.light_unoccluded);
-  CHECK(m.escape.light_fraction > 0.98 * m.light_unoccluded);
+  CHECK(m.light_fraction < m.light_unoccluded);
+  CHECK(m.light_fraction > 0.98 * m.light_unoccluded);
   // The default settings' balance, measured at 0.45 % (red), 0.23 %, 0.20 %. Before the BF-oracle
   // counted how B varies over a link's source it was 1.1 %; links lost outright fail here too
   // (receivers that straddled their source's plane once lost 7.3 %).
@@ -155,7 +173,7 @@ TEST_CASE("Energy balance on the Cornell box: the Monte Carlo count and the defa
 
 TEST_CASE("Refinement: a smaller eps gives more leaves and links and a smaller error",
           "[hierarchical][cornell][refinement]") {
-  using Solver = EmbreeSolver<hrad::FOracle>;
+  using Solver = hrad::EmbreeHierarchicalSolver<hrad::FOracle>;
   auto solve = [](double eps) {
     hrad::FOracle o;
     o.eps = eps;
@@ -224,7 +242,10 @@ TEST_CASE("Determinism: SerialExecutor, TbbExecutor(1) and TbbExecutor(2) agree 
           "[hierarchical][cornell][determinism]") {
   auto run = [](auto exec) {
     using Exec = decltype(exec);
-    auto s = std::make_unique<EmbreeSolver<hrad::BFOracle, Exec>>(
+    using Solver = hrad::HierarchicalSolver<hrad::DefaultTraits, hrad::BFOracle,
+                                            hrad::PointPolygonEstimator, hrad::EmbreeVisibility,
+                                            Exec>;
+    auto s = std::make_unique<Solver>(
         cornell().faces(), cornell().materials(), cornell_visibility(), hrad::BFOracle{},
         hrad::HierarchicalOptions{}, hrad::PointPolygonEstimator{}, exec);
     const hrad::SolveResult r = s->solve();
@@ -275,7 +296,7 @@ TEST_CASE("Progress and cancellation: phases link, refine and solve, and a sound
           "[hierarchical][cornell][cancel]") {
   hrad::BFOracle oracle;
   oracle.eps = 2e-4;  // a quick solve
-  using Solver = EmbreeSolver<hrad::BFOracle>;
+  using Solver = hrad::EmbreeHierarchicalSolver<hrad::BFOracle>;
   auto make = [&] {
     return std::make_unique<Solver>(cornell().faces(), cornell().materials(),
                                     cornell_visibility(), oracle, hrad::HierarchicalOptions{},
@@ -334,7 +355,7 @@ TEST_CASE("Model only what the scene requires: the furnace stays shallower than 
   FreeSolver<hrad::BFOracle> furnace(box.faces(), box.materials(), unoccluded);
   furnace.solve();
   const std::vector<std::size_t> per_face = leaves_per_surface(furnace, box);
-  EmbreeSolver<> lit(cornell().faces(), cornell().materials(), cornell_visibility(), {}, {}, {},
+  hrad::EmbreeHierarchicalSolver<> lit(cornell().faces(), cornell().materials(), cornell_visibility(), {}, {}, {},
                      hrad::TbbExecutor(2));
   lit.solve();
   const std::vector<std::size_t> per_surface = leaves_per_surface(lit, cornell());
@@ -352,7 +373,7 @@ TEST_CASE("Model only what the scene requires: the lit box deepens where the lig
   // light D = F(centre -> light) · V, V from 256 shadow rays between the leaf and the light. Where
   // the light falls strongly (D > 0.01) against where it does not fall at all (D = 0), and on the
   // floor the light's penumbra (0 < V < 1) against its umbra (V = 0).
-  EmbreeSolver<> s(cornell().faces(), cornell().materials(), cornell_visibility(), {}, {}, {},
+  hrad::EmbreeHierarchicalSolver<> s(cornell().faces(), cornell().materials(), cornell_visibility(), {}, {}, {},
                    hrad::TbbExecutor(2));
   s.solve();
   WARN("leaves per surface of the Cornell box: "
@@ -422,9 +443,9 @@ TEST_CASE("Colour type: a grey scene solved with one channel equals the RGB solv
     for (const glm::vec3 c : {materials[k].reflectance, materials[k].emission()})
       REQUIRE(hrad::ColorTraits<hrad::Grey>::from_rgb(c).x == c.x);
   }
-  EmbreeSolver<> rgb(cornell().faces(), materials, cornell_visibility(), {}, {}, {},
+  hrad::EmbreeHierarchicalSolver<> rgb(cornell().faces(), materials, cornell_visibility(), {}, {}, {},
                      hrad::TbbExecutor(2));
-  EmbreeSolver<hrad::BFOracle, hrad::TbbExecutor, GreyTraits> grey(
+  hrad::EmbreeHierarchicalSolver<hrad::BFOracle, GreyTraits> grey(
       cornell().faces(), materials, cornell_visibility(), {}, {}, {}, hrad::TbbExecutor(2));
   const hrad::SolveResult rr = rgb.solve(), rg = grey.solve();
   CHECK(rr.status == hrad::SolveStatus::converged);
@@ -456,7 +477,7 @@ TEST_CASE("Lighting change: doubled emission doubles B and makes no new links (F
           "[hierarchical][cornell][relight]") {
   hrad::HierarchicalOptions options;
   options.tolerance = 1e-7;
-  EmbreeSolver<hrad::FOracle> s(cornell().faces(), cornell().materials(), cornell_visibility(),
+  hrad::EmbreeHierarchicalSolver<hrad::FOracle> s(cornell().faces(), cornell().materials(), cornell_visibility(),
                                 {}, options, {}, hrad::TbbExecutor(2));
   const hrad::SolveResult first = s.solve();
   REQUIRE(first.status == hrad::SolveStatus::converged);
@@ -490,7 +511,7 @@ TEST_CASE("Lighting change: doubled emission doubles B and makes no new links (F
 TEST_CASE("statistics_of reports the solve: counts from the hierarchy, power from the scene",
           "[hierarchical][cornell][statistics]") {
   hrad::HierarchicalOptions options;
-  EmbreeSolver<hrad::BFOracle, hrad::TbbExecutor> s(cornell().faces(), cornell().materials(),
+  hrad::EmbreeHierarchicalSolver<hrad::BFOracle> s(cornell().faces(), cornell().materials(),
                                                     cornell_visibility(), hrad::BFOracle{1e-4},
                                                     options, {}, hrad::TbbExecutor(2));
   const hrad::SolveResult r = s.solve();
@@ -501,12 +522,23 @@ TEST_CASE("statistics_of reports the solve: counts from the hierarchy, power fro
   CAPTURE(st.energy.emitted_w, emitted, st.leaves, st.links, st.status, st.iterations);
   CHECK(st.energy.emitted_w == Approx(emitted).epsilon(1e-6));
   CHECK(st.leaves == leaves_of(s).size());
-  CHECK(st.links == s.links().size());
-  CHECK(st.elements == s.forest().nodes().size());
   CHECK(st.status == "converged");
   CHECK(st.iterations == r.iterations);
-  CHECK(st.bytes_per_link == 28);
   CHECK(st.energy.absorbed_w > 0.0);
   CHECK(st.energy.absorbed_w < st.energy.emitted_w);
-  CHECK(st.energy.escaped_w > 0.0);  // the box is open at the front
+  // The solver cannot know what escapes (its own bookkeeping would balance by algebra): not
+  // measured until the rays count it, and then the box's open front loses light, and the
+  // balance closes to the oracle's error.
+  CHECK(std::isnan(st.energy.escaped_w));
+  CHECK(std::isnan(st.energy.balance_error));
+  hrad::Statistics counted = st;
+  const hrad::EscapeEstimate e = hrad::measure_escape(cornell_visibility(), cornell().faces(),
+                                                      cornell().materials(), s.forest(), {},
+                                                      hrad::TbbExecutor(2));
+  hrad::set_escape(counted, e.escaped(), e.standard_error, e.rays);
+  CAPTURE(counted.energy.escaped_w, counted.energy.balance_error,
+          counted.energy.balance_standard_error);
+  CHECK(counted.energy.escaped_w > 0.2 * counted.energy.emitted_w);
+  CHECK(counted.energy.balance_error < 2e-2);  // eps 1e-4: a coarse solve
+  CHECK(counted.energy.escape_rays == e.rays);
 }

@@ -108,14 +108,19 @@ TEST_CASE("Extremes: rho = 1 in an open scene converges", "[hierarchical][extrem
   FreeSolver<hrad::BFOracle> s(scene.faces(), scene.materials(), vis);
   const hrad::SolveResult r = s.solve();
   const auto e = s.energy();
-  const double balance = std::abs(e.emitted.x - e.absorbed.x - (e.leaving.x - e.arriving.x)) / e.emitted.x;
+  // Everything escapes, counted by rays apart from the links.
+  const hrad::EmbreeVisibility rays(scene.faces());
+  const hrad::EscapeEstimate esc = hrad::measure_escape(rays, scene.faces(), scene.materials(),
+                                                        s.forest(), {}, hrad::TbbExecutor(2));
+  const double balance = std::abs(e.emitted.x - e.absorbed.x - esc.escaped().x) / e.emitted.x;
   INFO(hrad::to_string(r.status) << " after " << r.iterations << " iterations; absorbed "
-                                 << e.absorbed.x << " W of " << e.emitted.x << " emitted; balance "
-                                 << balance);
+                                 << e.absorbed.x << " W of " << e.emitted.x << " emitted; escaped "
+                                 << esc.escaped().x << " +- " << esc.standard_error.x
+                                 << "; balance " << balance);
   CHECK(r.status == hrad::SolveStatus::converged);
   CHECK(all_finite(s));
   CHECK(e.absorbed.x == Approx(0.0).margin(1e-12));  // ρ = 1 absorbs nothing: everything escapes
-  CHECK(balance < 1e-6);
+  CHECK(balance < 1e-2 + 5.0 * esc.standard_error.x / e.emitted.x);
 }
 
 TEST_CASE("Extremes: emission from 1e-6 to 1e9 scales B linearly, with the same hierarchy",
@@ -125,7 +130,7 @@ TEST_CASE("Extremes: emission from 1e-6 to 1e9 scales B linearly, with the same 
     std::vector<hrad::Material> m(scene.materials().begin(), scene.materials().end());
     for (hrad::Material& x : m) x.emitted_radiance *= e;
     const hrad::EmbreeVisibility vis(scene.faces());
-    EmbreeSolver<> s(scene.faces(), m, vis);
+    hrad::EmbreeHierarchicalSolver<> s(scene.faces(), m, vis);
     const hrad::SolveResult r = s.solve();
     std::vector<glm::vec3> b;
     for (const std::uint32_t i : leaves_of(s)) b.push_back(s.forest().radiosity()[i] / e);
@@ -203,7 +208,7 @@ TEST_CASE("Extremes: the Cornell box scaled by 1e-4 and 1e4 and moved far from t
   auto solve = [&](std::span<const hrad::InputFace> base_faces, double s, const glm::dvec3& t) {
     const std::vector<hrad::InputFace> faces = moved(base_faces, s, t);
     const hrad::EmbreeVisibility vis(faces);
-    EmbreeSolver<> solver(faces, scene.materials(), vis);
+    hrad::EmbreeHierarchicalSolver<> solver(faces, scene.materials(), vis);
     const hrad::SolveResult r = solver.solve();
     std::vector<glm::vec3> b;
     for (const std::uint32_t i : leaves_of(solver)) b.push_back(solver.forest().radiosity()[i]);
@@ -287,8 +292,8 @@ TEST_CASE("Precision: float and double builds of one solve agree, and double rem
   SECTION("the Cornell box") {
     static const hrad::Scene scene = hrad::cornell_box();
     const hrad::EmbreeVisibility vis(scene.faces());
-    EmbreeSolver<> f(scene.faces(), scene.materials(), vis);
-    EmbreeSolver<hrad::BFOracle, hrad::TbbExecutor, hrad::DoubleTraits> d(scene.faces(),
+    hrad::EmbreeHierarchicalSolver<> f(scene.faces(), scene.materials(), vis);
+    hrad::EmbreeHierarchicalSolver<hrad::BFOracle, hrad::DoubleTraits> d(scene.faces(),
                                                                          scene.materials(), vis);
     const hrad::SolveResult rf = f.solve(), rd = d.solve();
     const std::vector<glm::dvec3> mf = surface_means(f, scene), md = surface_means(d, scene);

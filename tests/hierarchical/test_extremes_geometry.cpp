@@ -159,12 +159,12 @@ QuadScene wall_and_box(float lamp_rho, float floor_rho, float solid_rho) {
 struct Solved {
   hrad::Scene scene;
   hrad::EmbreeVisibility vis;
-  std::unique_ptr<EmbreeSolver<>> solver;
+  std::unique_ptr<hrad::EmbreeHierarchicalSolver<>> solver;
   hrad::SolveResult result;
 
   Solved(const QuadScene& q, hrad::BFOracle oracle = {})
       : scene(q.build()), vis(scene.faces()) {
-    solver = std::make_unique<EmbreeSolver<>>(scene.faces(), scene.materials(), vis, oracle);
+    solver = std::make_unique<hrad::EmbreeHierarchicalSolver<>>(scene.faces(), scene.materials(), vis, oracle);
     result = solver->solve();
   }
   const hrad::PatchForest<>& forest() const { return solver->forest(); }
@@ -445,7 +445,7 @@ TEST_CASE("Geometry: touching surfaces leak neither light nor shadow (a wall and
 
 TEST_CASE("Energy: in every test scene emitted = absorbed + escaped, and every B is finite and "
           "non-negative", "[hierarchical][extremes][energy]") {
-  // Escaped is counted independently of the links (monte_carlo_escape: cosine rays from every
+  // Escaped is counted independently of the links (hrad::measure_escape: cosine rays from every
   // leaf, weighted by its power, that reach no front of a face), so the balance measures the
   // transport the links carry. At the defaults it is the oracle's error, which falls with eps
   // (Cornell box: 0.45 %, to 1e-3 at eps 5e-7, test_cornell.cpp; measured here at the defaults
@@ -488,12 +488,16 @@ TEST_CASE("Energy: in every test scene emitted = absorbed + escaped, and every B
   cases.push_back({"wall and box on a floor", wall_and_box(0.5f, 0.7f, 0.7f).build()});
   for (const Case& c : cases) {
     const hrad::EmbreeVisibility vis(c.scene.faces());
-    EmbreeSolver<> s(c.scene.faces(), c.scene.materials(), vis);
+    hrad::EmbreeHierarchicalSolver<> s(c.scene.faces(), c.scene.materials(), vis);
     const hrad::SolveResult r = s.solve();
     check_consistent(s);  // finite, non-negative B everywhere; sound links
     const auto e = s.energy();
-    const Escape esc = monte_carlo_escape(s, c.scene, vis, 4e5, 4);
-    const glm::dvec3 escaped = esc.out + esc.backs;
+    hrad::EscapeOptions eo;
+    eo.rays = 1'600'000;
+    eo.replicas = 4;
+    const hrad::EscapeEstimate esc = hrad::measure_escape(vis, c.scene.faces(), c.scene.materials(),
+                                                          s.forest(), eo, hrad::TbbExecutor());
+    const glm::dvec3 escaped = esc.escaped();
     double worst = 0.0, noise = 0.0;
     for (int k = 0; k < 3; ++k) {
       if (!(e.emitted[k] > 0.0)) continue;

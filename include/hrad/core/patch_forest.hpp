@@ -225,8 +225,9 @@ class PatchForest {
   }
 
   /// Energy bookkeeping per channel, in W, from the leaves' B and irradiance H: emitted Σ A·E;
-  /// absorbed Σ A·(1-ρ)·H; arriving Σ A·H; and leaving, Σ A·B. Escaped = leaving minus arriving
-  /// is what the solution does not carry to another surface. Shared by every solver on a forest.
+  /// absorbed Σ A·(1-ρ)·H; arriving Σ A·H; and leaving, Σ A·B. Shared by every solver on a forest.
+  /// Since B = E + ρH at every leaf, leaving − arriving equals emitted − absorbed by algebra, so it
+  /// says nothing of the solution's error; what escapes is counted by rays (embree/escape.hpp).
   struct Energy {
     typename ColorTraits<Color>::Accum emitted{}, absorbed{}, arriving{}, leaving{};
   };

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <limits>
 #include <map>
 #include <string>
 
@@ -28,35 +29,58 @@ struct Statistics {
     double reconstruction = 0;  ///< smoothing: enclosure tests and corner fits
     double export_gltf = 0;     ///< writing the glTF export
     double lightmaps = 0;       ///< baking and writing the lightmaps
+    double escape = 0;          ///< counting the escaping light (embree/escape.hpp)
   } time_s;
   std::size_t peak_memory_bytes = 0;  ///< the process's peak resident set
   std::size_t solver_bytes = 0;       ///< what the hierarchy and links hold
   std::size_t bytes_per_link = 0;
-  /// Power in W, the mean over the colour channels. Escaped is what leaves the surfaces minus what
-  /// arrives on them; balance_error = |emitted − absorbed − escaped| / emitted.
+  /// Power in W, the mean over the colour channels. Emitted and absorbed come from the solution
+  /// (Σ A·E and Σ A·(1 − ρ)·H over the leaves); escaped is counted apart from it, by rays
+  /// (embree/escape.hpp), and is NaN when it was not measured, as are the balance fields.
+  /// balance_error = |emitted − absorbed − escaped| / emitted: the solution's energy error, since
+  /// nothing else can make the three disagree; balance_standard_error is the count's noise in
+  /// the same units, so a balance_error of a few of those is noise, not error.
   struct Energy {
-    double emitted_w = 0, absorbed_w = 0, escaped_w = 0, balance_error = 0;
+    double emitted_w = 0, absorbed_w = 0;
+    double escaped_w = std::numeric_limits<double>::quiet_NaN();
+    double escaped_standard_error_w = std::numeric_limits<double>::quiet_NaN();
+    double balance_error = std::numeric_limits<double>::quiet_NaN();
+    double balance_standard_error = std::numeric_limits<double>::quiet_NaN();
+    std::uint64_t escape_rays = 0;  ///< rays of the count (0: not measured)
   } energy;
   /// Every option, with the value used (as text).
   std::map<std::string, std::string> options;
 };
 
-/// Fills st.energy from a forest's energy bookkeeping (PatchForest::Energy), channels averaged.
+namespace detail {
+template <class V>
+double channel_mean(const V& v) {
+  double s = 0.0;
+  for (int c = 0; c < v.length(); ++c) s += double(v[c]);
+  return s / double(v.length());
+}
+}  // namespace detail
+
+/// Fills st.energy's emitted and absorbed power from a forest's bookkeeping (PatchForest::Energy),
+/// channels averaged. The escape is not known from the solution; set_escape gives it.
 template <class Energy>
 void set_energy(Statistics& st, const Energy& e) {
-  auto mean = [](const auto& v) {
-    double s = 0.0;
-    for (int c = 0; c < v.length(); ++c) s += v[c];
-    return s / double(v.length());
-  };
-  st.energy.emitted_w = mean(e.emitted);
-  st.energy.absorbed_w = mean(e.absorbed);
-  st.energy.escaped_w = mean(e.leaving - e.arriving);
+  st.energy.emitted_w = detail::channel_mean(e.emitted);
+  st.energy.absorbed_w = detail::channel_mean(e.absorbed);
+}
+
+/// Fills st.energy's escape, counted apart from the solution (EscapeEstimate of
+/// embree/escape.hpp: its escaped() and standard_error, per channel), and the balance.
+template <class V>
+void set_escape(Statistics& st, const V& escaped, const V& standard_error, std::uint64_t rays) {
+  st.energy.escaped_w = detail::channel_mean(escaped);
+  st.energy.escaped_standard_error_w = detail::channel_mean(standard_error);
+  st.energy.escape_rays = rays;
+  const double emitted = st.energy.emitted_w;
   st.energy.balance_error =
-      st.energy.emitted_w > 0.0
-          ? std::abs(st.energy.emitted_w - st.energy.absorbed_w - st.energy.escaped_w) /
-                st.energy.emitted_w
-          : 0.0;
+      emitted > 0.0 ? std::abs(emitted - st.energy.absorbed_w - st.energy.escaped_w) / emitted : 0.0;
+  st.energy.balance_standard_error =
+      emitted > 0.0 ? st.energy.escaped_standard_error_w / emitted : 0.0;
 }
 
 }  // namespace hrad

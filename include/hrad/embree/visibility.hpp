@@ -119,16 +119,16 @@ class EmbreeVisibility {
                    "ray offsets must be non-negative");
     const std::size_t nt = soup.indices.size() / 3;
     if (soup.indices.size() != nt * 3)
-      HRAD_THROW(InputError("Visibility", std::to_string(soup.indices.size()) +
+      HRAD_THROW(InputError("EmbreeVisibility", std::to_string(soup.indices.size()) +
                                          " indices is not a whole number of triangles"));
     for (const glm::vec3& p : soup.positions) {
       if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z))
-        HRAD_THROW(InputError("Visibility", "a vertex has a non-finite coordinate"));
+        HRAD_THROW(InputError("EmbreeVisibility", "a vertex has a non-finite coordinate"));
       bounds_.extend(p);
     }
     for (std::uint32_t i : soup.indices)
       if (i >= soup.positions.size())
-        HRAD_THROW(InputError("Visibility", "vertex index " + std::to_string(i) + " is past the " +
+        HRAD_THROW(InputError("EmbreeVisibility", "vertex index " + std::to_string(i) + " is past the " +
                                            std::to_string(soup.positions.size()) + " positions"));
     data_->offset = options.relative_offset * bounds_.diagonal() +
                     options.coordinate_ulps * FLT_EPSILON * bounds_.max_abs_coordinate();
@@ -376,7 +376,7 @@ class EmbreeVisibility {
   static TriangleSoup checked_soup(std::span<const InputFace> faces) {
     for (std::size_t f = 0; f < faces.size(); ++f)
       if (faces[f].vertex_count != 3 && faces[f].vertex_count != 4)
-        HRAD_THROW(InputError("Visibility", "face " + std::to_string(f) + " has " +
+        HRAD_THROW(InputError("EmbreeVisibility", "face " + std::to_string(f) + " has " +
                                            std::to_string(faces[f].vertex_count) +
                                            " corners (3 or 4 are supported)"));
     return triangulate(faces);

@@ -1,6 +1,7 @@
 // Statistics (core/statistics.hpp) as the JSON object of docs/design.md, written atomically.
 #pragma once
 
+#include <cmath>
 #include <filesystem>
 #include <string>
 
@@ -31,14 +32,20 @@ inline nlohmann::json to_json(const Statistics& s) {
                  {"render", s.time_s.render}, {"form_factors", s.time_s.form_factors},
                  {"reconstruction", s.time_s.reconstruction},
                  {"export", s.time_s.export_gltf}, {"lightmaps", s.time_s.lightmaps},
+                 {"escape", s.time_s.escape},
                  {"total", s.time_s.total}};
   j["peak_memory_bytes"] = s.peak_memory_bytes;
   j["solver_bytes"] = s.solver_bytes;
   j["bytes_per_link"] = s.bytes_per_link;
+  // Not measured (NaN) is null: JSON has no NaN.
+  auto measured = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); };
   j["energy"] = {{"emitted_w", s.energy.emitted_w},
                  {"absorbed_w", s.energy.absorbed_w},
-                 {"escaped_w", s.energy.escaped_w},
-                 {"balance_error", s.energy.balance_error}};
+                 {"escaped_w", measured(s.energy.escaped_w)},
+                 {"escaped_standard_error_w", measured(s.energy.escaped_standard_error_w)},
+                 {"balance_error", measured(s.energy.balance_error)},
+                 {"balance_standard_error", measured(s.energy.balance_standard_error)},
+                 {"escape_rays", s.energy.escape_rays}};
   j["options"] = nlohmann::json::object();
   for (const auto& [k, v] : s.options) j["options"][k] = v;
   return j;
