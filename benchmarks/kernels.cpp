@@ -43,11 +43,12 @@ BENCHMARK(BM_PointPolygonFormFactor);
 
 void BM_LinkEstimate(benchmark::State& state) {
   const hrad::PatchForest<> forest(cornell().faces(), cornell().materials());
-  const std::uint32_t r = forest.root_of_face(0, false), s = forest.root_of_face(light_face(), false);
+  const hrad::RootIndex r = forest.root_of_face(hrad::FaceIndex(0), false),
+                        s = forest.root_of_face(hrad::FaceIndex(light_face()), false);
   const hrad::PointPolygonEstimator est;
   for (auto _ : state)
-    benchmark::DoNotOptimize(est(forest.node(r), forest.roots()[r].normal, forest.node(s),
-                                 forest.roots()[s].normal));
+    benchmark::DoNotOptimize(est(forest.node(forest.root_node(r)), forest.root(r).normal,
+                                 forest.node(forest.root_node(s)), forest.root(s).normal));
 }
 BENCHMARK(BM_LinkEstimate);
 

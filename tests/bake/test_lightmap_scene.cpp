@@ -130,7 +130,7 @@ TEST_CASE("Lightmaps on a wall standing on a floor: no light or shadow leaks, pa
       enclosure, forest, enclosed,
       [&](std::uint32_t leaf, const glm::vec3& p) { return smooth.value(leaf, p); });
   auto leaky_sample = [&](std::uint32_t face, glm::vec3 p) {
-    return leaky.at(forest.root_of_face(face, false), p);
+    return leaky.at(forest.root_of_face(hrad::FaceIndex(face), false), p);
   };
   const hrad::Lightmap map = hrad::bake_lightmap(tris, kSize, kSize, sample);
   const hrad::Lightmap leaky_map = hrad::bake_lightmap(tris, kSize, kSize, leaky_sample);
@@ -152,7 +152,7 @@ TEST_CASE("Lightmaps on a wall standing on a floor: no light or shadow leaks, pa
       const glm::vec3 c = texel_point(x, y);
       // The texel equals the solution sampled at its centre (bilinear over a leaf: the mean of
       // its samples is the value at their centroid, up to the leaf edges crossing the texel).
-      const double at_centre = smooth.at(forest.root_of_face(0, false), c).x;
+      const double at_centre = smooth.at(forest.root_of_face(hrad::FaceIndex(0), false), c).x;
       lit_max = std::max(lit_max, double(v.x));
       const bool inside = f.x0 >= kX0 && f.x1 <= kX1 && f.z0 >= kZ0 && f.z1 <= kZ1;
       const bool outside = f.x1 <= kX0 || f.x0 >= kX1 || f.z1 <= kZ0 || f.z0 >= kZ1;

@@ -79,8 +79,8 @@ TEST_CASE("Cornell box: classic gathering at a fine mesh agrees with hierarchica
     auto image = [&](const auto& solver, const hrad::VertexRadiosity<>& r) {
       auto radiance = [&](std::uint32_t face, glm::vec3 p, bool front) -> glm::vec3 {
         if (!front) return glm::vec3(0.0f);
-        const std::uint32_t root = solver.root_of_face(face, false);
-        return smooth ? r.at(root, p) : solver.radiosity_at(root, p);
+        const hrad::RootIndex root = solver.forest().root_of_face(hrad::FaceIndex(face), false);
+        return smooth ? r.at(root, p) : solver.forest().radiosity_at(root, p);
       };
       hrad::RenderOptions ro;
       ro.width = 96;

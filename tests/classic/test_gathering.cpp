@@ -86,7 +86,10 @@ TEST_CASE("Classic gathering matches the patch systems' closed forms (cases 4 an
     const double expected[6] = {1.090909, 0.181746, 0.181836, 0.181836, 0.181836, 0.181836};
     double worst = 0.0;
     for (std::uint32_t f = 0; f < 6; ++f)
-      worst = std::max(worst, std::abs(double(s.forest().radiosity()[s.root_of_face(f, false)].x) -
+      worst = std::max(worst, std::abs(double(s.forest()
+                                                  .mean_radiosity(s.forest().root_of_face(
+                                                      hrad::FaceIndex(f), false))
+                                                  .x) -
                                        expected[f]));
     WARN("6-patch cube by quadrature factors: worst |B - closed form| " << worst);
     CHECK(worst < 2e-6);

@@ -105,10 +105,11 @@ TEST_CASE("Enclosure: leaf_enclosure measures what a box's edge leaves open", "[
   const hrad::EmbreeVisibility vis(sc.faces);
   hrad::PatchForest<> forest(sc.faces, sc.materials);
   // The room's floor, cut to 1 m squares: the square [1, 2] × [1, 2] is half under the closed box.
-  std::uint32_t floor_root = 0;
+  hrad::RootIndex floor_root;
   for (std::uint32_t r = 0; r < forest.roots().size(); ++r)
-    if (forest.roots()[r].normal.y > 0.5f && forest.node(r).centre.y < 0.01f) floor_root = r;
-  const std::uint32_t c = forest.subdivide(floor_root);
+    if (forest.roots()[r].normal.y > 0.5f && forest.node(r).centre.y < 0.01f)
+      floor_root = hrad::RootIndex(r);
+  const std::uint32_t c = forest.subdivide(forest.root_node(floor_root));
   for (std::uint32_t k = 0; k < 4; ++k) forest.subdivide(c + k);
   const std::vector<hrad::LeafEnclosure> e = hrad::Enclosure(vis, sc.faces, sc.materials).leaf_enclosure(forest);
   const std::uint32_t half = forest.locate(floor_root, {1.5f, 0.0f, 1.5f});

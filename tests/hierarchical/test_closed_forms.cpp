@@ -261,8 +261,9 @@ TEST_CASE("Two opposed unit squares in black surroundings (closed form, case 4)"
   const hrad::SolveResult r = s.solve();
   const double e = scene.materials()[0].emission().x;  // π·(1/π) in float
   const double b1 = e / (1.0 - rho * rho * F * F), b2 = rho * F * b1;
-  const double got1 = s.forest().radiosity()[s.root_of_face(0, false)].x;
-  const double got2 = s.forest().radiosity()[s.root_of_face(1, false)].x;
+  const auto& forest = s.forest();
+  const double got1 = forest.mean_radiosity(forest.root_of_face(hrad::FaceIndex(0), false)).x;
+  const double got2 = forest.mean_radiosity(forest.root_of_face(hrad::FaceIndex(1), false)).x;
   WARN("opposed squares: B1 " << got1 << " - closed form " << b1 << " = " << got1 - b1 << ", B2 "
                               << got2 << " - " << b2 << " = " << got2 - b2 << ", after "
                               << r.iterations << " iterations");
@@ -299,7 +300,8 @@ TEST_CASE("The unit cube as 6 patches, one emitting (closed form, case 5)",
                                 0.181836 * e, 0.181836 * e, 0.181836 * e};
     double worst = 0.0;
     for (std::uint32_t f = 0; f < 6; ++f) {
-      const double b = s.forest().radiosity()[s.root_of_face(f, false)].x;
+      const auto& forest = s.forest();
+      const double b = forest.mean_radiosity(forest.root_of_face(hrad::FaceIndex(f), false)).x;
       CAPTURE(order, f, b, expected[f]);
       CHECK(std::abs(b - expected[f]) < 1e-4);
       worst = std::max(worst, std::abs(b - expected[f]));

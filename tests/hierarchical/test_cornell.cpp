@@ -118,7 +118,7 @@ void report_balance(const BalanceMeasurement& m) {
 
 // The reflected radiosity B - E (largest channel) at 16 fixed points of every root patch.
 struct Probe {
-  std::uint32_t root;
+  hrad::RootIndex root;
   glm::vec3 p;
 };
 std::vector<Probe> probes(const hrad::PatchForest<>& forest) {
@@ -128,7 +128,7 @@ std::vector<Probe> probes(const hrad::PatchForest<>& forest) {
     const hrad::RegionSampler region(n.polygon());
     for (int i = 0; i < 4; ++i)
       for (int j = 0; j < 4; ++j)
-        out.push_back({r, region.map({(float(i) + 0.5f) / 4.0f, (float(j) + 0.5f) / 4.0f})});
+        out.push_back({hrad::RootIndex(r), region.map({(float(i) + 0.5f) / 4.0f, (float(j) + 0.5f) / 4.0f})});
   }
   return out;
 }
@@ -190,7 +190,7 @@ TEST_CASE("Refinement: a smaller eps gives more leaves and links and a smaller e
   for (std::uint32_t r = 0; r < rf.roots().size(); ++r)
     power += rf.node(r).area * hrad::ColorTraits<hrad::Rgb>::max_channel(rf.radiosity()[r]);
   for (const Probe& p : points) {
-    const glm::vec3 b = reference->radiosity_at(p.root, p.p) - rf.roots()[p.root].emission;
+    const glm::vec3 b = rf.radiosity_at(p.root, p.p) - rf.root(p.root).emission;
     reflected += double(glm::dot(b, b));
   }
   auto ratio = [](const hrad::HierarchicalCounts& c) {
@@ -214,7 +214,7 @@ TEST_CASE("Refinement: a smaller eps gives more leaves and links and a smaller e
                                          glm::abs(f.radiosity()[r] - rf.radiosity()[r]));
     root_error /= power;
     for (const Probe& p : points) {
-      const glm::vec3 d = s->radiosity_at(p.root, p.p) - reference->radiosity_at(p.root, p.p);
+      const glm::vec3 d = s->forest().radiosity_at(p.root, p.p) - rf.radiosity_at(p.root, p.p);
       point_error += double(glm::dot(d, d));
     }
     point_error = std::sqrt(point_error / reflected);

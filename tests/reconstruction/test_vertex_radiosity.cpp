@@ -71,7 +71,7 @@ TEST_CASE("Reconstruction reproduces a linear field exactly, T-vertices and boun
       for (int s = 0; s < 500; ++s) {
         const float u = rng.uniform_float(), v = rng.uniform_float();
         const glm::vec3 p = n.corner[0] + u * (n.corner[1] - n.corner[0]) + v * (n.corner[3] - n.corner[0]);
-        worst = std::max(worst, std::abs(double(r.at(root, p).x) - linear(p)) / linear(p));
+        worst = std::max(worst, std::abs(double(r.at(hrad::RootIndex(root), p).x) - linear(p)) / linear(p));
       }
     }
     WARN("linear field over 4 faces with T-vertices (wall material " << wall_material
@@ -185,7 +185,7 @@ TEST_CASE("Reconstruction with enclosure: inside and outside apart, open parts a
   for (int s = 0; s < 2000; ++s) {
     const glm::vec3 p(2.0f * rng.uniform_float(), 2.0f * rng.uniform_float(), 0.0f);
     const std::uint32_t root = p.x < 1.0f ? (p.y < 1.0f ? 0u : 1u) : (p.y < 1.0f ? 2u : 3u);
-    const std::uint32_t leaf = f.locate(root, p);
+    const std::uint32_t leaf = f.locate(hrad::RootIndex(root), p);
     if (enc[leaf].open_fraction == 0.0f) {
       worst_inside = std::max(worst_inside, double(with.value(leaf, p).x));
       continue;

@@ -85,7 +85,8 @@ class ElementMesh {
       forest_.radiosity()[leaves_[k]] = b[k];
       forest_.irradiance()[leaves_[k]] = h[k];
     }
-    for (std::uint32_t r = 0; r < forest_.roots().size(); ++r) pull(forest_.root_node(r));
+    for (std::uint32_t r = 0; r < forest_.roots().size(); ++r)
+      pull(forest_.root_node(RootIndex(r)));
   }
 
  private:

@@ -185,14 +185,6 @@ class GatheringSolver {
   void set_emission(std::span<const Material> materials) {
     mesh_.forest().set_emission(faces_, materials);
   }
-
-  /// B at a point of a root patch: its element's (constant elements).
-  Color radiosity_at(std::uint32_t root, const glm::vec3& p) const {
-    return forest().radiosity()[forest().locate(root, p)];
-  }
-  std::uint32_t root_of_face(std::uint32_t face, bool back) const {
-    return forest().root_of_face(face, back);
-  }
   using Energy = typename PatchForest<Traits>::Energy;
   Energy energy() const { return forest().energy(); }
 

@@ -165,13 +165,6 @@ class ProgressiveSolver {
     mesh_.forest().set_emission(faces_, materials);
     reset();
   }
-
-  Color radiosity_at(std::uint32_t root, const glm::vec3& p) const {
-    return forest().radiosity()[forest().locate(root, p)];
-  }
-  std::uint32_t root_of_face(std::uint32_t face, bool back) const {
-    return forest().root_of_face(face, back);
-  }
   using Energy = typename PatchForest<Traits>::Energy;
   Energy energy() const { return forest().energy(); }
 

@@ -38,9 +38,9 @@ UniformMeshPlan plan_uniform_mesh(const PatchForest<Traits>& forest, std::size_t
   std::vector<int>& depth = plan.depth;
   double count = 0.0;
   for (std::uint32_t r = 0; r < roots; ++r) {
-    HRAD_CHECK_MSG(forest.node(forest.root_node(r)).is_leaf(),
+    HRAD_CHECK_MSG(forest.node(forest.root_node(RootIndex(r))).is_leaf(),
                    "a uniform mesh needs an unrefined forest");
-    const double ratio = double(forest.node(forest.root_node(r)).area) / element_area;
+    const double ratio = double(forest.node(forest.root_node(RootIndex(r))).area) / element_area;
     depth[r] = ratio > 1.0 ? std::min(max_depth, int(std::floor(std::log(ratio) / std::log(4.0))))
                            : 0;
     count += std::pow(4.0, depth[r]);
@@ -49,7 +49,8 @@ UniformMeshPlan plan_uniform_mesh(const PatchForest<Traits>& forest, std::size_t
     std::uint32_t best = roots;
     double largest = 0.0;
     for (std::uint32_t r = 0; r < roots; ++r) {
-      const double leaf = double(forest.node(forest.root_node(r)).area) / std::pow(4.0, depth[r]);
+      const double leaf =
+          double(forest.node(forest.root_node(RootIndex(r))).area) / std::pow(4.0, depth[r]);
       if (depth[r] < max_depth && leaf > largest) {
         largest = leaf;
         best = r;
@@ -72,7 +73,7 @@ std::vector<std::uint32_t> mesh_uniformly(PatchForest<Traits>& forest,
                                           const UniformMeshPlan& plan) {
   HRAD_CHECK_EQ(plan.depth.size(), forest.roots().size());
   for (std::uint32_t r = 0; r < plan.depth.size(); ++r) {
-    std::vector<std::uint32_t> level = {forest.root_node(r)}, next;
+    std::vector<std::uint32_t> level = {forest.root_node(RootIndex(r))}, next;
     for (int d = 0; d < plan.depth[r]; ++d) {
       next.clear();
       for (const std::uint32_t i : level) {

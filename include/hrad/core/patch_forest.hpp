@@ -16,6 +16,7 @@
 
 #include "hrad/core/check.hpp"
 #include "hrad/core/color.hpp"
+#include "hrad/core/index.hpp"
 #include "hrad/core/input_face.hpp"
 #include "hrad/core/material.hpp"
 #include "hrad/core/polygon.hpp"
@@ -78,18 +79,19 @@ class PatchForest {
 
   /// The root patch of input face `face`, its back side when `back` (or the front when the face
   /// is one-sided). Thread-safe.
-  std::uint32_t root_of_face(std::uint32_t face, bool back) const {
-    HRAD_CHECK_LT(2 * std::size_t(face), root_index_.size());
-    const std::uint32_t r = root_index_[2 * face + (back ? 1 : 0)];
-    return r == PatchNode::none ? root_index_[2 * face] : r;
+  RootIndex root_of_face(FaceIndex face, bool back) const {
+    HRAD_CHECK_LT(2 * std::size_t(face.value()), root_index_.size());
+    const std::uint32_t r = root_index_[2 * face.value() + (back ? 1 : 0)];
+    return RootIndex(r == PatchNode::none ? root_index_[2 * face.value()] : r);
   }
 
   std::span<const RootPatch<Color>> roots() const { return roots_; }
   std::span<const PatchNode> nodes() const { return nodes_; }
   const PatchNode& node(std::uint32_t i) const { return nodes_[i]; }
   const RootPatch<Color>& root_of(std::uint32_t i) const { return roots_[nodes_[i].root]; }
-  /// Node i's root is node root_node(i) (roots are the first nodes, in root order).
-  static std::uint32_t root_node(std::uint32_t root) { return root; }
+  const RootPatch<Color>& root(RootIndex r) const { return roots_[r.value()]; }
+  /// The node of root patch `root` (roots are the first nodes, in root order).
+  static std::uint32_t root_node(RootIndex root) { return root.value(); }
   /// Total area of the roots (both sides of a double-sided face count).
   double total_area() const { return total_area_; }
 
@@ -173,9 +175,9 @@ class PatchForest {
 
   /// The leaf of root `root` that contains `p` (a point on the root's plane), by descending through
   /// the children whose polygon contains it (the nearest one when rounding puts it on no child).
-  std::uint32_t locate(std::uint32_t root, const glm::vec3& p) const {
+  std::uint32_t locate(RootIndex root, const glm::vec3& p) const {
     std::uint32_t i = root_node(root);
-    const glm::vec3 n = roots_[root].normal;
+    const glm::vec3 n = roots_[root.value()].normal;
     while (!nodes_[i].is_leaf()) {
       std::uint32_t best = nodes_[i].first_child;
       float best_inside = -std::numeric_limits<float>::infinity();
@@ -199,13 +201,19 @@ class PatchForest {
     return i;
   }
 
+  /// B at point p of root patch `root`: the radiosity of the leaf that contains it (constant
+  /// elements; reconstruction/ gives smooth ones). Thread-safe.
+  Color radiosity_at(RootIndex root, const glm::vec3& p) const { return b_[locate(root, p)]; }
+  /// The area-weighted mean B over root patch `root` (its node's B).
+  Color mean_radiosity(RootIndex root) const { return b_[root_node(root)]; }
+
   /// Calls f(i) for every leaf, in depth-first order from the roots (an order that does not
   /// depend on when nodes were made).
   template <class F>
   void for_each_leaf(F&& f) const {
     std::vector<std::uint32_t> stack;
     for (std::uint32_t r = 0; r < roots_.size(); ++r) {
-      stack.push_back(root_node(r));
+      stack.push_back(root_node(RootIndex(r)));
       while (!stack.empty()) {
         const std::uint32_t i = stack.back();
         stack.pop_back();

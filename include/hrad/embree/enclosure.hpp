@@ -141,12 +141,12 @@ auto enclosure_aware_sampler(const Enclosure& enclosure, const PatchForest<Trait
                                              << forest.nodes().size() << " nodes");
   using CT = ColorTraits<typename Traits::Color>;
   return [&enclosure, &forest, leaves, value](std::uint32_t face, glm::vec3 p) -> glm::vec3 {
-    const std::uint32_t root = forest.root_of_face(face, false);
+    const RootIndex root = forest.root_of_face(FaceIndex(face), false);
     const std::uint32_t leaf = forest.locate(root, p);
     const LeafEnclosure& e = leaves[leaf];
-    const bool inside = e.mixed ? enclosure.enclosed(p, forest.roots()[root].normal)
+    const bool inside = e.mixed ? enclosure.enclosed(p, forest.root(root).normal)
                                 : e.open_fraction == 0.0f;
-    if (inside) return CT::to_rgb(forest.roots()[root].emission);
+    if (inside) return CT::to_rgb(forest.root(root).emission);
     return CT::to_rgb(value(leaf, p));
   };
 }

@@ -74,8 +74,8 @@ class HemisphereFactors {
     const std::uint32_t face = soup_.face_of_triangle[hit->triangle];
     const bool back = glm::dot(faces_[face].normal, d) > 0.0f;
     const auto& forest = mesh.forest();
-    const std::uint32_t root = forest.root_of_face(face, back);
-    if (forest.roots()[root].back != back) return ElementMesh<Traits>::none;  // a one-sided back
+    const RootIndex root = forest.root_of_face(FaceIndex(face), back);
+    if (forest.root(root).back != back) return ElementMesh<Traits>::none;  // a one-sided back
     const glm::vec3 p = o + hit->t * d;
     return mesh.element_of(forest.locate(root, p));
   }

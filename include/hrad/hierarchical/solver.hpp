@@ -199,20 +199,6 @@ class HierarchicalSolver {
   const HierarchicalCounts& counts() const { return counts_; }
   const OracleContext& context() const { return context_; }
 
-  /// B at a point of input face `face` (front side, or the back of a double-sided face): the
-  /// radiosity of the leaf that contains it (constant elements). `root` indices are as in
-  /// forest().roots(); root_of_face gives them.
-  Color radiosity_at(std::uint32_t root, const glm::vec3& p) const {
-    return forest_.radiosity()[forest_.locate(root, p)];
-  }
-
-  /// The root patch of input face `face`, its back side when `back` (or the front when the face is
-  /// one-sided).
-  /// Thread-safe (a render calls it from every thread).
-  std::uint32_t root_of_face(std::uint32_t face, bool back) const {
-    return forest_.root_of_face(face, back);
-  }
-
   /// Energy bookkeeping per channel, in W (PatchForest::energy).
   using Energy = typename PatchForest<Traits>::Energy;
   Energy energy() const { return forest_.energy(); }

@@ -299,7 +299,7 @@ GltfExportReport export_gltf(const Scene& scene, const PatchForest<Traits>& fore
       const InputFace& f = faces[face_index];
       const std::array<glm::vec2, 4> uv = scene.uv1_of(f);  // the face's lightmap coordinates
       const PatchNode& face_node = forest.node(PatchForest<Traits>::root_node(
-          forest.root_of_face(std::uint32_t(face_index), false)));
+          forest.root_of_face(FaceIndex(std::uint32_t(face_index)), false)));
       for (const std::uint32_t r : roots_of_face[face_index]) {
         const glm::vec3 n = forest.roots()[r].normal;
         detail::ExportPrimitive& prim = prim_of(f.material);

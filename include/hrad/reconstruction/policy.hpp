@@ -12,6 +12,7 @@
 
 #include "hrad/core/color.hpp"
 #include "hrad/core/check.hpp"
+#include "hrad/core/index.hpp"
 #include "hrad/core/patch_forest.hpp"
 #include "hrad/reconstruction/leaf_enclosure.hpp"
 
@@ -24,10 +25,10 @@ namespace hrad {
 /// - `r.at(root, p)`: the value at point p of root patch `root` (its leaf found by locate).
 /// All three are const and safe to call from many threads at once.
 template <class R, class C>
-concept Reconstruction = requires(const R& r, std::uint32_t i, glm::vec3 p) {
+concept Reconstruction = requires(const R& r, std::uint32_t i, RootIndex root, glm::vec3 p) {
   { r.corner(i, i) } -> std::convertible_to<C>;
   { r.value(i, p) } -> std::convertible_to<C>;
-  { r.at(i, p) } -> std::convertible_to<C>;
+  { r.at(root, p) } -> std::convertible_to<C>;
 };
 
 /// Constant elements: every point of a leaf shows the leaf's B (the solution as it is, facets
@@ -45,7 +46,7 @@ class ConstantRadiosity {
   }
   Color corner(std::uint32_t leaf, std::uint32_t /*k*/) const { return of(leaf); }
   Color value(std::uint32_t leaf, const glm::vec3& /*p*/) const { return of(leaf); }
-  Color at(std::uint32_t root, const glm::vec3& p) const { return of(forest_->locate(root, p)); }
+  Color at(RootIndex root, const glm::vec3& p) const { return of(forest_->locate(root, p)); }
 
  private:
   Color of(std::uint32_t leaf) const {

@@ -93,7 +93,7 @@ class VertexRadiosity {
   }
 
   /// The reconstructed radiosity at point p of root `root` (its leaf found by locate).
-  Color at(std::uint32_t root, const glm::vec3& p) const {
+  Color at(RootIndex root, const glm::vec3& p) const {
     return value(forest_->locate(root, p), p);
   }
 
