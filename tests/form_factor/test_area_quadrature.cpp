@@ -19,37 +19,16 @@
 
 #include "hrad/core/input_face.hpp"
 #include "hrad/form_factor.hpp"
+#include "../support/closed_forms.hpp"
 
 namespace {
 
 using hrad_test::draw3;
 using hrad_test::kPi;
 
-// ---- closed forms, written from docs/reference/view_factors.md (independent of the library) -------------------
-
-// C-11: identical, parallel, directly opposed a x b rectangles at separation c.
-double c11_parallel(double a, double b, double c) {
-  const double X = a / c, Y = b / c;
-  const double sx = std::sqrt(1 + X * X), sy = std::sqrt(1 + Y * Y);
-  return 2 / (kPi * X * Y) *
-         (std::log(std::sqrt((1 + X * X) * (1 + Y * Y) / (1 + X * X + Y * Y))) +
-          X * sy * std::atan(X / sy) + Y * sx * std::atan(Y / sx) - X * std::atan(X) -
-          Y * std::atan(Y));
-}
-
-// C-14: perpendicular rectangles with a common edge of length l, from the one of width w to the
-// one of height h. The logarithm of the catalogue's product is expanded into a sum of logarithms
-// (the same value; the powers W², H² would overflow for large ratios).
-double c14_perpendicular(double w, double h, double l) {
-  const double W = w / l, H = h / l, W2 = W * W, H2 = H * H;
-  const double s = std::sqrt(W2 + H2);
-  const double log_product = std::log((1 + W2) * (1 + H2) / (1 + W2 + H2)) +
-                             W2 * std::log(W2 * (1 + W2 + H2) / ((1 + W2) * (W2 + H2))) +
-                             H2 * std::log(H2 * (1 + W2 + H2) / ((1 + H2) * (W2 + H2)));
-  return (W * std::atan(1 / W) + H * std::atan(1 / H) - s * std::atan(1 / s) +
-          0.25 * log_product) /
-         (kPi * W);
-}
+// The closed forms (Howell C-11, C-14): tests/support/closed_forms.hpp.
+using hrad_test::closed_form::c11_parallel;
+using hrad_test::closed_form::c14_perpendicular;
 
 // ---- geometry -----------------------------------------------------------------------------------
 

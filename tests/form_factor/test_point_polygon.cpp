@@ -20,26 +20,16 @@
 #include "hrad/core/clip_polygon_to_halfspace.hpp"
 #include "hrad/form_factor/gauss_legendre.hpp"
 #include "hrad/form_factor/point_polygon.hpp"
+#include "../support/closed_forms.hpp"
 
 namespace {
 
 using hrad_test::draw3;
 using hrad_test::kPi;
 
-// ---- closed forms, written from docs/reference/view_factors.md (independent of the library) -------------------
-
-// B-3: element parallel to an a x b rectangle at distance c, its normal through one corner.
-double b3_corner(double a, double b, double c) {
-  const double A = a / c, B = b / c;
-  const double sa = std::sqrt(1 + A * A), sb = std::sqrt(1 + B * B);
-  return (A / sa * std::atan(B / sa) + B / sb * std::atan(A / sb)) / (2 * kPi);
-}
-
-// Element at the origin with normal +z, rectangle in the plane y = d, x in [0, w], z in [0, h].
-double perpendicular_element(double w, double h, double d) {
-  const double s = std::sqrt(h * h + d * d);
-  return (std::atan(w / d) - d / s * std::atan(w / s)) / (2 * kPi);
-}
+// The closed forms (Howell B-3, the perpendicular element): tests/support/closed_forms.hpp.
+using hrad_test::closed_form::b3_corner;
+using hrad_test::closed_form::perpendicular_element;
 
 // ---- tolerances ---------------------------------------------------------------------------------
 

@@ -17,6 +17,7 @@
 #include <catch2/catch.hpp>
 
 #include "hierarchical_test.hpp"
+#include "../support/closed_forms.hpp"
 #include "../support/scenes.hpp"  // the study's furnished room and open yard
 
 using namespace hrad_test;
@@ -25,40 +26,11 @@ namespace {
 
 using glm::dvec3;
 using glm::vec3;
-constexpr double kPiD = std::numbers::pi;
+// The closed forms (Howell B-3, C-11, C-14): tests/support/closed_forms.hpp.
+using closed_form::c11_parallel;
+using closed_form::c14_perpendicular;
+using closed_form::parallel_rectangle;
 
-// Howell B-3 with signed extents: the factor from a point to the rectangle [0, a] × [0, b] parallel
-// to it at height c, the point under one corner. Odd in a and in b, so any rectangle is four of
-// these (inclusion–exclusion on its corners).
-double corner_factor(double a, double b, double c) {
-  const double A = a / c, B = b / c, sa = std::sqrt(1 + A * A), sb = std::sqrt(1 + B * B);
-  return (A / sa * std::atan(B / sa) + B / sb * std::atan(A / sb)) / (2.0 * kPiD);
-}
-// The factor from the point (x, y) of a plane, facing the rectangle [x0, x1] × [y0, y1] parallel
-// to it at height c.
-double parallel_rect_factor(double x, double y, double x0, double x1, double y0, double y1,
-                            double c) {
-  return corner_factor(x1 - x, y1 - y, c) - corner_factor(x0 - x, y1 - y, c) -
-         corner_factor(x1 - x, y0 - y, c) + corner_factor(x0 - x, y0 - y, c);
-}
-// Howell C-11: identical, parallel, directly opposed rectangles a × b at separation c.
-double opposed_rects(double a, double b, double c) {
-  const double X = a / c, Y = b / c, x2 = X * X, y2 = Y * Y;
-  return 2.0 / (kPiD * X * Y) *
-         (std::log(std::sqrt((1 + x2) * (1 + y2) / (1 + x2 + y2))) +
-          X * std::sqrt(1 + y2) * std::atan(X / std::sqrt(1 + y2)) +
-          Y * std::sqrt(1 + x2) * std::atan(Y / std::sqrt(1 + x2)) - X * std::atan(X) -
-          Y * std::atan(Y));
-}
-// Howell C-14: perpendicular rectangles with a common edge l, widths w and h.
-double perpendicular_rects(double w, double h, double l) {
-  const double W = w / l, H = h / l, w2 = W * W, h2 = H * H, s = std::sqrt(h2 + w2);
-  const double t = (1 + w2) * (1 + h2) / (1 + w2 + h2) *
-                   std::pow(w2 * (1 + w2 + h2) / ((1 + w2) * (w2 + h2)), w2) *
-                   std::pow(h2 * (1 + w2 + h2) / ((1 + h2) * (w2 + h2)), h2);
-  return (W * std::atan(1 / W) + H * std::atan(1 / H) - s * std::atan(1 / s) + 0.25 * std::log(t)) /
-         (kPiD * W);
-}
 
 // The mean over the rectangle [x0, x1] × [y0, y1] of the plane of f(x, y), by the midpoint rule
 // on an n × n grid (f is smooth there: the error is far below the tolerances it is used with).
@@ -214,7 +186,7 @@ TEST_CASE("Geometry: parallel squares 1e-6 of their size apart give bounded fact
   o.min_area = 1e-3;  // the near field refines to the minimum everywhere; keep it small
   const Solved s(q, o);
   const double worst_sum = s.check();
-  const double mean = s.mean_irradiance("b"), exact = opposed_rects(1, 1, double(float(d)));
+  const double mean = s.mean_irradiance("b"), exact = c11_parallel(1, 1, double(float(d)));
   double worst_leaf = 0.0;
   for (const std::uint32_t i : s.leaves("b"))
     worst_leaf = std::max(worst_leaf, double(s.forest().irradiance()[i].x));
@@ -232,7 +204,7 @@ TEST_CASE("Geometry: perpendicular squares 1e-6 of their size from a common edge
   const Solved s(perpendicular_squares(1e-6f, 0.0f, 0.5f));
   const double worst_sum = s.check();
   // The wall's mean factor to the floor, which the gap changes by O(g).
-  const double mean = s.mean_irradiance("wall"), exact = perpendicular_rects(1, 1, 1);
+  const double mean = s.mean_irradiance("wall"), exact = c14_perpendicular(1, 1, 1);
   INFO(s.solver->counts().leaves << " leaves, " << s.solver->counts().links << " links; mean F "
                                  << mean << " (C-14: " << exact << "); largest factor sum "
                                  << worst_sum);
@@ -248,7 +220,7 @@ TEST_CASE("Geometry: a sliver of aspect 1:1e4 under a square lamp, and as the la
   // The strip's mean factor to the square (and, by reciprocity, the square's power to the strip).
   double exact = 0.0;
   const int n = 2000;
-  for (int i = 0; i < n; ++i) exact += parallel_rect_factor((i + 0.5) / n, 0.5, 0, 1, 0, 1, c);
+  for (int i = 0; i < n; ++i) exact += parallel_rectangle((i + 0.5) / n, 0.5, 0, 1, 0, 1, c);
   exact /= n;
   auto solve = [&](bool sliver_emits, hrad::BFOracle oracle) {
     const Solved s(sliver_and_square(sliver_emits, 0.0f, 0.5f), oracle);
@@ -275,7 +247,7 @@ TEST_CASE("Geometry: a sliver of aspect 1:1e4 under a square lamp, and as the la
   // its factor the one at its centre (0.554, 16 % above its mean: an error of 1e-4 · 0.5 · 0.075
   // ≈ 4e-6 of the emitted power, within eps 1e-5). Finite and bounded, and right once asked for:
   const double coarse = solve(false, {});
-  CHECK(coarse == Approx(parallel_rect_factor(0.5, 0.5, 0, 1, 0, 1, c)).epsilon(1e-3));
+  CHECK(coarse == Approx(parallel_rectangle(0.5, 0.5, 0, 1, 0, 1, c)).epsilon(1e-3));
   CHECK(std::abs(coarse - exact) * 1e-4 * 0.5 < 1e-5);
   hrad::BFOracle fine;
   fine.eps = 1e-8;
@@ -302,7 +274,7 @@ TEST_CASE("Geometry: coplanar overlapping faces neither shade nor light each oth
              Catch::Contains("face 0 of 'left' and face 0 of 'right', sharing 0.5 square units"));
   // Each face's mean irradiance against B-3 integrated over it (the error of the leaves' point
   // factors is the oracle's, about 0.1 % here), and no ray of a link to the lamp blocked.
-  const auto lamp_f = [](double x, double y) { return parallel_rect_factor(x, y, 0, 1.5, 0, 1, 1); };
+  const auto lamp_f = [](double x, double y) { return parallel_rectangle(x, y, 0, 1.5, 0, 1, 1); };
   for (const auto& [name, x0] : {std::pair{"left", 0.0}, std::pair{"right", 0.5}}) {
     const double want = rect_mean(x0, x0 + 1, 0, 1, lamp_f), got = s.mean_irradiance(name);
     INFO(name << ": " << s.leaves(name).size() << " leaves; mean irradiance " << got
@@ -362,7 +334,7 @@ TEST_CASE("Geometry: touching surfaces leak neither light nor shadow (a wall and
     double beyond_h = 0.0, under_h = 0.0, lit_h = 0.0, strip_h = 0.0;
   };
   const double strip_want = rect_mean(-0.1, 0.0, -1.0, 0.4, [](double x, double y) {
-    return parallel_rect_factor(x, y, -0.8, -0.2, -0.3, 0.3, 0.6);
+    return parallel_rectangle(x, y, -0.8, -0.2, -0.3, 0.3, 0.6);
   });
   auto measure = [&](hrad::BFOracle oracle) {
     const Solved s(q, oracle);
