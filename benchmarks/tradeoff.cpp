@@ -45,6 +45,7 @@
 #include <hrad/core.hpp>
 #include <hrad/embree.hpp>
 #include <hrad/openmesh.hpp>
+#include <hrad/pipeline/peak_memory.hpp>
 
 #include "../tests/support/scenes.hpp"
 
@@ -57,11 +58,7 @@ double seconds_since(clock_type::time_point t) {
   return std::chrono::duration<double>(clock_type::now() - t).count();
 }
 
-double peak_mb() {
-  rusage u{};
-  getrusage(RUSAGE_SELF, &u);
-  return double(u.ru_maxrss) / 1024.0;
-}
+double peak_mb() { return double(hrad::peak_memory_bytes()) / double(1 << 20); }
 
 // How much work the reference and the image take: quick for make bench, full for RESULTS.md.
 struct Mode {
@@ -299,7 +296,7 @@ void measure(Row& row, const hrad::Scene& scene, const hrad::EmbreeVisibility& v
   const auto img = pixel_values(vis, scene, ref.width, [&](std::uint32_t f, glm::vec3 p, bool front) {
     const hrad::Material& mat = scene.material_of(scene.faces()[f]);
     if ((!front && !mat.double_sided) || mat.emits()) return glm::vec3(0.0f);  // as the reference
-    return smooth.at(forest.root_of_face(f, !front), p) * inv_pi;
+    return smooth.at(forest.root_of_face(hrad::FaceIndex(f), !front), p) * inv_pi;
   });
   row.image = hrad::compare(img, ref.image, ref.image_err);
 }
@@ -322,9 +319,15 @@ int run_one(const std::string& scene_name, const std::string& method, double a, 
     const glm::dvec3 p = scene.emitted_power();
     return (p.x + p.y + p.z) / 3.0;
   }();
-  auto balance = [&](const auto& e) {
-    const glm::dvec3 d = e.emitted - e.absorbed - (e.leaving - e.arriving);
-    return (std::abs(d.x) + std::abs(d.y) + std::abs(d.z)) / 3.0 / emitted;
+  // The energy balance with the escaping light counted by rays apart from the solution
+  // (embree/escape.hpp), as the statistics report it: |emitted − absorbed − escaped| / emitted
+  // of the channel means.
+  auto balance = [&](const auto& solver) {
+    const auto e = solver.energy();
+    const hrad::EscapeEstimate esc = hrad::measure_escape(
+        vis, scene.faces(), scene.materials(), solver.forest(), {}, hrad::TbbExecutor());
+    const glm::dvec3 d = e.emitted - e.absorbed - esc.escaped();
+    return std::abs(d.x + d.y + d.z) / 3.0 / emitted;
   };
   auto hierarchical = [&](auto oracle) {
     row.eps = a;
@@ -345,7 +348,7 @@ int run_one(const std::string& scene_name, const std::string& method, double a, 
     row.solver_mb = double(c.memory_bytes) / 1e6;
     row.bytes_per_link = sizeof(hrad::Link);
     row.status = hrad::to_string(r.status);
-    row.balance = balance(solver.energy());
+    row.balance = balance(solver);
     row.peak = peak_mb();
     measure(row, scene, vis, solver.forest(), ref, enclosure,
             enclosure.leaf_enclosure(solver.forest(), hrad::TbbExecutor()));
@@ -374,7 +377,7 @@ int run_one(const std::string& scene_name, const std::string& method, double a, 
     row.solver_mb = double(st.solver_bytes) / 1e6;
     row.bytes_per_link = 4;
     row.status = st.status;
-    row.balance = balance(solver.energy());
+    row.balance = balance(solver);
     row.peak = peak_mb();
     measure(row, scene, vis, solver.forest(), ref, enclosure,
             enclosure.leaf_enclosure(solver.forest(), hrad::TbbExecutor()));

@@ -105,9 +105,9 @@ if(TARGET hrad_cli)
       "--method classic --elements 1000000000000|cornell: classic solver: [0-9]+ elements need a form-factor matrix"
       "--method progressive --elements 1000000000000|cornell: progressive solver: [0-9]+ elements need about"
       "--render /no/such/dir/x.png|directory '/no/such/dir' does not exist"
-      "--render out.jpg|writes .exr or .png"
+      "--render out.jpg|images are .exr or .png files"
       "--camera 3 --render x.png|the scene has 1 cameras"
-      "--export out.obj|--export writes .gltf or .glb"
+      "--export out.obj|the glTF export writes .gltf or .glb"
       "--export /no/such/dir/x.glb|directory '/no/such/dir' does not exist"
       "--exposure -1 --export x.glb|--exposure must be a positive number"
       "--lightmaps /no/such/dir/maps|directory '/no/such/dir' does not exist"
@@ -128,8 +128,8 @@ if(TARGET hrad_cli)
       "--threads -1|--threads must be 0"
       "--stats /no/such/dir/x.json|x.json: cannot write the statistics: directory '/no/such/dir' does not exist"
       "--stats ${CMAKE_CURRENT_BINARY_DIR}|cannot write the statistics: it is a directory"
-      "--render twice.png --render ./twice.png|given twice as an output \\(--render and --render\\)"
-      "--render same.png --stats ./same.png|given twice as an output \\(--render and --stats\\)")
+      "--render twice.png --render ./twice.png|given twice as an output \\(image and image\\)"
+      "--render same.png --stats ./same.png|given twice as an output \\(image and statistics\\)")
   foreach(case IN LISTS _bad_options)
     string(REGEX MATCH "^([^|]*)\\|(.*)$" _ "${case}")
     set(label "${CMAKE_MATCH_1}")
@@ -148,7 +148,7 @@ if(TARGET hrad_cli)
                  ${CMAKE_CURRENT_BINARY_DIR}/overwrite_me.gltf COPYONLY)
   add_test(NAME "hrad solve refuses to overwrite its scene file"
            COMMAND ${CMAKE_COMMAND} "-DCOMMAND=$<TARGET_FILE:hrad_cli>;solve;${CMAKE_CURRENT_BINARY_DIR}/overwrite_me.gltf;--quiet;--export;${CMAKE_CURRENT_BINARY_DIR}/overwrite_me.gltf"
-                   "-DEXPECT=overwrite_me.gltf: --export would overwrite the scene file being solved"
+                   "-DEXPECT=overwrite_me.gltf: the glTF export would overwrite [^\n]*overwrite_me.gltf, which is an input"
                    -P ${PROJECT_SOURCE_DIR}/tests/expect_failure.cmake)
   add_test(NAME "hrad solve refuses a camera whose image would be 512,000,000 pixels tall"
            COMMAND ${CMAKE_COMMAND} "-DCOMMAND=$<TARGET_FILE:hrad_cli>;solve;${PROJECT_SOURCE_DIR}/tests/data/bad/options/camera_aspect_1e-6.gltf;--quiet;--render;${CMAKE_CURRENT_BINARY_DIR}/slit.png"

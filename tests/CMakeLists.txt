@@ -34,6 +34,9 @@ endif()
 if(HRAD_WITH_EMBREE AND HRAD_WITH_OPENMESH)  # the visibility tests build scenes too
   add_subdirectory(embree)
 endif()
+if(HRAD_WITH_IO AND HRAD_WITH_EMBREE)
+  add_subdirectory(pipeline)
+endif()
 if(HRAD_WITH_IO)
   add_subdirectory(io)
   add_subdirectory(fuzz)  # the glTF loader's fuzz harness, replayed; libFuzzer with HRAD_FUZZ

@@ -5,3 +5,4 @@
 #include "hrad/embree.hpp"
 #include "hrad/io.hpp"
 #include "hrad/openmesh.hpp"
+#include "hrad/pipeline.hpp"

@@ -8,6 +8,7 @@
 #include "hrad/io/image.hpp"
 #include "hrad/io/lightmaps.hpp"
 #include "hrad/io/load_scene.hpp"
+#include "hrad/io/output_path.hpp"
 #include "hrad/io/png.hpp"
 #include "hrad/io/statistics_json.hpp"
 #include "hrad/openmesh.hpp"

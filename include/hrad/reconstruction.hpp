@@ -4,4 +4,5 @@
 
 #include "hrad/reconstruction/leaf_enclosure.hpp"
 #include "hrad/reconstruction/policy.hpp"
+#include "hrad/reconstruction/surface_radiance.hpp"
 #include "hrad/reconstruction/vertex_radiosity.hpp"

@@ -11,7 +11,7 @@ function(_hrad_header_target header out_target)
   if(part STREQUAL "form_factor" OR part STREQUAL "core" OR part STREQUAL "hierarchical" OR
      part STREQUAL "classic" OR part STREQUAL "reconstruction" OR part STREQUAL "bake")
     set(part core)
-  elseif(part STREQUAL "hrad")
+  elseif(part STREQUAL "hrad" OR part STREQUAL "pipeline")
     set(part all)
   endif()
   set(${out_target} ${part} PARENT_SCOPE)

@@ -51,6 +51,9 @@ class SceneBuilder;
 class Scene {
  public:
   const std::string& name() const { return name_; }
+  /// Where the scene came from, as its errors name it: a file's path, "cornell" for the built-in
+  /// box, or what a SceneBuilder was given.
+  const std::string& source() const { return source_; }
   std::span<const Surface> surfaces() const { return surfaces_; }
   std::span<const Material> materials() const { return materials_; }
   std::span<const Camera> cameras() const { return cameras_; }
@@ -96,6 +99,7 @@ class Scene {
  private:
   friend class SceneBuilder;
   std::string name_;
+  std::string source_;
   std::vector<Surface> surfaces_;
   std::vector<Material> materials_;
   std::vector<Camera> cameras_;

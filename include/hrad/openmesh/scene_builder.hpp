@@ -238,6 +238,7 @@ class SceneBuilder {
   Scene build(std::string name) && {
     Scene& sc = scene_;
     sc.name_ = std::move(name);
+    sc.source_ = source_;
     for (std::uint32_t si = 0; si < sc.surfaces_.size(); ++si) {
       const Surface& s = sc.surfaces_[si];
       for (Mesh::FaceHandle fh : s.mesh.faces()) {

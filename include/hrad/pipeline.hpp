@@ -1,0 +1,6 @@
+// hrad's one-call path (needs every part: link hrad::hrad): bake() solves a scene and writes its
+// pictures, glTF export, lightmaps and statistics.
+#pragma once
+
+#include "hrad/pipeline/bake.hpp"
+#include "hrad/pipeline/peak_memory.hpp"

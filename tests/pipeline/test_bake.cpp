@@ -1,0 +1,239 @@
+// Tests of hrad/pipeline/bake.hpp: the one call gives what the parts give when composed by hand
+// (the same solve, the same picture to the bit, the same export), writes every output asked for
+// and nothing else, measures the energy balance, refuses bad options before any work, and stops
+// when cancelled.
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include <catch2/catch.hpp>
+#include <nlohmann/json.hpp>
+
+#include "hrad/hrad.hpp"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+fs::path fresh_dir(const std::string& name) {
+  const fs::path d = fs::path(HRAD_TEST_OUTPUT_DIR) / name;
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+nlohmann::json read_json(const fs::path& p) {
+  std::ifstream in(p);
+  return nlohmann::json::parse(in);
+}
+
+const hrad::Scene& cornell() {
+  static const hrad::Scene s = hrad::cornell_box();
+  return s;
+}
+
+hrad::BakeOptions quick() {
+  hrad::BakeOptions o;
+  o.eps = 1e-4;  // a coarse solve: the tests look at the plumbing, tests/hierarchical at B
+  o.render.width = 48;
+  o.render.spp = 2;
+  o.threads = 2;
+  return o;
+}
+
+}  // namespace
+
+TEST_CASE("bake: the one call equals the parts composed by hand", "[pipeline][bake]") {
+  const fs::path dir = fresh_dir("bake_equals_parts");
+  hrad::BakeOptions o = quick();
+  o.images = {dir / "view.exr", dir / "view.png"};
+  o.gltf = dir / "baked.glb";
+  o.statistics = dir / "stats.json";
+  const hrad::BakeResult r = hrad::bake(cornell(), o);
+  REQUIRE(r.solve.status == hrad::SolveStatus::converged);
+
+  // By hand: the same solver, the enclosure-aware smooth reconstruction, the render.
+  const hrad::EmbreeVisibility vis(cornell().faces());
+  hrad::BFOracle oracle;
+  oracle.eps = 1e-4;
+  hrad::EmbreeHierarchicalSolver<> solver(cornell().faces(), cornell().materials(), vis, oracle,
+                                          {}, {}, hrad::TbbExecutor(2));
+  const hrad::SolveResult sr = solver.solve();
+  CHECK(sr.iterations == r.solve.iterations);
+  CHECK(solver.counts().leaves == r.statistics.leaves);
+  CHECK(solver.counts().links == r.statistics.links);
+  const hrad::Enclosure enclosure(vis, cornell().faces(), cornell().materials());
+  const auto enclosed = enclosure.leaf_enclosure(solver.forest(), hrad::TbbExecutor(2));
+  const hrad::VertexRadiosity<> smooth(solver.forest(), cornell().faces(), {}, enclosed);
+  const hrad::Image image = hrad::render(
+      vis, cornell().faces(), cornell().cameras()[0],
+      hrad::surface_radiance(solver.forest(), cornell().faces(), cornell().materials(), smooth),
+      o.render);
+  REQUIRE(image.width() == r.image.width());
+  REQUIRE(image.height() == r.image.height());
+  std::size_t differ = 0;
+  for (int y = 0; y < image.height(); ++y)
+    for (int x = 0; x < image.width(); ++x) differ += image.at(x, y) != r.image.at(x, y);
+  CHECK(differ == 0);
+  // The EXR on disk is the picture, in linear radiance.
+  const hrad::Image back = hrad::read_exr(dir / "view.exr");
+  CHECK(back.at(24, 24) == r.image.at(24, 24));
+
+  // Every output asked for, and only those.
+  std::vector<fs::path> files;
+  for (const auto& e : fs::directory_iterator(dir)) files.push_back(e.path().filename());
+  std::sort(files.begin(), files.end());
+  CHECK(files == std::vector<fs::path>{"baked.glb", "stats.json", "view.exr", "view.png"});
+  CHECK(r.written.size() == 4);
+  REQUIRE(r.gltf);
+  CHECK(r.gltf->triangles >= r.statistics.leaves);
+  CHECK(fs::file_size(dir / "baked.glb") == r.gltf->bytes);
+
+  // The statistics on disk: counts, the options used, and a measured energy balance.
+  const nlohmann::json j = read_json(dir / "stats.json");
+  CHECK(j["leaves"] == r.statistics.leaves);
+  CHECK(j["options"]["eps"] == "0.0001");
+  CHECK(j["options"]["method"] == "hierarchical");
+  const auto& e = j["energy"];
+  CAPTURE(e.dump());
+  REQUIRE(e["escaped_w"].is_number());
+  CHECK(e["escape_rays"].get<std::uint64_t>() > 400'000);
+  CHECK(e["escaped_w"].get<double>() > 0.2 * e["emitted_w"].get<double>());  // the open front
+  CHECK(e["balance_error"].get<double>() < 2e-2);
+  CHECK(e["balance_standard_error"].get<double>() < 2e-3);
+}
+
+TEST_CASE("bake: classic and progressive, and lightmaps from a glTF scene", "[pipeline][bake]") {
+  SECTION("classic gathering: its statistics and balance") {
+    hrad::BakeOptions o = quick();
+    o.method = hrad::Method::classic;
+    o.classic.elements = 300;
+    o.classic.hemicube.resolution = 64;
+    const hrad::BakeResult r = hrad::bake(cornell(), o);
+    CHECK(r.solve.status == hrad::SolveStatus::converged);
+    CHECK(r.statistics.method == "classic");
+    CHECK(r.statistics.links == r.statistics.elements * r.statistics.elements);
+    CAPTURE(r.statistics.energy.balance_error, r.statistics.energy.balance_standard_error);
+    // Hemicube factors of 300 elements: a few per cent of the power is lost to aliasing.
+    CHECK(r.statistics.energy.balance_error < 5e-2);
+    CHECK(r.written.empty());
+  }
+  SECTION("progressive shooting") {
+    hrad::BakeOptions o = quick();
+    o.method = hrad::Method::progressive;
+    o.progressive.elements = 100;
+    o.progressive.hemicube.resolution = 32;
+    o.progressive.tolerance = 1e-3;
+    o.escape.rays = 0;  // not counted
+    const hrad::BakeResult r = hrad::bake(cornell(), o);
+    CHECK(r.solve.status == hrad::SolveStatus::converged);
+    CHECK(r.statistics.method == "progressive");
+    CHECK(std::isnan(r.statistics.energy.balance_error));
+    CHECK(r.statistics.energy.escape_rays == 0);
+  }
+  SECTION("lightmaps of the wall-on-floor scene") {
+    const fs::path dir = fresh_dir("bake_lightmaps");
+    const hrad::Scene scene =
+        hrad::load_gltf(fs::path(HRAD_TEST_DATA_DIR) / "gltf" / "wall_on_floor.gltf");
+    hrad::BakeOptions o = quick();
+    o.lightmaps = dir / "maps";
+    o.lightmap_options.texel_size = 0.05;
+    const hrad::BakeResult r = hrad::bake(scene, o);
+    REQUIRE(r.lightmaps);
+    CHECK(r.lightmaps->maps.size() == 2);
+    for (const hrad::LightmapFile& m : r.lightmaps->maps) CHECK(fs::exists(dir / "maps" / m.file));
+    CHECK(fs::exists(dir / "maps" / "lightmaps.json"));
+  }
+}
+
+TEST_CASE("bake: bad options are refused before any work, naming what is wrong",
+          "[pipeline][bake][errors]") {
+  const fs::path dir = fresh_dir("bake_refusals");
+  const fs::path input = dir / "scene.gltf";
+  { std::ofstream(input) << "{}"; }
+  struct Case {
+    std::string name;
+    hrad::BakeOptions options;
+    std::string expect;
+  };
+  std::vector<Case> cases;
+  auto add = [&](std::string name, auto set, std::string expect) {
+    hrad::BakeOptions o = quick();
+    set(o);
+    cases.push_back({std::move(name), std::move(o), std::move(expect)});
+  };
+  add("an image that is neither EXR nor PNG", [&](auto& o) { o.images = {dir / "x.jpg"}; },
+      "x.jpg: images are .exr or .png files");
+  add("an image in a missing directory", [&](auto& o) { o.images = {dir / "no" / "x.png"}; },
+      "cannot write the image: directory");
+  add("one file twice", [&](auto& o) { o.images = {dir / "a.png"}; o.statistics = dir / "./a.png"; },
+      "given twice as an output (image and statistics)");
+  add("an output onto an input",
+      [&](auto& o) { o.gltf = input; o.read_only = {input}; },
+      "the glTF export would overwrite");
+  add("a glTF export of another kind", [&](auto& o) { o.gltf = dir / "x.obj"; },
+      "the glTF export writes .gltf or .glb");
+  add("lightmaps onto a file", [&](auto& o) { o.lightmaps = input; },
+      "it needs a directory, and this is a file");
+  add("a camera the scene lacks", [&](auto& o) { o.images = {dir / "x.png"}; o.camera = 3; },
+      "cornell: camera 3, but the scene has 1 cameras");
+  add("a negative eps", [&](auto& o) { o.eps = -1.0; }, "eps must be a positive number");
+  add("a NaN tolerance", [&](auto& o) { o.hierarchical.tolerance = std::nan(""); },
+      "the tolerance must be a positive number");
+  add("an image too wide", [&](auto& o) { o.images = {dir / "x.png"}; o.render.width = 20000; },
+      "at most 16384 pixels");
+  add("one escape replica", [&](auto& o) { o.escape.replicas = 1; }, "at least 2 replicas");
+  for (const Case& c : cases) {
+    CAPTURE(c.name);
+    bool called = false;
+    hrad::BakeOptions o = c.options;
+    o.progress = [&](const hrad::SolveProgress&) { return called = true; };
+    try {
+      hrad::bake(cornell(), o);
+      FAIL_CHECK("accepted");
+    } catch (const hrad::Error& e) {
+      CAPTURE(e.what());
+      CHECK(std::string(e.what()).find(c.expect) != std::string::npos);
+    }
+    CHECK_FALSE(called);  // refused before the solve began
+  }
+  // Nothing was written, and the input is as it was.
+  std::size_t entries = 0;
+  for (const auto& e : fs::directory_iterator(dir)) entries += e.path() != input;
+  CHECK(entries == 0);
+  CHECK(fs::file_size(input) == 2);
+}
+
+TEST_CASE("bake: a cancelled solve writes nothing", "[pipeline][bake]") {
+  const fs::path dir = fresh_dir("bake_cancelled");
+  hrad::BakeOptions o = quick();
+  o.images = {dir / "x.png"};
+  o.statistics = dir / "s.json";
+  std::vector<std::string> phases;
+  o.progress = [&](const hrad::SolveProgress& p) {
+    phases.emplace_back(p.phase);
+    return phases.size() < 3;  // link, refine, then cancel at the first iteration
+  };
+  const hrad::BakeResult r = hrad::bake(cornell(), o);
+  CHECK(r.solve.status == hrad::SolveStatus::cancelled);
+  CHECK(r.statistics.status == "cancelled");
+  CHECK(phases == std::vector<std::string>{"link", "refine", "solve"});
+  CHECK(r.written.empty());
+  CHECK(fs::is_empty(dir));
+
+  // Cancelled at an output: what was written stays whole, the rest is not written.
+  phases.clear();
+  o.progress = [&](const hrad::SolveProgress& p) {
+    phases.emplace_back(p.phase);
+    return phases.back() != "render";
+  };
+  o.gltf = dir / "x.glb";
+  const hrad::BakeResult c = hrad::bake(cornell(), o);
+  CHECK(c.solve.status == hrad::SolveStatus::cancelled);
+  CHECK(c.written == std::vector<fs::path>{dir / "x.png"});
+  CHECK(fs::exists(dir / "x.png"));
+  CHECK_FALSE(fs::exists(dir / "x.glb"));
+  CHECK_FALSE(fs::exists(dir / "s.json"));
+}
