@@ -1,3 +1,5 @@
 # tests of hrad/io
-hrad_add_test(test_io SOURCES test_gltf.cpp test_gltf_export.cpp test_atomic_file.cpp test_image.cpp
+hrad_add_test(test_io
+              SOURCES test_gltf.cpp test_gltf_accessor.cpp test_gltf_guard.cpp test_gltf_material.cpp
+                      test_gltf_export.cpp test_atomic_file.cpp test_image.cpp
               LIBS hrad::io)
