@@ -14,6 +14,7 @@
 #include <filesystem>
 #include <fstream>
 #include <future>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -282,4 +283,83 @@ TEST_CASE("broken files: a GLB whose embedded buffer is empty", "[gltf][guard][e
   const fs::path p = out_dir() / "empty_bin_buffer.glb";
   write_bytes(p, out);
   check_error(p, {"tinygltf"});
+}
+
+TEST_CASE("one_line: one line, control characters written out, long words shortened",
+          "[gltf][guard]") {
+  using hrad::gltf::one_line;
+  CHECK(one_line("first\nsecond\r\nthird\n") == "first; second; third");
+  CHECK(one_line(std::string("File not found : a\0b", 20)) == "File not found : a\\x00b");
+
+  SECTION("a data URI keeps its head, which says what it is") {
+    const std::string uri = "data:application/octet-stream;base64," + std::string(3000, 'A');
+    const std::string s = one_line("Failed to decode 'uri' : " + uri + " in Buffer");
+    INFO(s);
+    CHECK(s == "Failed to decode 'uri' : " + uri.substr(0, 60) + "...(" +
+                   std::to_string(uri.size()) + " characters) in Buffer");
+  }
+  SECTION("a path is kept whole, however deep, up to PATH_MAX") {
+    std::string path;
+    while (path.size() < 4000) path += "/a_directory_of_a_deep_checkout";
+    path += "/buffer.bin";
+    const std::string s = one_line("File read error : " + path + " : is empty\n");
+    CHECK(s == "File read error : " + path + " : is empty");
+  }
+  SECTION("a longer word keeps its first 60 and its last 256 characters") {
+    std::string word;
+    for (int k = 0; word.size() < 10000; ++k) word += std::to_string(k) + "/";
+    word += std::string(250, 'n') + ".bin";
+    const std::string s = one_line("File read error : " + word + " : is empty");
+    INFO(s);
+    CHECK(s == "File read error : " + word.substr(0, 60) + "...(" + std::to_string(word.size()) +
+                   " characters)..." + word.substr(word.size() - 256) + " : is empty");
+  }
+  SECTION("cuts fall between UTF-8 characters") {
+    std::string word;
+    while (word.size() < 6000) word += "\xc3\xa9";  // é, two bytes
+    const std::string s = one_line("x" + word);
+    const std::string mark = "...(" + std::to_string(word.size() + 1) + " characters)...";
+    const std::size_t at = s.find(mark);
+    REQUIRE(at != std::string::npos);
+    CHECK(at % 2 == 1);                              // "x" and whole é's before the cut
+    CHECK((s.size() - at - mark.size()) % 2 == 0);   // whole é's after it
+    CHECK(s.substr(s.size() - 2) == "\xc3\xa9");
+  }
+}
+
+TEST_CASE("broken files in a directory over 200 characters deep: messages keep the end of "
+          "the path", "[gltf][guard][errors]") {
+  // tinygltf names the file it could not read by its directory joined to the uri. The path of a
+  // checkout five directories deeper than usual made that word long enough to be cut, and the
+  // cut kept its beginning: the message lost the file's name and "dev/zero".
+  fs::path dir = out_dir() / "deep";
+  for (int k = 0; k < 4; ++k)
+    dir /= "a_directory_name_of_about_sixty_characters_as_in_a_checkout_" + std::to_string(k);
+  fs::create_directories(dir);
+  REQUIRE(dir.string().size() > 200);
+
+  // The stored bad files, with the fragment tests/data/bad/expected.txt gives for each.
+  const fs::path bad = fs::path(HRAD_TEST_DATA_DIR) / "bad";
+  std::ifstream expected(bad / "expected.txt");
+  std::map<std::string, std::string> fragment;
+  for (std::string line; std::getline(expected, line);) {
+    const std::size_t bar = line.find(" | ");
+    if (line.empty() || line[0] == '#' || bar == std::string::npos) continue;
+    fragment[line.substr(0, bar)] = line.substr(bar + 3);
+  }
+  for (const char* name : {"buffer_uri_dev_zero.gltf", "buffer_uri_directory.gltf"}) {
+    DYNAMIC_SECTION(name) {
+      REQUIRE(fragment.count(name) == 1);
+      const fs::path p = dir / name;
+      fs::copy_file(bad / name, p, fs::copy_options::overwrite_existing);
+      check_error(p, {fragment[name].c_str()});
+    }
+  }
+  SECTION("a side buffer that is empty: the message names it") {
+    const Doc good = quad_doc();
+    const fs::path p = good.save("empty_side_buffer", Buffers::side_file);
+    fs::copy_file(p, dir / p.filename(), fs::copy_options::overwrite_existing);
+    write_bytes(dir / "empty_side_buffer.bin", {});
+    check_error(dir / p.filename(), {"empty_side_buffer.bin : is empty"});
+  }
 }

@@ -136,16 +136,48 @@ inline bool read_whole_file(std::vector<unsigned char>* out, std::string* err,
   return true;
 }
 
+/// How one_line() shortens a word of a message. A message that names a file must name it, and
+/// tinygltf's name a file by the path it tried (its directory joined to the uri), followed by what
+/// went wrong: such a word is kept whole up to `max_word` characters (4096, Linux's PATH_MAX: the
+/// longest path the OS resolves, so any path a load could have opened), and past that keeps its
+/// first `head` characters and its last `tail` (256, more than NAME_MAX's 255: the file's whole
+/// name and what is joined to it). A data URI, which tinygltf quotes whole when it fails to decode
+/// one, says what it is in its first characters and is base64 after them: past `max_data_uri` it
+/// keeps only its head.
+struct MessageWordLimits {
+  std::size_t max_word = 4096;
+  std::size_t max_data_uri = 120;
+  std::size_t head = 60;
+  std::size_t tail = 256;
+};
+
+/// `word` shortened as MessageWordLimits says, the cut marked "...(N characters)" with N the
+/// word's length. Cuts fall between UTF-8 characters.
+inline std::string shorten_word(const std::string& word, const MessageWordLimits& lim = {}) {
+  const auto continuation = [&](std::size_t i) {
+    return i < word.size() && (static_cast<unsigned char>(word[i]) & 0xC0u) == 0x80u;
+  };
+  constexpr std::string_view quotes = "'\"([";  // a data URI may be quoted: 'data:...'
+  std::size_t lead = 0;
+  while (lead < 2 && lead < word.size() && quotes.find(word[lead]) != std::string_view::npos) ++lead;
+  const bool data_uri = word.compare(lead, 5, "data:") == 0;
+  if (word.size() <= (data_uri ? lim.max_data_uri : lim.max_word)) return word;
+  std::size_t head = std::min(lim.head, word.size());
+  while (head > 0 && continuation(head)) --head;
+  const std::string mark = "...(" + std::to_string(word.size()) + " characters)";
+  if (data_uri) return word.substr(0, head) + mark;
+  std::size_t from = word.size() - std::min(lim.tail, word.size() - head);
+  while (from < word.size() && continuation(from)) ++from;
+  return word.substr(0, head) + mark + "..." + word.substr(from);
+}
+
 /// Joins tinygltf's newline-separated messages into one line, writes other control characters as
 /// \xHH (a %-decoded uri can hold a NUL, which would end the message where it is printed), and
-/// shortens the words of more than 120 characters: tinygltf quotes a whole data URI when it fails
-/// to decode one.
+/// shortens words that are too long to read (shorten_word).
 inline std::string one_line(const std::string& s) {
   std::string out, word;
   auto flush = [&] {
-    if (word.size() > 120)
-      word = word.substr(0, 60) + "...(" + std::to_string(word.size()) + " characters)";
-    out += word;
+    out += shorten_word(word);
     word.clear();
   };
   for (char c : s) {
