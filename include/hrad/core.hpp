@@ -10,6 +10,7 @@
 #include "hrad/core/error.hpp"
 #include "hrad/core/error_metrics.hpp"
 #include "hrad/core/executor.hpp"
+#include "hrad/core/floating_origin.hpp"
 #include "hrad/core/hemisphere.hpp"
 #include "hrad/core/image.hpp"
 #include "hrad/core/input_face.hpp"
