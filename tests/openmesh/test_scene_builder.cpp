@@ -1,8 +1,14 @@
 // SceneBuilder: what stays a quad, what is split, what is dropped, and the errors for bad arrays.
 #include <catch2/catch.hpp>
 
+#include <algorithm>
+#include <cmath>
 #include <limits>
+#include <string>
 #include <vector>
+
+#include <glm/geometric.hpp>
+#include <glm/vec3.hpp>
 
 #include "hrad/openmesh/scene_builder.hpp"
 
@@ -289,4 +295,94 @@ TEST_CASE("coordinates whose areas float cannot hold are refused or dropped", "[
   CHECK(s.faces().size() == 1);
   CHECK(s.report().degenerate_dropped == 1);
   CHECK(s.faces()[0].area == Approx(0.5f));
+}
+
+TEST_CASE("the floating origin: a scene near the origin keeps its coordinates", "[scene_builder]") {
+  Arrays a;
+  a.pos = {{1, 2, 3}, {2, 2, 3}, {2, 3, 3}, {1, 3, 3}};  // the centre 2.4 sizes out
+  a.idx = {0, 1, 2, 3};
+  a.sizes = {4};
+  const hrad::Scene s = build_one(a);
+  CHECK(s.origin() == glm::dvec3(0.0));
+  for (std::size_t k = 0; k < 4; ++k) CHECK(s.faces()[0].vertex[k] == a.pos[k]);
+}
+
+TEST_CASE("the floating origin: double positions far out are rounded to float only from the "
+          "scene's origin, cameras too", "[scene_builder]") {
+  // A 1 m square 1e7 m out, with a 1 mm step in it: in float at 1e7 m a coordinate is known to
+  // 1 m, so the step and the square itself would be lost.
+  const glm::dvec3 far(1e7 + 0.3125, -2e6 + 0.25, 3e6);
+  const std::vector<glm::dvec3> pos = {far, far + glm::dvec3(1, 0, 0),
+                                       far + glm::dvec3(1, 1, 0.001), far + glm::dvec3(0, 1, 0.001)};
+  const std::uint32_t idx[] = {0, 1, 2, 0, 2, 3}, mats[] = {0};
+  SceneBuilder b("far");
+  b.add_material(lamp());
+  b.add_mesh(hrad::MeshInputDouble{"square", pos, idx, {}, mats, {}});
+  hrad::Camera c;
+  c.name = "eye";
+  c.direction = {0, 0, -1};
+  b.add_camera(c, far + glm::dvec3(0.5, 0.5, 2.0));
+  const hrad::Scene s = std::move(b).build("far");
+  // The centre (far + (0.5, 0.5, 0.0005)) on the grid of 2 m (the size is 1.41 m).
+  CHECK(s.origin() == glm::dvec3(1e7, -2e6, 3e6));
+  REQUIRE(s.faces().size() == 2);
+  for (const hrad::InputFace& f : s.faces())
+    for (const glm::vec3& v : f.vertices()) {
+      double best = 1e30;
+      for (const glm::dvec3& p : pos)
+        best = std::min(best, glm::distance(s.origin() + glm::dvec3(v), p));
+      CHECK(best < 1e-7);  // a float's rounding at 1.5 m
+    }
+  CHECK(s.area() == Approx(std::sqrt(1.0 + 1e-6)).epsilon(1e-6));
+  REQUIRE(s.cameras().size() == 1);
+  CHECK(s.cameras()[0].position == glm::vec3(0.8125f, 0.75f, 2.0f));
+  CHECK(s.size() == Approx(std::sqrt(2.0 + 1e-6)));
+}
+
+TEST_CASE("the floating origin: float input far out is measured from it exactly; set_origin "
+          "chooses another", "[scene_builder]") {
+  Arrays a;
+  const glm::vec3 far(65536.f, -32768.f, 1024.f);  // float resolves 1/128 m there
+  a.pos = {far, far + glm::vec3(1, 0, 0), far + glm::vec3(1, 1, 0), far + glm::vec3(0, 1, 0)};
+  a.idx = {0, 1, 2, 3};
+  a.sizes = {4};
+  {
+    const hrad::Scene s = build_one(a);
+    CHECK(s.origin() == glm::dvec3(far));
+    CHECK(s.bounds().lo == glm::vec3(0, 0, 0));
+    CHECK(s.bounds().hi == glm::vec3(1, 1, 0));
+  }
+  SceneBuilder b("set");
+  b.add_material(lamp());
+  b.set_origin({65000.0, -32000.0, 1000.0});
+  b.add_mesh(a.input());
+  const hrad::Scene s = std::move(b).build("set");
+  CHECK(s.origin() == glm::dvec3(65000.0, -32000.0, 1000.0));
+  CHECK(s.bounds().lo == glm::vec3(536, -768, 24));
+  CHECK(s.bounds().hi == glm::vec3(537, -767, 24));
+  CHECK_THROWS_WITH(SceneBuilder("nan").set_origin({std::nan(""), 0.0, 0.0}),
+                    Contains("nan") && Contains("origin is not finite"));
+}
+
+TEST_CASE("warnings stay in the order of the calls that gave them", "[scene_builder]") {
+  // Faces are made in build(), once the origin is known; a mesh's warnings still come where its
+  // add_mesh call was.
+  Arrays bad;  // one degenerate triangle and a good one
+  bad.pos = {{0, 0, 0}, {1, 0, 0}, {2, 0, 0}, {0, 1, 0}};
+  bad.idx = {0, 1, 2, 0, 1, 3};
+  Arrays above = bad;  // the same, 1 m up (not overlapping: that would be one more warning)
+  for (glm::vec3& p : above.pos) p.z += 1.0f;
+  SceneBuilder b("order");
+  b.add_material(lamp());
+  b.add_warning("first");
+  b.add_mesh(bad.input("a"));
+  b.add_warning("second");
+  b.add_mesh(above.input("b"));
+  const hrad::Scene s = std::move(b).build("order");
+  const std::vector<std::string>& w = s.report().warnings;
+  REQUIRE(w.size() == 4);
+  CHECK_THAT(w[0], Contains("first"));
+  CHECK_THAT(w[1], Contains("mesh 'a'") && Contains("dropped 1 degenerate face"));
+  CHECK_THAT(w[2], Contains("second"));
+  CHECK_THAT(w[3], Contains("mesh 'b'") && Contains("dropped 1 degenerate face"));
 }

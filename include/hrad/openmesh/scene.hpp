@@ -11,6 +11,7 @@
 #include <vector>
 
 #include <glm/vec2.hpp>
+#include <glm/vec3.hpp>
 
 #include "hrad/core/bounds.hpp"
 #include "hrad/core/camera.hpp"
@@ -58,6 +59,12 @@ class Scene {
   /// (InputFace::surface and ::face lead back to the mesh face).
   std::span<const InputFace> faces() const { return faces_; }
   const SceneReport& report() const { return report_; }
+  /// The floating origin: where the scene's coordinates have their zero, in the coordinates of
+  /// its input (a glTF file's, a user's arrays'), in double. A point p of faces(), surfaces(),
+  /// cameras() or bounds() is origin() + p there. 0 (so the two are one) unless the scene lies
+  /// far from the origin for its size (core/floating_origin.hpp) or SceneBuilder::set_origin
+  /// gave one; outputs in the input's coordinates add it back (export_gltf does).
+  const glm::dvec3& origin() const { return origin_; }
   const Bounds& bounds() const { return bounds_; }
   /// The diagonal of the bounding box: relative thresholds are fractions of it.
   float size() const { return bounds_.diagonal(); }
@@ -101,6 +108,7 @@ class Scene {
   std::vector<Camera> cameras_;
   std::vector<InputFace> faces_;
   SceneReport report_;
+  glm::dvec3 origin_{0.0};
   Bounds bounds_;
 };
 

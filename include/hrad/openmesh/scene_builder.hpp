@@ -9,12 +9,14 @@
 #include <limits>
 #include <mutex>
 #include <numbers>
+#include <optional>
 #include <span>
 #include <sstream>
 #include <string>
 #include <utility>
 #include <vector>
 
+#include <glm/common.hpp>
 #include <glm/geometric.hpp>
 #include <glm/vec2.hpp>
 #include <glm/vec3.hpp>
@@ -22,6 +24,7 @@
 #include "hrad/core/check.hpp"
 #include "hrad/core/coplanar_overlap.hpp"
 #include "hrad/core/error.hpp"
+#include "hrad/core/floating_origin.hpp"
 #include "hrad/core/polygon.hpp"
 #include "hrad/openmesh/scene.hpp"
 
@@ -39,30 +42,45 @@ struct SceneTolerances {
 };
 
 /// One mesh of a user's, as views of their arrays (nothing is copied until add_mesh).
+/// - `positions`: in the input's coordinates (a level's world space), float (MeshInput) or double
+///   (MeshInputDouble, for a scene far from the origin: see SceneBuilder);
 /// - `indices`: the vertex indices of every face, one face after another;
 /// - `face_sizes`: how many vertices each face has (3, 4 or more); empty means all triangles;
 /// - `materials`: a material index per face, or a single one for the whole mesh;
 /// - `uv1`: optional lightmap coordinates, one per position.
 /// Faces are wound counter-clockwise about the side that emits, reflects and receives.
-struct MeshInput {
+template <class Vec>
+struct BasicMeshInput {
   std::string name;
-  std::span<const glm::vec3> positions;
+  std::span<const Vec> positions;
   std::span<const std::uint32_t> indices;
   std::span<const std::uint32_t> face_sizes;
   std::span<const std::uint32_t> materials;
   std::span<const glm::vec2> uv1;
 };
+using MeshInput = BasicMeshInput<glm::vec3>;
+using MeshInputDouble = BasicMeshInput<glm::dvec3>;
 
 /// Makes a Scene. Add materials first, then meshes that refer to them, and cameras; build() checks
 /// what is left (an empty scene) and hands the scene over. Every error is an InputError whose
 /// source is the `source` given here (a file path, or a name for arrays) and whose message names
-/// the mesh, face or material.
+/// the mesh, face or material; add_mesh, add_material and add_camera check what they are given
+/// at once.
 ///
 /// Faces: a triangle is kept; a quad is kept as one quad when it is planar (SceneTolerances) and
 /// strictly convex, so that its quadtree is regular; anything else (more sides, a non-planar or
 /// non-convex quad) is split into triangles, a non-planar quad along its shorter diagonal.
 /// Degenerate faces are dropped with a warning that counts them. Faces that would make the
 /// OpenMesh mesh non-manifold get vertices of their own (the geometry is unchanged).
+///
+/// The floating origin: the scene's faces, meshes, bounds and cameras are float, measured from
+/// Scene::origin(), a point in the input's coordinates (double). build() chooses it from the
+/// bounds of the faces' corners (floating_origin: 0 for a scene near the origin, else a round
+/// point near its centre), unless set_origin() fixed it; positions given in double (add_mesh of a
+/// MeshInputDouble, add_camera with a double position) are rounded to float only after it is
+/// subtracted, so a level 10⁴ km out keeps the detail it has at the origin. Float input is taken
+/// as it is (the difference is exact), and a scene near the origin keeps its coordinates. That is
+/// why the faces are made in build(): the origin depends on every mesh.
 ///
 /// Not thread-safe; one builder per thread (builders on different threads are fine).
 class SceneBuilder {
@@ -82,15 +100,22 @@ class SceneBuilder {
     return static_cast<std::uint32_t>(scene_.materials_.size() - 1);
   }
 
-  /// Adds a camera; its direction and up are normalised (up made orthogonal to direction).
-  void add_camera(Camera c) {
+  /// Adds a camera at c.position in the input's coordinates; its direction and up are
+  /// normalised (up made orthogonal to direction).
+  void add_camera(const Camera& c) { add_camera(c, glm::dvec3(c.position)); }
+
+  /// Adds a camera at `position` (the input's coordinates, in double; c.position is not used),
+  /// as add_camera(c) does otherwise.
+  void add_camera(Camera c, const glm::dvec3& position) {
     auto bad = [&](const std::string& what) {
       throw InputError(source_, "camera '" + c.name + "': " + what);
     };
-    const glm::vec3 vals[] = {c.position, c.direction, c.up};
+    const glm::vec3 vals[] = {c.direction, c.up};
     for (const glm::vec3& v : vals)
       if (!std::isfinite(v.x) || !std::isfinite(v.y) || !std::isfinite(v.z))
         bad("non-finite position or orientation");
+    if (!std::isfinite(position.x) || !std::isfinite(position.y) || !std::isfinite(position.z))
+      bad("non-finite position or orientation");
     if (!(c.yfov > 0.0f && c.yfov < std::numbers::pi_v<float>))
       bad("vertical field of view " + std::to_string(c.yfov) + " rad is not in (0, pi)");
     if (!(c.aspect > 0.0f) || !std::isfinite(c.aspect))
@@ -101,11 +126,98 @@ class SceneBuilder {
     if (glm::length(up) < 1e-6f * glm::length(c.up) || glm::length(c.up) == 0.0f)
       bad("up vector is zero or parallel to the view direction");
     c.up = glm::normalize(up);
-    scene_.cameras_.push_back(std::move(c));
+    cameras_.push_back({std::move(c), position});
   }
 
-  /// Adds one mesh as a Surface; returns its surface index.
-  std::uint32_t add_mesh(const MeshInput& in) {
+  /// Fixes the scene's origin (Scene::origin(), in the input's coordinates) instead of letting
+  /// build() choose it: an engine's own floating origin, or a tile's corner. Throws InputError
+  /// when it is not finite.
+  void set_origin(const glm::dvec3& origin) {
+    if (!std::isfinite(origin.x) || !std::isfinite(origin.y) || !std::isfinite(origin.z))
+      throw InputError(source_, "the scene's origin is not finite");
+    origin_ = origin;
+  }
+
+  /// Adds one mesh as a Surface, after checking its arrays; returns its surface index. Its faces
+  /// are made in build(), once the origin is known.
+  std::uint32_t add_mesh(const MeshInput& in) { return add(in); }
+  /// The same with positions in double (MeshInput says what the arrays hold).
+  std::uint32_t add_mesh(const MeshInputDouble& in) { return add(in); }
+
+  /// Finishes the scene: chooses its origin, makes the faces of every mesh, checks the scene is
+  /// not empty, reports a scene without emitters, and collects the faces and bounds. The builder
+  /// is spent afterwards.
+  Scene build(std::string name) && {
+    Scene& sc = scene_;
+    sc.name_ = std::move(name);
+    sc.origin_ = origin_ ? *origin_ : automatic_origin();
+    // The faces, and the warnings making them gives, each in the place of its add_mesh call
+    // among the other warnings.
+    std::vector<std::string> earlier = std::move(sc.report_.warnings);
+    sc.report_.warnings.clear();
+    std::size_t next = 0;
+    std::vector<glm::vec3> local;
+    for (PendingMesh& m : meshes_) {
+      for (; next < m.warnings_before; ++next)
+        sc.report_.warnings.push_back(std::move(earlier[next]));
+      local.resize(m.positions.size());
+      for (std::size_t v = 0; v < local.size(); ++v)
+        local[v] = glm::vec3(m.positions[v] - sc.origin_);
+      make_surface({m.name, local, m.indices, m.face_sizes, m.materials, m.uv1});
+      m = PendingMesh();  // its memory is not needed any more
+    }
+    for (; next < earlier.size(); ++next) sc.report_.warnings.push_back(std::move(earlier[next]));
+    for (auto& [camera, position] : cameras_) {
+      camera.position = glm::vec3(position - sc.origin_);
+      sc.cameras_.push_back(std::move(camera));
+    }
+    for (std::uint32_t si = 0; si < sc.surfaces_.size(); ++si) {
+      const Surface& s = sc.surfaces_[si];
+      for (Mesh::FaceHandle fh : s.mesh.faces()) {
+        InputFace f;
+        f.vertex_count = 0;
+        for (Mesh::VertexHandle v : s.mesh.fv_range(fh)) {
+          const auto& p = s.mesh.point(v);
+          f.vertex[f.vertex_count++] = glm::vec3(p[0], p[1], p[2]);
+        }
+        const auto& n = s.mesh.normal(fh);
+        f.normal = glm::vec3(n[0], n[1], n[2]);
+        f.area = float(polygon_area(f.vertices()));
+        f.material = s.face_material(fh);
+        f.surface = si;
+        f.face = static_cast<std::uint32_t>(fh.idx());
+        for (const glm::vec3& p : f.vertices()) sc.bounds_.extend(p);
+        if (sc.materials_[f.material].emits()) ++sc.report_.emitting_faces;
+        sc.faces_.push_back(f);
+      }
+    }
+    if (sc.faces_.empty())
+      throw InputError(source_, sc.report_.input_polygons == 0
+                                    ? std::string("the scene has no faces")
+                                    : "the scene has no faces left: all " +
+                                          std::to_string(sc.report_.input_polygons) +
+                                          " were degenerate");
+    if (sc.report_.emitting_faces == 0)
+      add_warning("the scene has no emitter (every radiosity will be zero)");
+    const std::vector<CoplanarOverlap> overlaps = coplanar_overlaps(sc.faces_);
+    sc.report_.coplanar_overlaps = overlaps.size();
+    if (!overlaps.empty()) {
+      const InputFace &a = sc.faces_[overlaps[0].a], &b = sc.faces_[overlaps[0].b];
+      std::ostringstream w;
+      w << overlaps.size() << " pair" << (overlaps.size() > 1 ? "s" : "")
+        << " of faces overlap in one plane, facing the same way (the first: face " << a.face
+        << " of '" << sc.surfaces_[a.surface].name << "' and face " << b.face << " of '"
+        << sc.surfaces_[b.surface].name << "', sharing " << overlaps[0].area
+        << " square units): the light falling there is counted on both";
+      add_warning(w.str());
+    }
+    return std::move(scene_);
+  }
+
+ private:
+  // add_mesh: the arrays checked, then kept (in double) until build() makes the faces.
+  template <class Vec>
+  std::uint32_t add(const BasicMeshInput<Vec>& in) {
     const std::string where = "mesh '" + in.name + "'";
     auto bad = [&](const std::string& what) { throw InputError(source_, where + ": " + what); };
 
@@ -144,10 +256,11 @@ class SceneBuilder {
         bad("index " + std::to_string(i) + " is " + std::to_string(in.indices[i]) +
             ", past the vertex count " + std::to_string(nv));
     for (std::size_t v = 0; v < nv; ++v) {
-      const glm::vec3& p = in.positions[v];
+      const Vec& p = in.positions[v];
       if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z))
         bad("vertex " + std::to_string(v) + " has a non-finite coordinate");
-      // Beyond this, face areas and the scene's size would overflow float.
+      // Beyond this, face areas and the scene's size could overflow float, and even a double
+      // coordinate is known only to 128 units.
       if (std::max({std::abs(p.x), std::abs(p.y), std::abs(p.z)}) > max_coordinate)
         bad("vertex " + std::to_string(v) + " has a coordinate beyond ±1e18 scene units");
     }
@@ -155,6 +268,23 @@ class SceneBuilder {
       if (!std::isfinite(in.uv1[v].x) || !std::isfinite(in.uv1[v].y))
         bad("lightmap coordinate " + std::to_string(v) + " is not finite");
 
+    PendingMesh m;
+    m.name = in.name;
+    m.positions.assign(in.positions.begin(), in.positions.end());
+    m.indices.assign(in.indices.begin(), in.indices.end());
+    m.face_sizes.assign(in.face_sizes.begin(), in.face_sizes.end());
+    m.materials.assign(in.materials.begin(), in.materials.end());
+    m.uv1.assign(in.uv1.begin(), in.uv1.end());
+    m.warnings_before = scene_.report_.warnings.size();
+    meshes_.push_back(std::move(m));
+    return static_cast<std::uint32_t>(meshes_.size() - 1);
+  }
+
+  // Makes mesh `in`'s faces (positions now float, from the origin) as its Surface.
+  void make_surface(const MeshInput& in) {
+    const std::string where = "mesh '" + in.name + "'";
+    const std::size_t nv = in.positions.size();
+    const std::size_t nf = in.face_sizes.empty() ? in.indices.size() / 3 : in.face_sizes.size();
     Surface s;
     s.name = in.name;
     s.mesh.add_property(s.material, "hrad:material");
@@ -230,58 +360,8 @@ class SceneBuilder {
       add_warning(where + ": dropped " + std::to_string(dropped) + " degenerate face" +
                   (dropped == 1 ? "" : "s") + " (zero area, or no net area)");
     scene_.surfaces_.push_back(std::move(s));
-    return static_cast<std::uint32_t>(scene_.surfaces_.size() - 1);
   }
 
-  /// Finishes the scene: checks it is not empty, reports a scene without emitters, and collects
-  /// the faces and bounds. The builder is spent afterwards.
-  Scene build(std::string name) && {
-    Scene& sc = scene_;
-    sc.name_ = std::move(name);
-    for (std::uint32_t si = 0; si < sc.surfaces_.size(); ++si) {
-      const Surface& s = sc.surfaces_[si];
-      for (Mesh::FaceHandle fh : s.mesh.faces()) {
-        InputFace f;
-        f.vertex_count = 0;
-        for (Mesh::VertexHandle v : s.mesh.fv_range(fh)) {
-          const auto& p = s.mesh.point(v);
-          f.vertex[f.vertex_count++] = glm::vec3(p[0], p[1], p[2]);
-        }
-        const auto& n = s.mesh.normal(fh);
-        f.normal = glm::vec3(n[0], n[1], n[2]);
-        f.area = float(polygon_area(f.vertices()));
-        f.material = s.face_material(fh);
-        f.surface = si;
-        f.face = static_cast<std::uint32_t>(fh.idx());
-        for (const glm::vec3& p : f.vertices()) sc.bounds_.extend(p);
-        if (sc.materials_[f.material].emits()) ++sc.report_.emitting_faces;
-        sc.faces_.push_back(f);
-      }
-    }
-    if (sc.faces_.empty())
-      throw InputError(source_, sc.report_.input_polygons == 0
-                                    ? std::string("the scene has no faces")
-                                    : "the scene has no faces left: all " +
-                                          std::to_string(sc.report_.input_polygons) +
-                                          " were degenerate");
-    if (sc.report_.emitting_faces == 0)
-      add_warning("the scene has no emitter (every radiosity will be zero)");
-    const std::vector<CoplanarOverlap> overlaps = coplanar_overlaps(sc.faces_);
-    sc.report_.coplanar_overlaps = overlaps.size();
-    if (!overlaps.empty()) {
-      const InputFace &a = sc.faces_[overlaps[0].a], &b = sc.faces_[overlaps[0].b];
-      std::ostringstream w;
-      w << overlaps.size() << " pair" << (overlaps.size() > 1 ? "s" : "")
-        << " of faces overlap in one plane, facing the same way (the first: face " << a.face
-        << " of '" << sc.surfaces_[a.surface].name << "' and face " << b.face << " of '"
-        << sc.surfaces_[b.surface].name << "', sharing " << overlaps[0].area
-        << " square units): the light falling there is counted on both";
-      add_warning(w.str());
-    }
-    return std::move(scene_);
-  }
-
- private:
   // Degenerate: fewer than three corners, an area below the relative tolerance, or one too small
   // for a normal float (InputFace::area is a float, and the solver divides by it).
   bool degenerate(const std::vector<glm::vec3>& pts) const {
@@ -357,9 +437,36 @@ class SceneBuilder {
     return fh;
   }
 
+  // The origin from the corners the faces use (the unused input vertices do not enter the scene).
+  glm::dvec3 automatic_origin() const {
+    glm::dvec3 lo(std::numeric_limits<double>::infinity()), hi(-lo);
+    for (const PendingMesh& m : meshes_)
+      for (const std::uint32_t i : m.indices) {
+        lo = glm::min(lo, m.positions[i]);
+        hi = glm::max(hi, m.positions[i]);
+      }
+    return floating_origin(lo, hi);
+  }
+
+  // A mesh as add_mesh was given it (checked), its positions in the input's coordinates.
+  struct PendingMesh {
+    std::string name;
+    std::vector<glm::dvec3> positions;
+    std::vector<std::uint32_t> indices, face_sizes, materials;
+    std::vector<glm::vec2> uv1;
+    std::size_t warnings_before = 0;  // how many warnings were added before it
+  };
+  struct PendingCamera {
+    Camera camera;
+    glm::dvec3 position;  // the input's coordinates
+  };
+
   std::string source_;
   SceneTolerances tol_;
   Scene scene_;
+  std::optional<glm::dvec3> origin_;
+  std::vector<PendingMesh> meshes_;
+  std::vector<PendingCamera> cameras_;
 };
 
 }  // namespace hrad
