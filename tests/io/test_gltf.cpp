@@ -137,6 +137,29 @@ TEST_CASE("a two-level hierarchy composes parent × child", "[gltf]") {
   CHECK(s.surfaces()[0].name == "node0:quad");  // the child is node 0 and has no name
 }
 
+TEST_CASE("a node far from the origin: composed in double, the scene measured from its origin",
+          "[gltf]") {
+  // 1e7 m out a float is known to 1 m, the quad's size: rounded there, the quad would be lost.
+  // The parent's translation and the child's are composed in double, and the positions rounded
+  // to float only from the scene's origin, as is the camera's.
+  Doc d;
+  d.mesh(json::array({d.triangles(kQuad, kQuadIdx)}), "quad");
+  const int child = d.node({{"mesh", 0}, {"translation", {0.125, 0.25, 0.0}}});
+  const int eye = d.node({{"camera", 0}, {"translation", {0.5, 0.5, 3.0}}});
+  d.j["cameras"] = {{{"type", "perspective"}, {"perspective", {{"yfov", 0.5}, {"znear", 0.01}}}}};
+  const int parent = d.node({{"children", {child, eye}}, {"translation", {1e7, -3e6, 5e5}}});
+  d.scene({parent});
+  const hrad::Scene s = hrad::load_gltf(d.save("far"));
+  // The quad's centre (1e7 + 0.625, -3e6 + 0.75, 5e5) on the grid of 2 m (its size is 1.41 m).
+  CHECK(s.origin() == glm::dvec3(1e7, -3e6, 5e5));
+  std::vector<glm::dvec3> want;
+  for (const glm::vec3& p : kQuad) want.push_back(glm::dvec3(p) + glm::dvec3(0.125, 0.25, 0.0));
+  check_same_points(all_vertices(s), want, 1e-7);
+  CHECK(s.area() == Approx(1.0).epsilon(1e-6));
+  REQUIRE(s.cameras().size() == 1);
+  CHECK(s.cameras()[0].position == glm::vec3(0.5f, 0.5f, 3.0f));
+}
+
 TEST_CASE("a node with no scene list: every root node is loaded", "[gltf]") {
   Doc d;
   d.mesh(json::array({d.triangles(kQuad, kQuadIdx)}), "quad");
@@ -407,12 +430,12 @@ TEST_CASE("broken files: nodes, meshes and cameras", "[gltf][errors]") {
     d.node({{"mesh", 0}});
     check_error(d.save("index_count"), {"4 indices is not a whole number of triangles"});
   }
-  SECTION("positions out of float's range after the transform (the builder's check)") {
-    // Vertex 0 lands at x = 3e38 (finite, but beyond what areas in float can hold), the others
-    // overflow to infinity.
+  SECTION("positions out of range after the transform (the builder's check)") {
+    // Vertex 0 lands at x = 3e38 (finite, but beyond what areas in float can hold). Scaled by
+    // 1e39, vertex 1 would overflow float; the loader transforms in double, where it does not.
     Doc d = quad_doc({{"scale", {1e38, 1e38, 1e38}}, {"translation", {3e38, 0, 0}}});
     check_error(d.save("overflow"), {"holder:quad", "vertex 0", "beyond ±1e18"});
     Doc e = quad_doc({{"scale", {1e39, 1e39, 1e39}}});
-    check_error(e.save("overflow_inf"), {"holder:quad", "vertex 1 has a non-finite coordinate"});
+    check_error(e.save("overflow_inf"), {"holder:quad", "vertex 1 has a coordinate beyond ±1e18"});
   }
 }

@@ -315,9 +315,11 @@ class Loader {
     const MeshData& d = mesh_data(n.mesh);
     if (d.indices.empty()) return;
 
-    std::vector<glm::vec3> positions(d.positions.size());
+    // World positions in double: the builder rounds them to float only from the scene's origin,
+    // so a level far from the file's origin keeps its detail (core/floating_origin.hpp).
+    std::vector<glm::dvec3> positions(d.positions.size());
     for (std::size_t i = 0; i < positions.size(); ++i)
-      positions[i] = glm::vec3(world * glm::dvec4(glm::dvec3(d.positions[i]), 1.0));
+      positions[i] = glm::dvec3(world * glm::dvec4(glm::dvec3(d.positions[i]), 1.0));
     // A mirroring transform reverses the winding; swapping two corners restores it, so each face
     // still faces the physical side it faced in the mesh's frame.
     std::vector<std::uint32_t> indices = d.indices;
@@ -329,7 +331,7 @@ class Loader {
       materials[f] = materials_.scene_material(d.face_material[f]);
 
     const tinygltf::Mesh& mesh = model_.meshes[std::size_t(n.mesh)];
-    MeshInput in;
+    MeshInputDouble in;
     in.name = (n.name.empty() ? "node" + std::to_string(node) : n.name) + ":" +
               (mesh.name.empty() ? "mesh" + std::to_string(n.mesh) : mesh.name);
     in.positions = positions;
@@ -358,14 +360,13 @@ class Loader {
                                  : "camera " + std::to_string(n.camera);
     // A glTF camera looks down its local -Z with +Y up.
     const glm::dmat3 r(world);
-    out.position = glm::vec3(world * glm::dvec4(0.0, 0.0, 0.0, 1.0));
     out.direction = glm::vec3(r * glm::dvec3(0.0, 0.0, -1.0));
     out.up = glm::vec3(r * glm::dvec3(0.0, 1.0, 0.0));
     out.yfov = float(c.perspective.yfov);
     // aspectRatio is optional (0 when absent); without it the image's own aspect applies, and
     // 1 is our stand-in.
     out.aspect = c.perspective.aspectRatio == 0.0 ? 1.0f : float(c.perspective.aspectRatio);
-    builder_.add_camera(out);
+    builder_.add_camera(out, glm::dvec3(world[3]));  // the node's origin, in double
   }
 
   const GuardedFile& file_;
@@ -386,8 +387,10 @@ class Loader {
 /// What becomes of what:
 /// - **Nodes** of the default scene (else scene 0; in a file without scenes, every root node),
 ///   their matrix or TRS composed down the tree in double precision. Positions are taken to world
-///   space; under a mirroring transform (negative determinant) the winding is reversed back, so a
-///   face keeps the physical side it faces.
+///   space in double, and rounded to float only from the scene's origin (Scene::origin(), near
+///   the middle of a scene far from the file's origin; SceneBuilder); under a mirroring transform
+///   (negative determinant) the winding is reversed back, so a face keeps the physical side it
+///   faces.
 /// - **Each node × mesh** is one Surface named "NODE:MESH" (unnamed ones "node3", "mesh2") with
 ///   all the mesh's TRIANGLES primitives, indexed (unsigned byte/short/int) or not, each face with
 ///   its primitive's material.
@@ -400,8 +403,8 @@ class Loader {
 ///   textures are sRGB-decoded per texel before the mean; doubleSided is carried.
 /// - **No material**: one "glTF default material" shared by all such primitives: ρ = 1, no
 ///   emission, one-sided.
-/// - **Perspective cameras** on nodes: at the node's origin, looking down its -Z with +Y up; yfov;
-///   aspectRatio, 1 when absent.
+/// - **Perspective cameras** on nodes: at the node's origin (from the scene's origin, as the
+///   faces), looking down its -Z with +Y up; yfov; aspectRatio, 1 when absent.
 ///
 /// Ignored, with a warning: orthographic cameras, skins, morph targets, alphaMode, extensions the
 /// file uses but does not require. Texture means are plain means over the texels (not weighted by

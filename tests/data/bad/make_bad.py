@@ -231,8 +231,10 @@ def main():
     write("nan_position.gltf", d.gltf_bytes(), "accessor 0 (POSITION): element 2 is not finite")
     d = Doc(positions=[QUAD[0], (float("inf"), 0.0, 0.0), QUAD[2], QUAD[3]])
     write("inf_position.glb", d.glb_bytes(), "accessor 0 (POSITION): element 1 is not finite")
+    # (Finite in the double the loader transforms in, but out of every range hrad takes.)
     d = Doc(); d.j["nodes"][0]["scale"] = [1e39, 1e39, 1e39]
-    write("position_overflows_after_transform.gltf", d.gltf_bytes(), "non-finite coordinate")
+    write("position_overflows_after_transform.gltf", d.gltf_bytes(),
+          "vertex 1 has a coordinate beyond ±1e18")
 
     # --- nodes and meshes ---------------------------------------------------------------------
     d = Doc()
