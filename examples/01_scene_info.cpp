@@ -1,6 +1,6 @@
 // 01_scene_info: load a scene (a .gltf/.glb file, or the built-in `cornell`) and print what hrad
 // made of it: surfaces, faces kept as quads or split into triangles, materials, emitted power,
-// cameras and any warnings. With --json OUT, the same as one JSON object, written atomically.
+// the floating origin of a scene far from its file's, cameras and any warnings. With --json OUT, the same as one JSON object, written atomically.
 //
 //   01_scene_info cornell
 //   01_scene_info room.glb --json out/room_scene.json
@@ -36,6 +36,7 @@ nlohmann::json describe(const hrad::Scene& s) {
             {"emitting_faces", r.emitting_faces},
             {"area_m2", s.area()},
             {"size_m", s.size()},
+            {"origin", {s.origin().x, s.origin().y, s.origin().z}},
             {"emitted_power_w", {power.x, power.y, power.z}},
             {"warnings", r.warnings}};
   for (const hrad::Material& m : s.materials())
@@ -44,11 +45,13 @@ nlohmann::json describe(const hrad::Scene& s) {
                               {"emitted_radiance",
                                {m.emitted_radiance.x, m.emitted_radiance.y, m.emitted_radiance.z}},
                               {"double_sided", m.double_sided}});
-  for (const hrad::Camera& c : s.cameras())
+  for (const hrad::Camera& c : s.cameras()) {
+    const glm::dvec3 p = s.origin() + glm::dvec3(c.position);  // the file's coordinates
     j["cameras"].push_back({{"name", c.name},
-                            {"position", {c.position.x, c.position.y, c.position.z}},
+                            {"position", {p.x, p.y, p.z}},
                             {"direction", {c.direction.x, c.direction.y, c.direction.z}},
                             {"yfov_deg", c.yfov * 180.0 / 3.14159265358979}});
+  }
   return j;
 }
 
@@ -85,14 +88,22 @@ int main(int argc, char** argv) {
     std::printf("  %zu polygons given, %zu split into triangles, %zu degenerate dropped\n",
                 r.input_polygons, r.triangulated, r.degenerate_dropped);
     std::printf("  area %.6f m², size (bounding diagonal) %.6f m\n", scene.area(), scene.size());
+    const glm::dvec3 o = scene.origin();
+    if (o != glm::dvec3(0.0))  // the scene is far from the file's origin (Scene::origin)
+      std::printf("  floating origin (%.17g, %.17g, %.17g): float coordinates are measured from it\n",
+                  o.x, o.y, o.z);
     std::printf("  %zu materials, %zu emitting faces, emitted power (%.6g, %.6g, %.6g) W\n",
                 scene.materials().size(), r.emitting_faces, p.x, p.y, p.z);
     for (const hrad::Surface& s : scene.surfaces())
       std::printf("  surface %-14s %4zu faces%s\n", s.name.c_str(), s.mesh.n_faces(),
                   s.has_uv1 ? ", lightmap UVs" : "");
-    for (const hrad::Camera& c : scene.cameras())
-      std::printf("  camera %s at (%.4g, %.4g, %.4g), vertical fov %.4f°\n", c.name.c_str(),
-                  c.position.x, c.position.y, c.position.z, c.yfov * 180.0 / 3.14159265358979);
+    for (const hrad::Camera& c : scene.cameras()) {
+      // In the file's coordinates; far out, with the digits the distance needs.
+      const glm::dvec3 p = o + glm::dvec3(c.position);
+      const int digits = o == glm::dvec3(0.0) ? 4 : 10;
+      std::printf("  camera %s at (%.*g, %.*g, %.*g), vertical fov %.4f°\n", c.name.c_str(),
+                  digits, p.x, digits, p.y, digits, p.z, c.yfov * 180.0 / 3.14159265358979);
+    }
     if (!json_path.empty()) {
       const std::string text = describe(scene).dump(2) + "\n";
       hrad::write_file_atomically(json_path, [&](std::ostream& out) { out << text; });

@@ -207,8 +207,10 @@ float auto_export_exposure(const PatchForest<Traits>& forest) {
 /// (JSON with the buffer as a base64 data URI, one self-contained file).
 ///
 /// What the file holds:
-/// - one node and mesh per Surface of the scene (world coordinates, so no transforms), named as
-///   the surface; one primitive per material used on it;
+/// - one node and mesh per Surface of the scene, named as the surface, the node translated by the
+///   scene's origin (Scene::origin(); none when it is 0) so that the file's coordinates are the
+///   input's: the positions stay float from the origin, the translation is JSON's double; one
+///   primitive per material used on it;
 /// - the leaves of `forest` as the triangles (a quad leaf as two, along its 0-2 diagonal); the
 ///   back side of a double-sided face as its own triangles, wound about the back's normal;
 /// - per vertex: POSITION, NORMAL (the face's, unless options.normals is false), the radiance
@@ -222,7 +224,7 @@ float auto_export_exposure(const PatchForest<Traits>& forest) {
 /// - one material per scene material, baseColorFactor white and KHR_materials_unlit (so a viewer
 ///   shows COLOR_0 as it is), named as the scene's, with its reflectance and emitted radiance in
 ///   extras (`hrad_reflectance`, `hrad_emitted_radiance`);
-/// - the scene's cameras as perspective camera nodes;
+/// - the scene's cameras as perspective camera nodes, in the input's coordinates as the meshes;
 /// - in asset.extras: `hrad_exposure` (the exposure used) and `hrad_color_0` (what COLOR_0 holds).
 ///
 /// `value(leaf, k)` is the radiosity at corner k of leaf node `leaf`: VertexRadiosity::corner for
@@ -256,6 +258,7 @@ GltfExportReport export_gltf(const Scene& scene, const PatchForest<Traits>& fore
   for (std::uint32_t r = 0; r < forest.roots().size(); ++r)
     roots_of_face[forest.roots()[r].face].push_back(r);
 
+  const glm::dvec3 origin = scene.origin();
   nlohmann::json doc;
   doc["asset"] = {{"version", "2.0"},
                   {"generator", std::string("hrad ") + version_string},
@@ -352,7 +355,11 @@ GltfExportReport export_gltf(const Scene& scene, const PatchForest<Traits>& fore
     }
     doc["meshes"].push_back(mesh);
     scene_nodes.push_back(doc["nodes"].size());
-    doc["nodes"].push_back({{"name", s.name}, {"mesh", doc["meshes"].size() - 1}});
+    nlohmann::json node = {{"name", s.name}, {"mesh", doc["meshes"].size() - 1}};
+    // The positions are float from the scene's origin; the node puts them back where the input
+    // had them, in JSON's double (added to the floats, the detail would be rounded away).
+    if (origin != glm::dvec3(0.0)) node["translation"] = {origin.x, origin.y, origin.z};
+    doc["nodes"].push_back(node);
   }
 
   // Cameras: glTF's camera looks down its local −Z with +Y up.
@@ -376,8 +383,13 @@ GltfExportReport export_gltf(const Scene& scene, const PatchForest<Traits>& fore
     if (!c.name.empty()) cam["name"] = c.name;
     doc["cameras"].push_back(cam);
     nlohmann::json node = {{"camera", doc["cameras"].size() - 1},
-                           {"translation", {c.position.x, c.position.y, c.position.z}},
                            {"rotation", {q.x, q.y, q.z, q.w}}};
+    if (origin == glm::dvec3(0.0)) {
+      node["translation"] = {c.position.x, c.position.y, c.position.z};
+    } else {
+      const glm::dvec3 t = origin + glm::dvec3(c.position);
+      node["translation"] = {t.x, t.y, t.z};
+    }
     if (!c.name.empty()) node["name"] = c.name;
     scene_nodes.push_back(doc["nodes"].size());
     doc["nodes"].push_back(node);
