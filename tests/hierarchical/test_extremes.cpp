@@ -263,6 +263,10 @@ TEST_CASE("Extremes: the Cornell box scaled by 1e-4 and 1e4 and moved far from t
     // threshold's: with the light 2 cm down the scene is resolved there too. What remains (the
     // floor's mean, measured 0.6 %) is the strip of floor inside each block's footprint that lies
     // within the offset of the block's sides, and so sees past them (coordinate_ulps).
+    // These faces are float where they lie, as the core takes them. A Scene is not limited so:
+    // SceneBuilder (double positions, as load_gltf gives) measures its float coordinates from a
+    // floating origin near the scene, and the same box 1e3 to 1e7 sizes out then solves as it does
+    // at the origin, light 0.5 mm below the ceiling and all (tests/io/test_far_from_origin.cpp).
     std::vector<hrad::InputFace> lowered(scene.faces().begin(), scene.faces().end());
     const std::uint32_t light = [&] {
       for (std::uint32_t k = 0; k < scene.surfaces().size(); ++k)
