@@ -1,5 +1,5 @@
 # hrad: header-only hierarchical radiosity. See README.md and docs/design.md.
-cmake_minimum_required(VERSION 3.21)
+cmake_minimum_required(VERSION 3.25)  # as CMakePresets.json; Debian 12 has 3.25.1
 # The version lives in one place, include/hrad/core/version.hpp (fmt's habit).
 file(STRINGS include/hrad/core/version.hpp _hrad_version_lines REGEX "#define HRAD_VERSION_(MAJOR|MINOR|PATCH) ")
 foreach(_part MAJOR MINOR PATCH)
