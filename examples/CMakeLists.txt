@@ -8,17 +8,15 @@ endfunction()
 if(HRAD_WITH_OPENMESH)
   hrad_add_example(02_scene_from_arrays LIBS hrad::openmesh)
   # 6 room quads + the lamp quad + a pentagon split into 3 triangles; π·5·1 m² = 15.7080 W.
-  add_test(NAME "example: 02_scene_from_arrays" COMMAND 02_scene_from_arrays)
-  set_tests_properties("example: 02_scene_from_arrays" PROPERTIES
-    PASS_REGULAR_EXPRESSION "8 polygons in, 10 faces out \\(7 quads, 3 triangles\\), 1 split\nemitted power 15.7080 W")
+  hrad_add_checked_test("example: 02_scene_from_arrays" COMMAND 02_scene_from_arrays
+    EXPECT "8 polygons in, 10 faces out \\(7 quads, 3 triangles\\), 1 split\nemitted power 15.7080 W")
 endif()
 
 if(HRAD_WITH_IO)
   hrad_add_example(01_scene_info LIBS hrad::io)
-  add_test(NAME "example: 01_scene_info cornell"
-           COMMAND 01_scene_info cornell --json ${CMAKE_CURRENT_BINARY_DIR}/cornell_scene.json)
-  set_tests_properties("example: 01_scene_info cornell" PROPERTIES
-    PASS_REGULAR_EXPRESSION "17 faces \\(15 quads, 2 triangles\\)")
+  hrad_add_checked_test("example: 01_scene_info cornell"
+    COMMAND 01_scene_info cornell --json ${CMAKE_CURRENT_BINARY_DIR}/cornell_scene.json
+    EXPECT "17 faces \\(15 quads, 2 triangles\\)" OUTPUTS ${CMAKE_CURRENT_BINARY_DIR}/cornell_scene.json)
   add_test(NAME "example: 01_scene_info reports a missing file"
            COMMAND ${CMAKE_COMMAND} "-DCOMMAND=$<TARGET_FILE:01_scene_info>;no_such.gltf"
                    "-DEXPECT=no_such.gltf" -P ${PROJECT_SOURCE_DIR}/tests/expect_failure.cmake)
@@ -30,26 +28,23 @@ endif()
 
 if(HRAD_WITH_OPENMESH AND HRAD_WITH_EMBREE)
   hrad_add_example(03_solve_cornell LIBS hrad::embree hrad::openmesh)
-  add_test(NAME "example: 03_solve_cornell" COMMAND 03_solve_cornell)
-  set_tests_properties("example: 03_solve_cornell" PROPERTIES
-    PASS_REGULAR_EXPRESSION "converged after [0-9]+ iterations")
+  hrad_add_checked_test("example: 03_solve_cornell" COMMAND 03_solve_cornell
+    EXPECT "converged after [0-9]+ iterations")
   hrad_add_example(04_custom_oracle LIBS hrad::embree hrad::openmesh)
   add_test(NAME "example: 04_custom_oracle" COMMAND 04_custom_oracle)
   hrad_add_example(05_classic_vs_hierarchical LIBS hrad::embree hrad::openmesh)
-  add_test(NAME "example: 05_classic_vs_hierarchical" COMMAND 05_classic_vs_hierarchical)
-  set_tests_properties("example: 05_classic_vs_hierarchical" PROPERTIES
-    PASS_REGULAR_EXPRESSION "floor mean B differs by [0-9.]+ %")
+  hrad_add_checked_test("example: 05_classic_vs_hierarchical" COMMAND 05_classic_vs_hierarchical
+    EXPECT "floor mean B differs by [0-9.]+ %")
 endif()
 
 if(HRAD_WITH_IO AND HRAD_WITH_EMBREE)
   hrad_add_example(06_bake_outputs LIBS hrad::hrad)
   target_compile_definitions(06_bake_outputs PRIVATE
     HRAD_EXAMPLE_SCENE="${PROJECT_SOURCE_DIR}/tests/data/gltf/wall_on_floor.gltf")
-  add_test(NAME "example: 06_bake_outputs"
-           COMMAND 06_bake_outputs ${PROJECT_SOURCE_DIR}/tests/data/gltf/wall_on_floor.gltf
-                   ${CMAKE_CURRENT_BINARY_DIR}/06_bake_outputs.out)
-  set_tests_properties("example: 06_bake_outputs" PROPERTIES
-    PASS_REGULAR_EXPRESSION "converged.*baked.glb: [0-9]+ triangles.*2 lightmaps listed")
+  hrad_add_checked_test("example: 06_bake_outputs"
+    COMMAND 06_bake_outputs ${PROJECT_SOURCE_DIR}/tests/data/gltf/wall_on_floor.gltf
+            ${CMAKE_CURRENT_BINARY_DIR}/06_bake_outputs.out
+    EXPECT "converged.*baked.glb: [0-9]+ triangles.*2 lightmaps listed")
 endif()
 
 # The command line, `hrad solve SCENE ...` (docs/design.md).
@@ -63,30 +58,29 @@ endif()
 if(TARGET hrad_cli)
   # The demo's command, against the numbers a correct solve must give: it converges, and the
   # statistics JSON is written. (tests/hierarchical checks the radiosities themselves.)
-  add_test(NAME "hrad solve cornell"
-           COMMAND hrad_cli solve cornell --quiet --width 64 --spp 1
-                   --render ${CMAKE_CURRENT_BINARY_DIR}/cornell.png
-                   --render ${CMAKE_CURRENT_BINARY_DIR}/cornell.exr
-                   --stats ${CMAKE_CURRENT_BINARY_DIR}/cornell.json)
-  set_tests_properties("hrad solve cornell" PROPERTIES
-    PASS_REGULAR_EXPRESSION "cornell \\(hierarchical\\): converged after [0-9]+ iterations")
+  hrad_add_checked_test("hrad solve cornell"
+    COMMAND hrad_cli solve cornell --quiet --width 64 --spp 1
+            --render ${CMAKE_CURRENT_BINARY_DIR}/cornell.png
+            --render ${CMAKE_CURRENT_BINARY_DIR}/cornell.exr
+            --stats ${CMAKE_CURRENT_BINARY_DIR}/cornell.json
+    EXPECT "cornell \\(hierarchical\\): converged after [0-9]+ iterations"
+    OUTPUTS ${CMAKE_CURRENT_BINARY_DIR}/cornell.png ${CMAKE_CURRENT_BINARY_DIR}/cornell.exr
+            ${CMAKE_CURRENT_BINARY_DIR}/cornell.json)
   # The classic back end through the command line (tests/classic checks its numbers).
-  add_test(NAME "hrad solve cornell --method classic"
-           COMMAND hrad_cli solve cornell --quiet --method classic --elements 300 --hemicube 64
-                   --width 32 --spp 1 --render ${CMAKE_CURRENT_BINARY_DIR}/cornell_classic.png
-                   --stats ${CMAKE_CURRENT_BINARY_DIR}/cornell_classic.json)
-  set_tests_properties("hrad solve cornell --method classic" PROPERTIES
-    PASS_REGULAR_EXPRESSION "cornell \\(classic\\): converged after [0-9]+ iterations")
-  add_test(NAME "hrad solve cornell --method classic --hemisphere-rays 256"
-           COMMAND hrad_cli solve cornell --quiet --method classic --elements 300
-                   --hemisphere-rays 256)
-  set_tests_properties("hrad solve cornell --method classic --hemisphere-rays 256" PROPERTIES
-    PASS_REGULAR_EXPRESSION "cornell \\(classic\\): converged after [0-9]+ iterations")
-  add_test(NAME "hrad solve cornell --method progressive"
-           COMMAND hrad_cli solve cornell --quiet --method progressive --elements 100
-                   --hemicube 32 --tolerance 1e-3)
-  set_tests_properties("hrad solve cornell --method progressive" PROPERTIES
-    PASS_REGULAR_EXPRESSION "cornell \\(progressive\\): converged after [0-9]+ shots")
+  hrad_add_checked_test("hrad solve cornell --method classic"
+    COMMAND hrad_cli solve cornell --quiet --method classic --elements 300 --hemicube 64
+            --width 32 --spp 1 --render ${CMAKE_CURRENT_BINARY_DIR}/cornell_classic.png
+            --stats ${CMAKE_CURRENT_BINARY_DIR}/cornell_classic.json
+    EXPECT "cornell \\(classic\\): converged after [0-9]+ iterations"
+    OUTPUTS ${CMAKE_CURRENT_BINARY_DIR}/cornell_classic.png
+            ${CMAKE_CURRENT_BINARY_DIR}/cornell_classic.json)
+  hrad_add_checked_test("hrad solve cornell --method classic --hemisphere-rays 256"
+    COMMAND hrad_cli solve cornell --quiet --method classic --elements 300 --hemisphere-rays 256
+    EXPECT "cornell \\(classic\\): converged after [0-9]+ iterations")
+  hrad_add_checked_test("hrad solve cornell --method progressive"
+    COMMAND hrad_cli solve cornell --quiet --method progressive --elements 100 --hemicube 32
+            --tolerance 1e-3
+    EXPECT "cornell \\(progressive\\): converged after [0-9]+ shots")
   # Bad options are refused before any work, with a message that names what is wrong.
   set(_bad_options
       "--eps 0|--eps must be a positive number"
@@ -181,10 +175,9 @@ if(TARGET hrad_cli)
   # The corpus is what make_bad.py writes (the script is its documentation).
   find_program(HRAD_PYTHON3 python3)
   if(HRAD_PYTHON3)
-    add_test(NAME "tests/data/bad is what make_bad.py writes"
-             COMMAND ${HRAD_PYTHON3} ${_bad_dir}/make_bad.py --check)
-    set_tests_properties("tests/data/bad is what make_bad.py writes" PROPERTIES
-      PASS_REGULAR_EXPRESSION "; 0 differ from what make_bad.py writes")
+    hrad_add_checked_test("tests/data/bad is what make_bad.py writes"
+      COMMAND ${HRAD_PYTHON3} ${_bad_dir}/make_bad.py --check
+      EXPECT "[0-9]+ bytes. 0 differ from what make_bad.py writes")
   else()
     add_test(NAME "tests/data/bad: python3 not found, make_bad.py --check cannot run"
              COMMAND ${CMAKE_COMMAND} -E false)
@@ -223,11 +216,10 @@ if(TARGET hrad_cli)
     set_tests_properties("gltf-validator: the Cornell box exports have no errors or warnings"
                          PROPERTIES FIXTURES_REQUIRED cornell_export)
     # The validator, and our reading of its report, must be able to fail.
-    add_test(NAME "gltf-validator rejects a broken file"
-             COMMAND ${HRAD_NODE} ${PROJECT_SOURCE_DIR}/tests/tools/validate_gltf.mjs
-                     ${HRAD_TEST_TOOLS_DIR} ${PROJECT_SOURCE_DIR}/tests/tools/broken.gltf)
-    set_tests_properties("gltf-validator rejects a broken file" PROPERTIES
-      PASS_REGULAR_EXPRESSION "3 errors, 0 warnings.*ACCESSOR_NON_CLAMPED")
+    hrad_add_checked_test("gltf-validator rejects a broken file" FAILS
+      COMMAND ${HRAD_NODE} ${PROJECT_SOURCE_DIR}/tests/tools/validate_gltf.mjs
+              ${HRAD_TEST_TOOLS_DIR} ${PROJECT_SOURCE_DIR}/tests/tools/broken.gltf
+      EXPECT "3 errors, 0 warnings.*ACCESSOR_NON_CLAMPED")
   else()
     add_test(NAME "gltf-validator: Node.js not found (run cmake/test-tools.sh)"
              COMMAND ${CMAKE_COMMAND} -E false)

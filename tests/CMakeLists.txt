@@ -43,18 +43,24 @@ if(HRAD_BUILD_CHECKS)
   if(HRAD_WITH_OPENMESH AND HRAD_WITH_EMBREE AND HRAD_WITH_IO)  # the consumer uses every part
     add_subdirectory(package)
   endif()
+  # The scripts behind hrad_add_checked_test (cmake/hradTesting.cmake) can fail: a program that
+  # prints what is expected and then exits with an error or aborts does not pass.
+  add_test(NAME "test scripts: an error exit or a crash after the expected output fails"
+           COMMAND ${CMAKE_COMMAND} -DTESTS_DIR=${CMAKE_CURRENT_SOURCE_DIR}
+                   -P ${CMAKE_CURRENT_SOURCE_DIR}/check_expect_scripts.cmake)
 endif()
 
 # In a sanitizer build, proof that the sanitizers are on and report: each canary must be caught.
 if(CMAKE_CXX_FLAGS MATCHES "sanitize=[^ ]*address" AND CMAKE_CXX_FLAGS MATCHES "undefined")
+  # Each must exit non-zero (not die of a signal: abort_on_error=0 makes the sanitizers exit 1
+  # after the report) and print the report.
   add_executable(sanitizer_canary sanitizer_canary.cpp)
-  add_test(NAME "sanitizers: AddressSanitizer reports a heap overflow" COMMAND sanitizer_canary overflow)
-  # (exit, not abort, on the report: CTest fails a test that dies of a signal whatever it printed)
-  set_tests_properties("sanitizers: AddressSanitizer reports a heap overflow" PROPERTIES
-                       PASS_REGULAR_EXPRESSION "AddressSanitizer: heap-buffer-overflow"
-                       ENVIRONMENT "ASAN_OPTIONS=abort_on_error=0")
-  add_test(NAME "sanitizers: UndefinedBehaviorSanitizer reports a bad shift" COMMAND sanitizer_canary shift)
-  set_tests_properties("sanitizers: UndefinedBehaviorSanitizer reports a bad shift" PROPERTIES
-                       PASS_REGULAR_EXPRESSION "runtime error: shift exponent 40"
-                       ENVIRONMENT "ASAN_OPTIONS=abort_on_error=0")
+  hrad_add_checked_test("sanitizers: AddressSanitizer reports a heap overflow" FAILS
+                        COMMAND sanitizer_canary overflow
+                        EXPECT "AddressSanitizer: heap-buffer-overflow")
+  hrad_add_checked_test("sanitizers: UndefinedBehaviorSanitizer reports a bad shift" FAILS
+                        COMMAND sanitizer_canary shift EXPECT "runtime error: shift exponent 40")
+  set_tests_properties("sanitizers: AddressSanitizer reports a heap overflow"
+                       "sanitizers: UndefinedBehaviorSanitizer reports a bad shift"
+                       PROPERTIES ENVIRONMENT "ASAN_OPTIONS=abort_on_error=0")
 endif()

@@ -3,12 +3,13 @@
 # fuzz_gltf is the libFuzzer target itself.
 add_executable(fuzz_gltf_replay replay_main.cpp)
 target_link_libraries(fuzz_gltf_replay PRIVATE hrad::io hrad_warnings)
-add_test(NAME "fuzz replay: tests/data/bad and tests/fuzz/regressions"
-         COMMAND fuzz_gltf_replay ${PROJECT_SOURCE_DIR}/tests/data/bad/expected.txt
-                 ${CMAKE_CURRENT_SOURCE_DIR}/regressions/expected.txt)
+hrad_add_checked_test("fuzz replay: tests/data/bad and tests/fuzz/regressions"
+  COMMAND fuzz_gltf_replay ${PROJECT_SOURCE_DIR}/tests/data/bad/expected.txt
+          ${CMAKE_CURRENT_SOURCE_DIR}/regressions/expected.txt
+  EXPECT "\n[1-9][0-9]* inputs, 0 failures\n")
 # A hang is a failure too: the whole corpus loads in well under a second.
 set_tests_properties("fuzz replay: tests/data/bad and tests/fuzz/regressions" PROPERTIES
-  TIMEOUT 120 PASS_REGULAR_EXPRESSION "\n[1-9][0-9]* inputs, 0 failures\n")
+                     TIMEOUT 120)
 
 if(HRAD_FUZZ)
   if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
