@@ -63,11 +63,14 @@ add_test(NAME "headers: core includes only GLM and the standard library"
 # Game engines build with -fno-exceptions -fno-rtti. Every core and Embree header compiles so,
 # and a solve built so runs and gives the furnace's closed form; its bad input goes to
 # HRAD_ERROR_FAIL (core/error.hpp). The IO and OpenMesh parts need exceptions (tinygltf, OpenEXR
-# and OpenMesh's readers report errors by them), so they are not in this build.
+# and OpenMesh's readers report errors by them), so they are not in this build. no_exceptions.cpp
+# includes the umbrella headers of the core and Embree; check_no_exceptions_coverage.cmake fails
+# when a header of theirs is not reached from them, so none escapes this build.
 if(HRAD_WITH_EMBREE AND CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
-  add_library(hrad_headers_no_exceptions OBJECT ${_sources_core} ${_sources_embree})
-  target_compile_options(hrad_headers_no_exceptions PRIVATE -fno-exceptions -fno-rtti)
-  target_link_libraries(hrad_headers_no_exceptions PRIVATE hrad::embree hrad_warnings)
+  add_test(NAME "headers: the -fno-exceptions build includes every core and Embree header"
+           COMMAND ${CMAKE_COMMAND} -DINCLUDE_DIR=${_hrad_inc}
+                   -DSOURCE=${CMAKE_CURRENT_SOURCE_DIR}/no_exceptions.cpp
+                   -P ${CMAKE_CURRENT_SOURCE_DIR}/check_no_exceptions_coverage.cmake)
   add_executable(hrad_no_exceptions no_exceptions.cpp)
   target_compile_options(hrad_no_exceptions PRIVATE -fno-exceptions -fno-rtti)
   target_link_libraries(hrad_no_exceptions PRIVATE hrad::embree hrad_warnings)

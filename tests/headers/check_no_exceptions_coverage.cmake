@@ -1,0 +1,61 @@
+# Fails when a header of the core (hrad/core, hrad/form_factor, hrad/hierarchical, hrad/classic,
+# hrad/reconstruction, hrad/bake) or of hrad/embree, or one of their umbrella headers, is not
+# included, directly or through other hrad headers, by tests/headers/no_exceptions.cpp: that file is
+# the build of these parts with -fno-exceptions -fno-rtti, and a new header must not escape it.
+# Run as: cmake -DINCLUDE_DIR=.../include -DSOURCE=.../no_exceptions.cpp -P this file
+cmake_minimum_required(VERSION 3.25)  # a -P script sets its own policies (IN_LIST)
+set(parts core form_factor hierarchical classic reconstruction bake embree)
+set(wanted "")
+foreach(part IN LISTS parts)
+  file(GLOB_RECURSE found RELATIVE "${INCLUDE_DIR}" "${INCLUDE_DIR}/hrad/${part}/*.hpp")
+  list(APPEND wanted ${found})
+  if(EXISTS "${INCLUDE_DIR}/hrad/${part}.hpp")
+    list(APPEND wanted "hrad/${part}.hpp")
+  endif()
+endforeach()
+if(NOT wanted)
+  message(FATAL_ERROR "no headers found under ${INCLUDE_DIR}/hrad")
+endif()
+
+# The hrad headers a file includes by "hrad/..." (the spelling every hrad header uses).
+function(hrad_includes file out)
+  file(STRINGS "${file}" lines REGEX "^[ \t]*#[ \t]*include[ \t]*[\"<]hrad/")
+  set(result "")
+  foreach(line IN LISTS lines)
+    if(line MATCHES "#[ \t]*include[ \t]*[\"<](hrad/[^\">]+)[\">]")
+      list(APPEND result "${CMAKE_MATCH_1}")
+    endif()
+  endforeach()
+  set(${out} ${result} PARENT_SCOPE)
+endfunction()
+
+# Every hrad header reachable from SOURCE, breadth first.
+hrad_includes("${SOURCE}" queue)
+set(seen "")
+while(queue)
+  list(POP_FRONT queue h)
+  if(h IN_LIST seen)
+    continue()
+  endif()
+  list(APPEND seen "${h}")
+  if(NOT EXISTS "${INCLUDE_DIR}/${h}")
+    message(FATAL_ERROR "${h} is included but not in ${INCLUDE_DIR}")
+  endif()
+  hrad_includes("${INCLUDE_DIR}/${h}" more)
+  list(APPEND queue ${more})
+endwhile()
+
+set(missing "")
+foreach(h IN LISTS wanted)
+  if(NOT h IN_LIST seen)
+    string(APPEND missing "\n  ${h}")
+  endif()
+endforeach()
+list(LENGTH wanted n_wanted)
+list(LENGTH seen n_seen)
+if(missing)
+  message(FATAL_ERROR "not built with -fno-exceptions -fno-rtti: ${SOURCE} reaches ${n_seen} hrad "
+                      "headers, but not these (include them in their umbrella header, or there):"
+                      "${missing}")
+endif()
+message(STATUS "${SOURCE} reaches all ${n_wanted} core and Embree headers (${n_seen} hrad headers)")
