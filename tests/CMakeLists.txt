@@ -43,6 +43,11 @@ if(HRAD_BUILD_CHECKS)
   if(HRAD_WITH_OPENMESH AND HRAD_WITH_EMBREE AND HRAD_WITH_IO)  # the consumer uses every part
     add_subdirectory(package)
   endif()
+  # The project needs nothing outside its own tree (check_self_contained.cmake says what it
+  # looks for).
+  add_test(NAME "repository: no file refers to the machine's shared area outside it"
+           COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+                   -P ${CMAKE_CURRENT_SOURCE_DIR}/check_self_contained.cmake)
   # The scripts behind hrad_add_checked_test (cmake/hradTesting.cmake) can fail: a program that
   # prints what is expected and then exits with an error or aborts does not pass.
   add_test(NAME "test scripts: an error exit or a crash after the expected output fails"
