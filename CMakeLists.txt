@@ -11,18 +11,23 @@ project(hrad VERSION ${_v_MAJOR}.${_v_MINOR}.${_v_PATCH} LANGUAGES CXX
 # Tests, examples and benchmarks are on only when hrad is the top-level project (fmt's habit), so a
 # game engine that add_subdirectory()s hrad builds nothing of ours.
 set(HRAD_TOP_LEVEL ${PROJECT_IS_TOP_LEVEL})
+include(CMakeDependentOption)
 option(HRAD_BUILD_TESTS "Build the tests" ${HRAD_TOP_LEVEL})
+# The unit tests (every hrad_add_test program of tests/*/, Catch2). make test builds them once,
+# under the sanitizers (the asan preset), and configures its release build without them.
+cmake_dependent_option(HRAD_BUILD_UNIT_TESTS "Build the unit tests (with the tests)" ON
+                       "HRAD_BUILD_TESTS" OFF)
 option(HRAD_BUILD_EXAMPLES "Build the examples" ${HRAD_TOP_LEVEL})
 option(HRAD_BUILD_BENCHMARKS "Build the benchmarks" ${HRAD_TOP_LEVEL})
 # The tests of the build itself (headers self-contained and built without exceptions, the package
-# found and added): compile-time checks that a sanitizer build (the asan preset) need not repeat.
+# found and added, the repository self-contained, the test scripts able to fail): checks that a
+# sanitizer build (the asan preset) need not repeat.
 option(HRAD_BUILD_CHECKS "Build the header and packaging checks with the tests" ON)
 option(HRAD_INSTALL "Generate the install target" ${HRAD_TOP_LEVEL})
 # Each optional part can be left out; the core needs GLM alone.
 option(HRAD_WITH_OPENMESH "hrad::openmesh (scene surfaces on OpenMesh)" ON)
 option(HRAD_WITH_EMBREE "hrad::embree (visibility on Embree 3)" ON)
 # glTF files load into a Scene, so hrad::io is offered only with hrad::openmesh.
-include(CMakeDependentOption)
 cmake_dependent_option(HRAD_WITH_IO "hrad::io (glTF, EXR, PNG)" ON "HRAD_WITH_OPENMESH" OFF)
 # The libFuzzer target of the glTF loader, tests/fuzz (clang only; make fuzz).
 option(HRAD_FUZZ "Build the libFuzzer target fuzz_gltf (needs clang)" OFF)

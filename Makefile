@@ -1,8 +1,10 @@
 # The README's two commands, and the few others a developer wants.
-#   make demo   install what is missing, build (release), solve the built-in Cornell box and write
-#               out/cornell.exr, out/cornell.png and out/cornell.json
-#   make test   install what is missing (and the glTF validator the tests run), build, run every
-#               test through CTest, then the library's tests again under ASan and UBSan
+#   make demo   install what is missing, build the command line (release), solve the built-in
+#               Cornell box and write out/cornell.exr, out/cornell.png and out/cornell.json
+#   make test   install what is missing (and the glTF validator the tests run), then every test
+#               through CTest, each built once: the release build (examples, command line, build
+#               checks, benchmarks compiled) without the unit tests, then the unit tests under
+#               ASan and UBSan
 #   make bench  build and run the benchmarks (figures printed and saved, never asserted; quick)
 #   make bench-full  the speed/accuracy study in full, into benchmarks/RESULTS.md
 #   make fuzz   install clang, build the glTF loader's libFuzzer target in build/fuzz and fuzz it
@@ -26,15 +28,23 @@ configure: deps
 build: configure
 	cmake --build --preset $(PRESET) -j $(JOBS)
 
-demo: build
+# The demo needs the command line alone.
+demo: configure
+	cmake --build --preset $(PRESET) -j $(JOBS) --target hrad_cli
 	@mkdir -p out
 	$(BUILD)/examples/hrad solve cornell --render out/cornell.exr --render out/cornell.png \
 	    --stats out/cornell.json
 
-# The glTF export tests run the Khronos validator, which cmake/test-tools.sh installs (npm). Then
-# the library's tests again, built with AddressSanitizer and UndefinedBehaviorSanitizer (the asan
-# preset: no examples, benchmarks or build checks, -O1) in build/asan.
-test: build
+# Two builds, each test in one of them (but the fuzz replay, which checks something different in
+# each: tests/CMakeLists.txt). First $(PRESET) without the unit tests (HRAD_BUILD_UNIT_TESTS=OFF;
+# it stays so in build/$(PRESET) until configured with ON): the examples and the command line with
+# their tests (the glTF export tests run the Khronos validator, which cmake/test-tools.sh installs
+# with npm), the header, packaging and repository checks, the benchmarks compiled. Then the unit
+# tests, built once, with AddressSanitizer and UndefinedBehaviorSanitizer (the asan preset: no
+# examples, benchmarks or build checks, -O1) in build/asan.
+test: deps
+	cmake --preset $(PRESET) -DHRAD_BUILD_UNIT_TESTS=OFF
+	cmake --build --preset $(PRESET) -j $(JOBS)
 	@bash cmake/test-tools.sh build/tools
 	ctest --preset $(PRESET) -j $(JOBS)
 	cmake --preset asan

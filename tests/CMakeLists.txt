@@ -1,4 +1,54 @@
 # Tests mirror include/hrad/: tests/core for hrad/core, tests/embree for hrad/embree, and so on.
+# Three kinds, so that `make test` builds each once: the build checks (HRAD_BUILD_CHECKS: headers,
+# packaging, the repository, the test scripts), which its release build runs with the examples;
+# the unit tests (HRAD_BUILD_UNIT_TESTS: every hrad_add_test program), which it builds and runs
+# under the sanitizers (the asan preset); and the fuzz replay, which runs in both.
+
+# The glTF loader's fuzz harness replayed on the stored corpus (libFuzzer itself with HRAD_FUZZ),
+# in every build, since each checks what the other cannot: the release build limits the address
+# space to 2 GiB, as the fuzzer does (an input that makes the loader allocate more fails), which
+# AddressSanitizer's shadow memory does not allow; the asan build sees the memory errors that the
+# fuzzer's sanitizers would report.
+if(HRAD_WITH_IO)
+  add_subdirectory(fuzz)
+endif()
+
+if(HRAD_BUILD_CHECKS)
+  add_subdirectory(headers)
+  if(HRAD_WITH_OPENMESH AND HRAD_WITH_EMBREE AND HRAD_WITH_IO)  # the consumer uses every part
+    add_subdirectory(package)
+  endif()
+  # The project needs nothing outside its own tree (check_self_contained.cmake says what it
+  # looks for).
+  add_test(NAME "repository: no file refers to the machine's shared area outside it"
+           COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+                   -P ${CMAKE_CURRENT_SOURCE_DIR}/check_self_contained.cmake)
+  # The scripts behind hrad_add_checked_test (cmake/hradTesting.cmake) can fail: a program that
+  # prints what is expected and then exits with an error or aborts does not pass.
+  add_test(NAME "test scripts: an error exit or a crash after the expected output fails"
+           COMMAND ${CMAKE_COMMAND} -DTESTS_DIR=${CMAKE_CURRENT_SOURCE_DIR}
+                   -P ${CMAKE_CURRENT_SOURCE_DIR}/check_expect_scripts.cmake)
+endif()
+
+# In a sanitizer build, proof that the sanitizers are on and report: each canary must be caught.
+if(CMAKE_CXX_FLAGS MATCHES "sanitize=[^ ]*address" AND CMAKE_CXX_FLAGS MATCHES "undefined")
+  # Each must exit non-zero (not die of a signal: abort_on_error=0 makes the sanitizers exit 1
+  # after the report) and print the report.
+  add_executable(sanitizer_canary sanitizer_canary.cpp)
+  hrad_add_checked_test("sanitizers: AddressSanitizer reports a heap overflow" FAILS
+                        COMMAND sanitizer_canary overflow
+                        EXPECT "AddressSanitizer: heap-buffer-overflow")
+  hrad_add_checked_test("sanitizers: UndefinedBehaviorSanitizer reports a bad shift" FAILS
+                        COMMAND sanitizer_canary shift EXPECT "runtime error: shift exponent 40")
+  set_tests_properties("sanitizers: AddressSanitizer reports a heap overflow"
+                       "sanitizers: UndefinedBehaviorSanitizer reports a bad shift"
+                       PROPERTIES ENVIRONMENT "ASAN_OPTIONS=abort_on_error=0")
+endif()
+
+# The unit tests: the rest of this file.
+if(NOT HRAD_BUILD_UNIT_TESTS)
+  return()
+endif()
 find_package(Catch2 2 REQUIRED)
 include(Catch)
 
@@ -36,36 +86,4 @@ if(HRAD_WITH_EMBREE AND HRAD_WITH_OPENMESH)  # the visibility tests build scenes
 endif()
 if(HRAD_WITH_IO)
   add_subdirectory(io)
-  add_subdirectory(fuzz)  # the glTF loader's fuzz harness, replayed; libFuzzer with HRAD_FUZZ
-endif()
-if(HRAD_BUILD_CHECKS)
-  add_subdirectory(headers)
-  if(HRAD_WITH_OPENMESH AND HRAD_WITH_EMBREE AND HRAD_WITH_IO)  # the consumer uses every part
-    add_subdirectory(package)
-  endif()
-  # The project needs nothing outside its own tree (check_self_contained.cmake says what it
-  # looks for).
-  add_test(NAME "repository: no file refers to the machine's shared area outside it"
-           COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
-                   -P ${CMAKE_CURRENT_SOURCE_DIR}/check_self_contained.cmake)
-  # The scripts behind hrad_add_checked_test (cmake/hradTesting.cmake) can fail: a program that
-  # prints what is expected and then exits with an error or aborts does not pass.
-  add_test(NAME "test scripts: an error exit or a crash after the expected output fails"
-           COMMAND ${CMAKE_COMMAND} -DTESTS_DIR=${CMAKE_CURRENT_SOURCE_DIR}
-                   -P ${CMAKE_CURRENT_SOURCE_DIR}/check_expect_scripts.cmake)
-endif()
-
-# In a sanitizer build, proof that the sanitizers are on and report: each canary must be caught.
-if(CMAKE_CXX_FLAGS MATCHES "sanitize=[^ ]*address" AND CMAKE_CXX_FLAGS MATCHES "undefined")
-  # Each must exit non-zero (not die of a signal: abort_on_error=0 makes the sanitizers exit 1
-  # after the report) and print the report.
-  add_executable(sanitizer_canary sanitizer_canary.cpp)
-  hrad_add_checked_test("sanitizers: AddressSanitizer reports a heap overflow" FAILS
-                        COMMAND sanitizer_canary overflow
-                        EXPECT "AddressSanitizer: heap-buffer-overflow")
-  hrad_add_checked_test("sanitizers: UndefinedBehaviorSanitizer reports a bad shift" FAILS
-                        COMMAND sanitizer_canary shift EXPECT "runtime error: shift exponent 40")
-  set_tests_properties("sanitizers: AddressSanitizer reports a heap overflow"
-                       "sanitizers: UndefinedBehaviorSanitizer reports a bad shift"
-                       PROPERTIES ENVIRONMENT "ASAN_OPTIONS=abort_on_error=0")
 endif()
