@@ -56,6 +56,19 @@ add_library(hrad_catch_main STATIC catch_main.cpp)
 target_link_libraries(hrad_catch_main PUBLIC Catch2::Catch2)
 target_compile_features(hrad_catch_main PUBLIC cxx_std_20)
 
+# Catch2's header, precompiled once for every test program: they all include it, and parsing it
+# took 1.3 to 2.8 s of CPU of each source file's compile in the asan build (test_material.cpp:
+# 4.2 s, 2.7 with it), about 60 s in all. Not hrad's headers: a test may define HRAD_CHECK_FAIL
+# and the like before including them. Every program reuses this one (REUSE_FROM), so all must
+# have its compile options (the build's flags and hrad_warnings); definitions and include
+# directories of their own are fine.
+set(_pch_source "${CMAKE_CURRENT_BINARY_DIR}/hrad_test_pch.cpp")
+file(CONFIGURE OUTPUT "${_pch_source}" CONTENT "// Catch2, precompiled (tests/CMakeLists.txt)\n")
+add_library(hrad_test_pch OBJECT "${_pch_source}")
+target_link_libraries(hrad_test_pch PRIVATE Catch2::Catch2 hrad_warnings)
+target_compile_features(hrad_test_pch PRIVATE cxx_std_20)
+target_precompile_headers(hrad_test_pch PRIVATE <catch2/catch.hpp>)
+
 # hrad_add_test(NAME SOURCES a.cpp ... LIBS hrad::core ...): one Catch2 program, each of its test
 # cases a CTest test. Test data lives in tests/data (HRAD_TEST_DATA_DIR) and the tests write their
 # own files under the build tree (HRAD_TEST_OUTPUT_DIR).
@@ -66,6 +79,7 @@ function(hrad_add_test name)
   target_compile_definitions(${name} PRIVATE
     HRAD_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data"
     HRAD_TEST_OUTPUT_DIR="${CMAKE_CURRENT_BINARY_DIR}/out")
+  target_precompile_headers(${name} REUSE_FROM hrad_test_pch)
   file(MAKE_DIRECTORY "${CMAKE_CURRENT_BINARY_DIR}/out")
   catch_discover_tests(${name} TEST_PREFIX "${name}: " DISCOVERY_TIMEOUT 60)
 endfunction()
