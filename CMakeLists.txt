@@ -1,5 +1,5 @@
 # hrad: header-only hierarchical radiosity. See README.md and docs/design.md.
-cmake_minimum_required(VERSION 3.21)
+cmake_minimum_required(VERSION 3.25)  # as CMakePresets.json; Debian 12 has 3.25.1
 # The version lives in one place, include/hrad/core/version.hpp (fmt's habit).
 file(STRINGS include/hrad/core/version.hpp _hrad_version_lines REGEX "#define HRAD_VERSION_(MAJOR|MINOR|PATCH) ")
 foreach(_part MAJOR MINOR PATCH)
@@ -11,18 +11,23 @@ project(hrad VERSION ${_v_MAJOR}.${_v_MINOR}.${_v_PATCH} LANGUAGES CXX
 # Tests, examples and benchmarks are on only when hrad is the top-level project (fmt's habit), so a
 # game engine that add_subdirectory()s hrad builds nothing of ours.
 set(HRAD_TOP_LEVEL ${PROJECT_IS_TOP_LEVEL})
+include(CMakeDependentOption)
 option(HRAD_BUILD_TESTS "Build the tests" ${HRAD_TOP_LEVEL})
+# The unit tests (every hrad_add_test program of tests/*/, Catch2). make test builds them once,
+# under the sanitizers (the asan preset), and configures its release build without them.
+cmake_dependent_option(HRAD_BUILD_UNIT_TESTS "Build the unit tests (with the tests)" ON
+                       "HRAD_BUILD_TESTS" OFF)
 option(HRAD_BUILD_EXAMPLES "Build the examples" ${HRAD_TOP_LEVEL})
 option(HRAD_BUILD_BENCHMARKS "Build the benchmarks" ${HRAD_TOP_LEVEL})
 # The tests of the build itself (headers self-contained and built without exceptions, the package
-# found and added): compile-time checks that a sanitizer build (the asan preset) need not repeat.
+# found and added, the repository self-contained, the test scripts able to fail): checks that a
+# sanitizer build (the asan preset) need not repeat.
 option(HRAD_BUILD_CHECKS "Build the header and packaging checks with the tests" ON)
 option(HRAD_INSTALL "Generate the install target" ${HRAD_TOP_LEVEL})
 # Each optional part can be left out; the core needs GLM alone.
 option(HRAD_WITH_OPENMESH "hrad::openmesh (scene surfaces on OpenMesh)" ON)
 option(HRAD_WITH_EMBREE "hrad::embree (visibility on Embree 3)" ON)
 # glTF files load into a Scene, so hrad::io is offered only with hrad::openmesh.
-include(CMakeDependentOption)
 cmake_dependent_option(HRAD_WITH_IO "hrad::io (glTF, EXR, PNG)" ON "HRAD_WITH_OPENMESH" OFF)
 # The libFuzzer target of the glTF loader, tests/fuzz (clang only; make fuzz).
 option(HRAD_FUZZ "Build the libFuzzer target fuzz_gltf (needs clang)" OFF)
@@ -36,6 +41,9 @@ endif()
 
 if(HRAD_BUILD_TESTS OR HRAD_BUILD_EXAMPLES OR HRAD_BUILD_BENCHMARKS)
   include(hradWarnings)
+endif()
+if(HRAD_BUILD_TESTS OR HRAD_BUILD_EXAMPLES)
+  include(hradTesting)  # hrad_add_checked_test
 endif()
 if(HRAD_BUILD_TESTS)
   enable_testing()

@@ -1,10 +1,73 @@
 # Tests mirror include/hrad/: tests/core for hrad/core, tests/embree for hrad/embree, and so on.
+# Three kinds, so that `make test` builds each once: the build checks (HRAD_BUILD_CHECKS: headers,
+# packaging, the repository, the test scripts), which its release build runs with the examples;
+# the unit tests (HRAD_BUILD_UNIT_TESTS: every hrad_add_test program), which it builds and runs
+# under the sanitizers (the asan preset); and the fuzz replay, which runs in both.
+
+# The glTF loader's fuzz harness replayed on the stored corpus (libFuzzer itself with HRAD_FUZZ),
+# in every build, since each checks what the other cannot: the release build limits the address
+# space to 2 GiB, as the fuzzer does (an input that makes the loader allocate more fails), which
+# AddressSanitizer's shadow memory does not allow; the asan build sees the memory errors that the
+# fuzzer's sanitizers would report.
+if(HRAD_WITH_IO)
+  add_subdirectory(fuzz)
+endif()
+
+if(HRAD_BUILD_CHECKS)
+  add_subdirectory(headers)
+  if(HRAD_WITH_OPENMESH AND HRAD_WITH_EMBREE AND HRAD_WITH_IO)  # the consumer uses every part
+    add_subdirectory(package)
+  endif()
+  # The project needs nothing outside its own tree (check_self_contained.cmake says what it
+  # looks for).
+  add_test(NAME "repository: no file refers to the machine's shared area outside it"
+           COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+                   -P ${CMAKE_CURRENT_SOURCE_DIR}/check_self_contained.cmake)
+  # The scripts behind hrad_add_checked_test (cmake/hradTesting.cmake) can fail: a program that
+  # prints what is expected and then exits with an error or aborts does not pass.
+  add_test(NAME "test scripts: an error exit or a crash after the expected output fails"
+           COMMAND ${CMAKE_COMMAND} -DTESTS_DIR=${CMAKE_CURRENT_SOURCE_DIR}
+                   -P ${CMAKE_CURRENT_SOURCE_DIR}/check_expect_scripts.cmake)
+endif()
+
+# In a sanitizer build, proof that the sanitizers are on and report: each canary must be caught.
+if(CMAKE_CXX_FLAGS MATCHES "sanitize=[^ ]*address" AND CMAKE_CXX_FLAGS MATCHES "undefined")
+  # Each must exit non-zero (not die of a signal: abort_on_error=0 makes the sanitizers exit 1
+  # after the report) and print the report.
+  add_executable(sanitizer_canary sanitizer_canary.cpp)
+  hrad_add_checked_test("sanitizers: AddressSanitizer reports a heap overflow" FAILS
+                        COMMAND sanitizer_canary overflow
+                        EXPECT "AddressSanitizer: heap-buffer-overflow")
+  hrad_add_checked_test("sanitizers: UndefinedBehaviorSanitizer reports a bad shift" FAILS
+                        COMMAND sanitizer_canary shift EXPECT "runtime error: shift exponent 40")
+  set_tests_properties("sanitizers: AddressSanitizer reports a heap overflow"
+                       "sanitizers: UndefinedBehaviorSanitizer reports a bad shift"
+                       PROPERTIES ENVIRONMENT "ASAN_OPTIONS=abort_on_error=0")
+endif()
+
+# The unit tests: the rest of this file.
+if(NOT HRAD_BUILD_UNIT_TESTS)
+  return()
+endif()
 find_package(Catch2 2 REQUIRED)
 include(Catch)
 
 add_library(hrad_catch_main STATIC catch_main.cpp)
 target_link_libraries(hrad_catch_main PUBLIC Catch2::Catch2)
 target_compile_features(hrad_catch_main PUBLIC cxx_std_20)
+
+# Catch2's header, precompiled once for every test program: they all include it, and parsing it
+# took 1.3 to 2.8 s of CPU of each source file's compile in the asan build (test_material.cpp:
+# 4.2 s, 2.7 with it), about 60 s in all. Not hrad's headers: a test may define HRAD_CHECK_FAIL
+# and the like before including them. Every program reuses this one (REUSE_FROM), so all must
+# have its compile options (the build's flags and hrad_warnings); definitions and include
+# directories of their own are fine.
+set(_pch_source "${CMAKE_CURRENT_BINARY_DIR}/hrad_test_pch.cpp")
+file(CONFIGURE OUTPUT "${_pch_source}" CONTENT "// Catch2, precompiled (tests/CMakeLists.txt)\n")
+add_library(hrad_test_pch OBJECT "${_pch_source}")
+target_link_libraries(hrad_test_pch PRIVATE Catch2::Catch2 hrad_warnings)
+target_compile_features(hrad_test_pch PRIVATE cxx_std_20)
+target_precompile_headers(hrad_test_pch PRIVATE <catch2/catch.hpp>)
 
 # hrad_add_test(NAME SOURCES a.cpp ... LIBS hrad::core ...): one Catch2 program, each of its test
 # cases a CTest test. Test data lives in tests/data (HRAD_TEST_DATA_DIR) and the tests write their
@@ -16,6 +79,7 @@ function(hrad_add_test name)
   target_compile_definitions(${name} PRIVATE
     HRAD_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data"
     HRAD_TEST_OUTPUT_DIR="${CMAKE_CURRENT_BINARY_DIR}/out")
+  target_precompile_headers(${name} REUSE_FROM hrad_test_pch)
   file(MAKE_DIRECTORY "${CMAKE_CURRENT_BINARY_DIR}/out")
   catch_discover_tests(${name} TEST_PREFIX "${name}: " DISCOVERY_TIMEOUT 60)
 endfunction()
@@ -39,25 +103,4 @@ if(HRAD_WITH_IO AND HRAD_WITH_EMBREE)
 endif()
 if(HRAD_WITH_IO)
   add_subdirectory(io)
-  add_subdirectory(fuzz)  # the glTF loader's fuzz harness, replayed; libFuzzer with HRAD_FUZZ
-endif()
-if(HRAD_BUILD_CHECKS)
-  add_subdirectory(headers)
-  if(HRAD_WITH_OPENMESH AND HRAD_WITH_EMBREE AND HRAD_WITH_IO)  # the consumer uses every part
-    add_subdirectory(package)
-  endif()
-endif()
-
-# In a sanitizer build, proof that the sanitizers are on and report: each canary must be caught.
-if(CMAKE_CXX_FLAGS MATCHES "sanitize=[^ ]*address" AND CMAKE_CXX_FLAGS MATCHES "undefined")
-  add_executable(sanitizer_canary sanitizer_canary.cpp)
-  add_test(NAME "sanitizers: AddressSanitizer reports a heap overflow" COMMAND sanitizer_canary overflow)
-  # (exit, not abort, on the report: CTest fails a test that dies of a signal whatever it printed)
-  set_tests_properties("sanitizers: AddressSanitizer reports a heap overflow" PROPERTIES
-                       PASS_REGULAR_EXPRESSION "AddressSanitizer: heap-buffer-overflow"
-                       ENVIRONMENT "ASAN_OPTIONS=abort_on_error=0")
-  add_test(NAME "sanitizers: UndefinedBehaviorSanitizer reports a bad shift" COMMAND sanitizer_canary shift)
-  set_tests_properties("sanitizers: UndefinedBehaviorSanitizer reports a bad shift" PROPERTIES
-                       PASS_REGULAR_EXPRESSION "runtime error: shift exponent 40"
-                       ENVIRONMENT "ASAN_OPTIONS=abort_on_error=0")
 endif()
