@@ -31,6 +31,8 @@
 #include "hrad/io/gltf.hpp"
 #include "hrad/io/gltf_export.hpp"
 #include "hrad/openmesh/cornell_box.hpp"
+#include "hrad/reconstruction/policy.hpp"
+#include "hrad/reconstruction/surface_radiance.hpp"
 
 #include "gltf_doc.hpp"
 
@@ -149,18 +151,14 @@ Result solve(const fs::path& file) {
   ro.width = 96;
   ro.height = 96;
   ro.spp = 4;
-  const float inv_pi = 1.0f / std::numbers::pi_v<float>;
   REQUIRE(scene.cameras().size() == 1);
-  out.image = hrad::render(
-      vis, scene.faces(), scene.cameras()[0],
-      [&](std::uint32_t face, const glm::vec3& p, bool front) -> glm::vec3 {
-        if (!front) return glm::vec3(0.0f);  // every material is one-sided
-        return solver.radiosity_at(solver.root_of_face(face, false), p) * inv_pi;
-      },
-      ro);
+  const auto& forest = solver.forest();
+  const hrad::ConstantRadiosity<> constant(forest);
+  out.image = hrad::render(vis, scene.faces(), scene.cameras()[0],
+                           hrad::surface_radiance(forest, scene.faces(), scene.materials(), constant),
+                           ro);
 
   const fs::path glb = fs::path(file).replace_extension(".export.glb");
-  const auto& forest = solver.forest();
   hrad::export_gltf(
       scene, forest, [&](std::uint32_t leaf, std::uint32_t) { return forest.radiosity()[leaf]; },
       glb);
