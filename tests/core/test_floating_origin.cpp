@@ -44,8 +44,8 @@ TEST_CASE("floating_origin: far out, the centre on the grid of the size's power 
   CHECK(hrad::floating_origin(dvec3(1e9 + 0.25), dvec3(1e9 + 0.25)) == dvec3(1e9));
 }
 
-TEST_CASE("floating_origin: moved by a multiple of the grid, the same coordinates; float input "
-          "measured from it exactly", "[floating_origin]") {
+TEST_CASE("floating_origin: moved by a multiple of the grid, the same coordinates, and float "
+          "input measured from it exactly", "[floating_origin]") {
   const dvec3 lo(0.1, 0.2, 0.3), hi(0.9, 0.7, 0.8);  // size 1.06: grid 2
   const dvec3 shift(2.0 * 123457.0, -2.0 * 98765.0, 2.0 * 5000001.0);
   const dvec3 o = hrad::floating_origin(lo + shift, hi + shift);

@@ -292,7 +292,7 @@ TEST_CASE("PNG: sRGB encoding of known values at exposure 1, decoded by stb_imag
   CHECK(hrad::srgb_encode8(0.0f) == 0);
 }
 
-TEST_CASE("PNG: tone mapping is monotonic; auto exposure maps the 99th percentile to white",
+TEST_CASE("PNG: tone mapping is monotonic, and auto exposure maps the 99th percentile to white",
           "[image][png]") {
   // A ramp over eight decades: luminance strictly increasing along the row.
   const int n = 400;
@@ -340,7 +340,7 @@ TEST_CASE("PNG: tone mapping is monotonic; auto exposure maps the 99th percentil
   CHECK(hrad::auto_exposure(hrad::Image(4, 4)) == 1.0f);
 }
 
-TEST_CASE("PNG: atomic write; failures name the path and leave nothing", "[image][png]") {
+TEST_CASE("PNG: atomic write, and failures name the path and leave nothing", "[image][png]") {
   const fs::path dir = fresh_dir("png_fail");
   const hrad::Image im(5, 4, glm::vec3(0.25f));
   const fs::path good = dir / "good.png";

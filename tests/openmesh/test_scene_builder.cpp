@@ -191,7 +191,8 @@ TEST_CASE("bad materials and cameras are input errors", "[scene_builder]") {
   b.add_camera(c);
 }
 
-TEST_CASE("an empty scene is an error; a scene without emitters is reported", "[scene_builder]") {
+TEST_CASE("an empty scene is an error, and a scene without emitters is reported",
+          "[scene_builder]") {
   CHECK_THROWS_WITH(SceneBuilder("nothing").build("x"), Contains("nothing") && Contains("no faces"));
   Arrays deg;
   deg.pos = {{0, 0, 0}, {1, 0, 0}, {2, 0, 0}};
@@ -313,7 +314,8 @@ TEST_CASE("the floating origin: double positions far out are rounded to float on
   // 1 m, so the step and the square itself would be lost.
   const glm::dvec3 far(1e7 + 0.3125, -2e6 + 0.25, 3e6);
   const std::vector<glm::dvec3> pos = {far, far + glm::dvec3(1, 0, 0),
-                                       far + glm::dvec3(1, 1, 0.001), far + glm::dvec3(0, 1, 0.001)};
+                                       far + glm::dvec3(1, 1, 0.001),
+                                       far + glm::dvec3(0, 1, 0.001)};
   const std::uint32_t idx[] = {0, 1, 2, 0, 2, 3}, mats[] = {0};
   SceneBuilder b("far");
   b.add_material(lamp());
@@ -339,7 +341,7 @@ TEST_CASE("the floating origin: double positions far out are rounded to float on
   CHECK(s.size() == Approx(std::sqrt(2.0 + 1e-6)));
 }
 
-TEST_CASE("the floating origin: float input far out is measured from it exactly; set_origin "
+TEST_CASE("the floating origin: float input far out is measured from it exactly, and set_origin "
           "chooses another", "[scene_builder]") {
   Arrays a;
   const glm::vec3 far(65536.f, -32768.f, 1024.f);  // float resolves 1/128 m there
