@@ -83,7 +83,7 @@ TEST_CASE("Lightmap: a linear field is exact in every covered texel, and padding
   CHECK(glm::length(seam - map.image(8, 30)) < 0.01f * glm::length(map.image(8, 30)));
 }
 
-TEST_CASE("Lightmap: a mirrored chart bakes as the unmirrored one; a zero-area chart bakes nothing",
+TEST_CASE("Lightmap: a mirrored chart bakes as the unmirrored one, and a zero-area chart bakes nothing",
           "[bake]") {
   auto sample = [](std::uint32_t, glm::vec3 p) { return field(p); };
   const auto straight = rectangle(0.125f, 0.25f, 0.875f, 0.75f);

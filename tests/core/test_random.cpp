@@ -6,7 +6,7 @@
 
 #include "hrad/core/random.hpp"
 
-TEST_CASE("Pcg32 matches the reference sequence; pair_seed is symmetric", "[random]") {
+TEST_CASE("Pcg32 matches the reference sequence, and pair_seed is symmetric", "[random]") {
   // O'Neill's pcg32-demo, seed 42, stream 54 (pcg-c-basic, pcg32_srandom_r(&rng, 42u, 54u)).
   hrad::Pcg32 rng(42u, 54u);
   const std::uint32_t expected[] = {0xa15c02b7u, 0x7b47f409u, 0xba1d3330u,

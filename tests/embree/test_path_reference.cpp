@@ -100,7 +100,7 @@ TEST_CASE("Path reference: direct light from a square matches Howell's point-to-
   CHECK(lamp.std_error.x == 0.0);
 }
 
-TEST_CASE("Path reference: a double-sided lamp lights both ways; one bounce is the direct light",
+TEST_CASE("Path reference: a double-sided lamp lights both ways, and one bounce is the direct light",
           "[reference]") {
   // A double-sided unit lamp at y = 1 between a floor (y = 0, facing up) and a ceiling (y = 2,
   // facing down), all [0, 1]²: each sees one side of the lamp, and never the other (every segment

@@ -375,7 +375,7 @@ TEST_CASE("render: supersampling averages a pixel that an edge crosses", "[rende
   CHECK(jit(10, 4).r == 1.0f);
 }
 
-TEST_CASE("render: the same image for 1 and 2 threads; the seed picks the jitter", "[render]") {
+TEST_CASE("render: the same image for 1 and 2 threads, and the seed picks the jitter", "[render]") {
   const hrad::Scene scene = hrad::cornell_box();
   const auto faces = scene.faces();
   const hrad::EmbreeVisibility vis(faces);
