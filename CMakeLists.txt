@@ -23,6 +23,13 @@ option(HRAD_BUILD_BENCHMARKS "Build the benchmarks" ${HRAD_TOP_LEVEL})
 # found and added, the repository self-contained, the test scripts able to fail): checks that a
 # sanitizer build (the asan preset) need not repeat.
 option(HRAD_BUILD_CHECKS "Build the header and packaging checks with the tests" ON)
+# Compile options for the unit-test programs whose run is short but whose compile is long (glTF,
+# export, the one-call bake: most of their time goes to instantiating the whole library), appended
+# after the build type's. The asan preset sets -O0: ASan and UBSan instrument them as fully, and
+# their compile takes half as long as at -O1 (test_bake.cpp: 52 s against 104 s), while their run
+# stays in seconds. Empty: compiled like every other test.
+set(HRAD_GLUE_TEST_OPTIONS "" CACHE STRING
+    "Compile options for the short-running, long-compiling unit tests (the asan preset: -O0)")
 option(HRAD_INSTALL "Generate the install target" ${HRAD_TOP_LEVEL})
 # Each optional part can be left out; the core needs GLM alone.
 option(HRAD_WITH_OPENMESH "hrad::openmesh (scene surfaces on OpenMesh)" ON)

@@ -54,32 +54,51 @@ include(Catch)
 
 add_library(hrad_catch_main STATIC catch_main.cpp)
 target_link_libraries(hrad_catch_main PUBLIC Catch2::Catch2)
+# Catch2's own runner: 41 s of CPU at -O1 under the sanitizers, and it runs no numerics.
+target_compile_options(hrad_catch_main PRIVATE ${HRAD_GLUE_TEST_OPTIONS})
 target_compile_features(hrad_catch_main PUBLIC cxx_std_20)
 
 # Catch2's header, precompiled once for every test program: they all include it, and parsing it
 # took 1.3 to 2.8 s of CPU of each source file's compile in the asan build (test_material.cpp:
 # 4.2 s, 2.7 with it), about 60 s in all. Not hrad's headers: a test may define HRAD_CHECK_FAIL
-# and the like before including them. Every program reuses this one (REUSE_FROM), so all must
-# have its compile options (the build's flags and hrad_warnings); definitions and include
-# directories of their own are fine.
+# and the like before including them. (OpenMesh, Embree and GLM with it saved 13 s of the asan
+# build's 357, and TBB's headers there left -O0 objects with references to TBB in programs that
+# do not link it.) Every program reuses one of these (REUSE_FROM), so all must have its compile
+# options (the build's flags and hrad_warnings); definitions and include directories of their
+# own are fine. The second is for the GLUE programs, compiled with HRAD_GLUE_TEST_OPTIONS (a
+# header precompiled at -O1 is not used at -O0: __OPTIMIZE__ differs).
 set(_pch_source "${CMAKE_CURRENT_BINARY_DIR}/hrad_test_pch.cpp")
 file(CONFIGURE OUTPUT "${_pch_source}" CONTENT "// Catch2, precompiled (tests/CMakeLists.txt)\n")
-add_library(hrad_test_pch OBJECT "${_pch_source}")
-target_link_libraries(hrad_test_pch PRIVATE Catch2::Catch2 hrad_warnings)
-target_compile_features(hrad_test_pch PRIVATE cxx_std_20)
-target_precompile_headers(hrad_test_pch PRIVATE <catch2/catch.hpp>)
+foreach(_pch hrad_test_pch hrad_test_pch_glue)
+  if(_pch STREQUAL "hrad_test_pch_glue" AND NOT HRAD_GLUE_TEST_OPTIONS)
+    continue()
+  endif()
+  add_library(${_pch} OBJECT "${_pch_source}")
+  target_link_libraries(${_pch} PRIVATE Catch2::Catch2 hrad_warnings)
+  target_compile_features(${_pch} PRIVATE cxx_std_20)
+  target_precompile_headers(${_pch} PRIVATE <catch2/catch.hpp>)
+endforeach()
+if(HRAD_GLUE_TEST_OPTIONS)
+  target_compile_options(hrad_test_pch_glue PRIVATE ${HRAD_GLUE_TEST_OPTIONS})
+endif()
 
-# hrad_add_test(NAME SOURCES a.cpp ... LIBS hrad::core ...): one Catch2 program, each of its test
-# cases a CTest test. Test data lives in tests/data (HRAD_TEST_DATA_DIR) and the tests write their
+# hrad_add_test(NAME [GLUE] SOURCES a.cpp ... LIBS hrad::core ...): one Catch2 program, each of its
+# test cases a CTest test. GLUE: a program that runs in seconds but compiles long (it
+# instantiates much of the library around little numerics), compiled with HRAD_GLUE_TEST_OPTIONS. Test data lives in tests/data (HRAD_TEST_DATA_DIR) and the tests write their
 # own files under the build tree (HRAD_TEST_OUTPUT_DIR).
 function(hrad_add_test name)
-  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
+  cmake_parse_arguments(ARG "GLUE" "" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE hrad_catch_main hrad_warnings ${ARG_LIBS})
   target_compile_definitions(${name} PRIVATE
     HRAD_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data"
     HRAD_TEST_OUTPUT_DIR="${CMAKE_CURRENT_BINARY_DIR}/out")
-  target_precompile_headers(${name} REUSE_FROM hrad_test_pch)
+  if(ARG_GLUE AND HRAD_GLUE_TEST_OPTIONS)
+    target_compile_options(${name} PRIVATE ${HRAD_GLUE_TEST_OPTIONS})
+    target_precompile_headers(${name} REUSE_FROM hrad_test_pch_glue)
+  else()
+    target_precompile_headers(${name} REUSE_FROM hrad_test_pch)
+  endif()
   file(MAKE_DIRECTORY "${CMAKE_CURRENT_BINARY_DIR}/out")
   catch_discover_tests(${name} TEST_PREFIX "${name}: " DISCOVERY_TIMEOUT 60)
 endfunction()

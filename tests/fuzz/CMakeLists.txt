@@ -3,6 +3,8 @@
 # fuzz_gltf is the libFuzzer target itself.
 add_executable(fuzz_gltf_replay replay_main.cpp)
 target_link_libraries(fuzz_gltf_replay PRIVATE hrad::io hrad_warnings)
+# It runs in under a second: compiled like the GLUE unit tests (tests/CMakeLists.txt).
+target_compile_options(fuzz_gltf_replay PRIVATE ${HRAD_GLUE_TEST_OPTIONS})
 hrad_add_checked_test("fuzz replay: tests/data/bad and tests/fuzz/regressions"
   COMMAND fuzz_gltf_replay ${PROJECT_SOURCE_DIR}/tests/data/bad/expected.txt
           ${CMAKE_CURRENT_SOURCE_DIR}/regressions/expected.txt
