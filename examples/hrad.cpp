@@ -166,6 +166,10 @@ int main(int argc, char** argv) {
   solve->add_option("--visibility-samples", bo.hierarchical.visibility_samples,
                     "ray pairs per link")
       ->capture_default_str();
+  solve->add_flag("--clusters", bo.hierarchical.clusters,
+                  "hierarchical: start from a cluster hierarchy over the input faces instead of "
+                  "linking every pair (O(N^2)); experimental: finely tessellated scenes with "
+                  "occluders lose more light");
   solve->add_option("--render", o.render, "image from the scene camera: OUT.exr (linear B/π) or "
                                           "OUT.png (tone-mapped); may be given more than once");
   solve->add_option("--reconstruction", o.reconstruction,

@@ -1,6 +1,7 @@
-# tests of hrad/hierarchical: the hierarchical solver against the closed forms of
+# tests of hrad/hierarchical: the hierarchical solver (with its clusters) against the closed forms of
 # docs/reference/analytic_radiosity.md, and on the Cornell box (Embree visibility) against a Monte
 # Carlo energy count, a fine reference solution and itself across thread counts.
 hrad_add_test(test_hierarchical
   SOURCES test_closed_forms.cpp test_cornell.cpp test_extremes.cpp test_extremes_geometry.cpp
+          test_clusters.cpp
   LIBS hrad::embree hrad::openmesh)

@@ -4,7 +4,9 @@
 // check that a hierarchy is consistent (after a cancelled solve, say).
 #pragma once
 
+#include <algorithm>
 #include <array>
+#include <iterator>
 #include <cmath>
 #include <cstdint>
 #include <numbers>
@@ -107,19 +109,41 @@ std::vector<std::uint32_t> leaves_of(const Solver& s) {
   return out;
 }
 
+/// The centre of node `id` of a solver: a patch's, or a cluster's (hrad::cluster_id).
+template <class Solver>
+glm::vec3 node_centre(const Solver& s, std::uint32_t id) {
+  return hrad::is_cluster_id(id) ? s.clusters().cluster(hrad::cluster_of_id(id)).centre
+                                 : s.forest().node(id).centre;
+}
+
 /// For each leaf (for_each_leaf order), the receiver-side total of the factors it gathers with:
-/// Σ F·V over the links whose receiver is the leaf or one of its ancestors. Each point of a closed
-/// scene sees the whole scene, so this is 1 there up to the error of the estimates.
+/// Σ F·V over the links whose receiver is the leaf or one of its ancestors, and over the links of
+/// the clusters above its root, each by the root's cosine to it (G·V·max(0, n·u): the solver's
+/// "Cluster links"). Each point of a closed scene sees the whole scene, so this is 1 there up to
+/// the error of the estimates.
 template <class Solver>
 std::vector<double> leaf_factor_sums(const Solver& s) {
   const auto& forest = s.forest();
+  const auto& tree = s.clusters();
   std::vector<double> own(forest.nodes().size(), 0.0);
-  for (const auto& l : s.links())
-    own[l.receiver] += double(l.form_factor) * double(l.visibility);
+  std::vector<double> from_clusters(forest.roots().size(), 0.0);
+  for (const auto& l : s.links()) {
+    const double fv = double(l.form_factor) * double(l.visibility);
+    if (!hrad::is_cluster_id(l.receiver)) {
+      own[l.receiver] += fv;
+      continue;
+    }
+    const hrad::ClusterNode& c = tree.cluster(hrad::cluster_of_id(l.receiver));
+    const glm::vec3 u = glm::normalize(node_centre(s, l.source) - c.centre);
+    for (std::uint32_t k = c.first; k < c.first + c.count; ++k) {
+      const std::uint32_t r = tree.members()[k];
+      from_clusters[r] += fv * std::max(0.0, double(glm::dot(forest.roots()[r].normal, u)));
+    }
+  }
   std::vector<double> sums;
   sums.reserve(forest.leaf_count());
   forest.for_each_leaf([&](std::uint32_t i) {
-    double t = 0.0;
+    double t = from_clusters[forest.node(i).root];
     for (std::uint32_t a = i; a != hrad::PatchNode::none; a = forest.node(a).parent) t += own[a];
     sums.push_back(t);
   });
@@ -154,9 +178,11 @@ bool finite_non_negative(const Color& c) {
   return true;
 }
 
-/// Checks that a solver's hierarchy is consistent: links name two existing nodes of different
-/// roots and carry a finite factor and a visibility in [0, 1] (0: every sample ray was blocked, a
-/// link that refinement will drop or push down; a solve cancelled before refinement keeps them);
+/// Checks that a solver's hierarchy is consistent: links name two existing nodes (patches or
+/// clusters) that share no root patch and carry a finite positive factor (at most 1 for a patch
+/// receiver; a cluster receiver's G may exceed it) and a visibility in [0, 1] (0: every sample ray
+/// was blocked, a link that refinement will drop or push down; a solve cancelled before refinement
+/// keeps them);
 /// every inner node has four children
 /// that name it as their parent and share its root; every B is finite and non-negative.
 template <class Solver>
@@ -164,11 +190,33 @@ void check_consistent(const Solver& s) {
   const auto& f = s.forest();
   const std::size_t n = f.nodes().size();
   std::size_t bad_links = 0, bad_nodes = 0, bad_b = 0, leaves = 0;
+  const auto& tree = s.clusters();
+  // The root patches under node id: a cluster's members, a patch's root.
+  auto roots_of = [&](std::uint32_t id) {
+    std::vector<std::uint32_t> out;
+    if (hrad::is_cluster_id(id)) {
+      const hrad::ClusterNode& c = tree.cluster(hrad::cluster_of_id(id));
+      out.assign(tree.members().begin() + c.first, tree.members().begin() + c.first + c.count);
+    } else {
+      out.push_back(f.node(id).root);
+    }
+    std::sort(out.begin(), out.end());
+    return out;
+  };
+  auto exists = [&](std::uint32_t id) {
+    return hrad::is_cluster_id(id) ? hrad::cluster_of_id(id) < tree.clusters().size() : id < n;
+  };
   for (const auto& l : s.links()) {
-    const bool ok = l.receiver < n && l.source < n &&
-                    f.node(l.receiver).root != f.node(l.source).root &&
-                    std::isfinite(l.form_factor) && l.form_factor > 0.0f &&
-                    l.form_factor <= 1.0f && l.visibility >= 0.0f && l.visibility <= 1.0f;
+    bool ok = exists(l.receiver) && exists(l.source) && std::isfinite(l.form_factor) &&
+              l.form_factor > 0.0f &&
+              (hrad::is_cluster_id(l.receiver) || l.form_factor <= 1.0f) &&
+              l.visibility >= 0.0f && l.visibility <= 1.0f;
+    if (ok) {
+      const auto a = roots_of(l.receiver), b = roots_of(l.source);
+      std::vector<std::uint32_t> common;
+      std::set_intersection(a.begin(), a.end(), b.begin(), b.end(), std::back_inserter(common));
+      ok = common.empty();
+    }
     bad_links += !ok;
   }
   for (std::uint32_t i = 0; i < n; ++i) {

@@ -18,6 +18,8 @@ struct Statistics {
   std::size_t elements = 0;  ///< nodes of the hierarchy (all levels)
   std::size_t leaves = 0;
   std::size_t links = 0;
+  std::size_t clusters = 0;       ///< clusters above the root patches (hierarchical)
+  std::size_t cluster_links = 0;  ///< links with a cluster at either end (of `links`)
   std::uint64_t shadow_rays = 0;
   int iterations = 0;
   int rounds = 0;            ///< refinement rounds

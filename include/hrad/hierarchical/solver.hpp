@@ -1,12 +1,36 @@
 // Hierarchical radiosity (Hanrahan, Salzman, Aupperle, "A rapid hierarchical radiosity algorithm",
-// SIGGRAPH 1991; Cohen & Wallace, "Radiosity and Realistic Image Synthesis", ch. 7):
-//  1. link every pair of root patches that face each other and are not wholly hidden;
-//  2. refine: an oracle looks at each link and either keeps it or splits its larger side, linking
-//     the children instead, until every link carries its energy accurately enough;
-//  3. gather: each node collects H = Σ F·V·B_source over its own links;
-//  4. push-pull: push H down to the leaves (B = E + ρ·H there), pull area-weighted means of B up;
+// SIGGRAPH 1991; Cohen & Wallace, "Radiosity and Realistic Image Synthesis", ch. 7), with clusters
+// above the patches (Smits, Arvo, Greenberg, "A clustering algorithm for radiosity in complex
+// environments", SIGGRAPH 1994; Sillion, "A unified hierarchical algorithm for global illumination
+// with scattering volumes and object clusters", IEEE TVCG 1995):
+//  1. link: with clusters (HierarchicalOptions::clusters), one link, the root cluster to itself
+//     (core/cluster_tree.hpp), opened at once into the pairs of its children that can carry a
+//     link: two clusters `cluster_separation` times their radii apart, a patch and a cluster
+//     wholly in front of it and as clear of it, or two root patches that face each other; without
+//     (the default for now), every pair of root patches, O(k²);
+//  2. refine: an oracle looks at each link and either keeps it or opens one side (a cluster's two
+//     children, a patch's four), linking the children instead, until every link carries its
+//     energy accurately enough;
+//  3. gather: each patch collects H = Σ F·V·B_source over its own links; a cluster's links carry
+//     the source's irradiance towards the cluster (see "Cluster links" below);
+//  4. push-pull: push H down to the leaves (B = E + ρ·H there), each member of a cluster taking
+//     what it gathers by its own orientation to the source; pull area-weighted means of B up,
+//     through the patches and the clusters;
 //  5. repeat 3-4 until B stops changing; with a radiosity-weighted oracle, refine again as B
 //     sharpens and solve again (multigridding, §4.2 of the paper).
+//
+// Cluster links (the oriented model of Smits et al. and Sillion; options: ClusterTransfer). A link
+// with a cluster at either end sends and receives by projected areas: its transfer F·A_r is summed
+// over pairs of pieces of the two ends (piecewise_transfer), each pair as two facing discs. A
+// patch receiver gathers with the factor F; a cluster receiver stores G = F / (A_r(u)/A_r), u
+// from its centre to the source's, and at the push each member takes B_s·V·G·max(0, n_m·u)
+// (normalised so that the members take exactly the link's transfer), so a cluster lit from one
+// side does not light its faces turned away. Projected areas are summed over a cluster's members
+// down to five levels and estimated below that (estimated_projected_area). The error of a cluster
+// link is the variation of the point kernel over the two ends' bounding spheres, sampled at four
+// pairs of points (deviations the oracle adds up per receiver, as for patches), and the point
+// model's bias; visibility is the fraction of ray pairs that get through between points on member
+// surfaces, drawn by projected area at the receiver and by power at the source.
 //
 // Determinism. Every parallel loop writes only to its own slots; links are refined in passes whose
 // decisions are made in parallel and whose new nodes are made serially in link order; visibility is
@@ -21,6 +45,7 @@
 #include <cmath>
 #include <cstdint>
 #include <span>
+#include <numbers>
 #include <utility>
 #include <vector>
 
@@ -29,6 +54,7 @@
 
 #include "hrad/core/bounds.hpp"
 #include "hrad/core/check.hpp"
+#include "hrad/core/cluster_tree.hpp"
 #include "hrad/core/color.hpp"
 #include "hrad/core/executor.hpp"
 #include "hrad/core/input_face.hpp"
@@ -44,6 +70,18 @@
 
 namespace hrad {
 
+/// How a cluster sends and receives light (see the solver's comment, "Cluster links").
+enum class ClusterTransfer {
+  /// By its members' projected areas towards the other end, and each member receives by its own
+  /// orientation (Smits, Arvo, Greenberg 1994; Sillion 1995's oriented clusters): the default.
+  oriented,
+  /// As an isotropic volume: a quarter of its area seen from every direction, and every member
+  /// receives alike whatever its orientation (Sillion 1995's isotropic clusters). Cheaper, and
+  /// wrong for a flat or one-sided cluster, which sends and receives on one side only; kept to
+  /// measure the difference (tests/hierarchical/test_clusters.cpp, docs/decisions.md).
+  isotropic,
+};
+
 /// Options of the hierarchical solver that are not the oracle's (its eps and minimum area are).
 struct HierarchicalOptions {
   /// Converged when the largest change of a leaf's B in one iteration, relative to the brightest
@@ -56,11 +94,26 @@ struct HierarchicalOptions {
   int max_rounds = 6;
   /// Ray pairs per visibility estimate of a link.
   int visibility_samples = 16;
+  /// Start from a cluster hierarchy over the root patches (one link, the root cluster to itself),
+  /// so that the cost follows what the light needs rather than the square of the face count. Off
+  /// (the default for now): link every pair of root patches, O(k²). Not yet the default because
+  /// in finely tessellated scenes with occluders clustered solves lose more light than unclustered
+  /// ones: the Cornell box cut 16 × 16 per face balances to 3.0 % with clusters against 0.27 %
+  /// without (bench_clusters; docs/decisions.md, "Clusters").
+  bool clusters = false;
+  ClusterTransfer cluster_transfer = ClusterTransfer::oriented;
+  /// A link with a cluster end is made only between ends whose distance is at least this many
+  /// times the sum of their bounding radii; closer ones are opened. The point model of a cluster
+  /// link overestimates a near transfer (the cosines fall off over an extended end): two facing
+  /// squares as far apart as their side get 1/π from it, 0.1998 exactly.
+  double cluster_separation = 2.0;
 };
 
 /// Counts and times of the last solve (the statistics JSON of docs/design.md is made from these).
 struct HierarchicalCounts {
   std::size_t roots = 0, elements = 0, leaves = 0, links = 0;
+  std::size_t clusters = 0;       ///< clusters above the root patches (0 without clustering)
+  std::size_t cluster_links = 0;  ///< links with a cluster at either end (in `links`)
   std::uint64_t shadow_rays = 0;
   double time_link = 0.0, time_refine = 0.0, time_solve = 0.0;  ///< seconds
   std::size_t memory_bytes = 0;  ///< forest plus links (capacity, not just size)
@@ -109,6 +162,7 @@ class HierarchicalSolver {
         estimator_(estimator),
         exec_(std::move(exec)) {
     HRAD_CHECK_GE(options_.visibility_samples, 1);
+    HRAD_CHECK_GE(options_.cluster_separation, 1.0);
     HRAD_CHECK_GE(oracle_.min_area, 0.0);
     Bounds b;
     for (const InputFace& f : faces)
@@ -121,6 +175,11 @@ class HierarchicalSolver {
     context_.total_area = forest_.total_area();
     context_.min_area = oracle_.min_area * forest_.total_area();
     context_.visibility_samples = options_.visibility_samples;
+    if (options_.clusters && forest_.roots().size() >= 2) {
+      clusters_ = ClusterTree(forest_);
+      cluster_b_.assign(clusters_.clusters().size(), Color{});
+      pull_clusters();
+    }
     update_context();
   }
 
@@ -156,6 +215,7 @@ class HierarchicalSolver {
     for (;;) {
       const auto t0 = clock::now();
       const bool changed = refine_all();
+      normalise_cluster_links();
       counts_.time_refine += seconds(t0, clock::now());
       ++result.rounds;
       if (!report("refine")) return cancel(result);
@@ -195,6 +255,11 @@ class HierarchicalSolver {
   }
 
   const PatchForest<Traits>& forest() const { return forest_; }
+  /// The clusters above the root patches (empty without clustering); links name a cluster by
+  /// cluster_id(c) (core/cluster_tree.hpp).
+  const ClusterTree& clusters() const { return clusters_; }
+  /// B of every cluster: the area-weighted mean of its members'.
+  std::span<const Color> cluster_radiosity() const { return cluster_b_; }
   std::span<const Link> links() const { return links_; }
   const HierarchicalCounts& counts() const { return counts_; }
   const OracleContext& context() const { return context_; }
@@ -226,8 +291,112 @@ class HierarchicalSolver {
     counts_.elements = forest_.nodes().size();
     counts_.leaves = forest_.leaf_count();
     counts_.links = links_.size();
+    counts_.clusters = clusters_.clusters().size();
+    counts_.cluster_links = 0;
+    for (const Link& l : links_)
+      counts_.cluster_links += is_cluster_id(l.receiver) || is_cluster_id(l.source);
     counts_.memory_bytes = forest_.memory_bytes() + links_.capacity() * sizeof(Link) +
-                           offsets_.capacity() * sizeof(std::uint32_t);
+                           (offsets_.capacity() + cluster_offsets_.capacity()) *
+                               sizeof(std::uint32_t) +
+                           clusters_.memory_bytes() + cluster_b_.capacity() * sizeof(Color);
+  }
+
+  // ---- Nodes: a patch node's index, or a cluster's (cluster_id) ----
+  const ClusterNode& cluster_of(std::uint32_t id) const {
+    return clusters_.cluster(cluster_of_id(id));
+  }
+  double area_of(std::uint32_t id) const {
+    return is_cluster_id(id) ? double(cluster_of(id).area) : double(forest_.node(id).area);
+  }
+  glm::vec3 centre_of(std::uint32_t id) const {
+    return is_cluster_id(id) ? cluster_of(id).centre : forest_.node(id).centre;
+  }
+  glm::vec3 normal_of(std::uint32_t patch) const {
+    return forest_.roots()[forest_.node(patch).root].normal;
+  }
+  // The radius of a node's bounding sphere about centre_of.
+  double radius_of(std::uint32_t id) const {
+    if (is_cluster_id(id)) return cluster_of(id).radius;
+    const PatchNode& n = forest_.node(id);
+    double r = 0.0;
+    for (const glm::vec3& c : n.polygon()) r = std::max(r, double(glm::distance(c, n.centre)));
+    return r;
+  }
+  // A cluster's key: the top bit set, which no patch key has (the root index is below 2^24).
+  std::uint64_t key_of(std::uint32_t id) const {
+    return is_cluster_id(id) ? (std::uint64_t(1) << 63) | cluster_of_id(id) : forest_.node(id).key;
+  }
+  const Color& b_of(std::uint32_t id) const {
+    return is_cluster_id(id) ? cluster_b_[cluster_of_id(id)] : forest_.radiosity()[id];
+  }
+  double reflectance_of(std::uint32_t id) const {
+    return is_cluster_id(id)
+               ? double(cluster_of(id).reflectance)
+               : double(ColorTraits<Color>::max_channel(forest_.root_of(id).reflectance));
+  }
+  static bool is_cluster_link(const Link& l) {
+    return is_cluster_id(l.receiver) || is_cluster_id(l.source);
+  }
+  // A node's children (a cluster's two, an inner patch's four); none for a leaf patch.
+  struct Children {
+    std::array<std::uint32_t, 4> id{};
+    std::uint32_t count = 0;
+  };
+  Children children_of(std::uint32_t id) const {
+    Children c;
+    if (is_cluster_id(id)) {
+      c.id[0] = cluster_of(id).child[0];
+      c.id[1] = cluster_of(id).child[1];
+      c.count = 2;
+    } else if (!forest_.node(id).is_leaf()) {
+      for (std::uint32_t k = 0; k < 4; ++k) c.id[k] = forest_.node(id).first_child + k;
+      c.count = 4;
+    }
+    return c;
+  }
+
+  // The projected area of node `id` towards unit direction w: Σ A_i·max(0, n_i·w) over its
+  // members, summed exactly down to kExactLevels below it and estimated from area and vector area
+  // beneath (estimated_projected_area). Isotropic clusters: A/4.
+  static constexpr int kExactLevels = 5;
+  double projected_area(std::uint32_t id, const glm::vec3& w, int levels = kExactLevels) const {
+    if (!is_cluster_id(id))
+      return double(forest_.node(id).area) * std::max(0.0f, glm::dot(normal_of(id), w));
+    if (options_.cluster_transfer == ClusterTransfer::isotropic) return 0.25 * area_of(id);
+    HRAD_CHECK_LE(levels, kExactLevels);  // the stack holds a depth-first walk that deep
+    std::array<std::uint32_t, 2 * kExactLevels + 2> stack;
+    std::array<int, 2 * kExactLevels + 2> level;
+    int top = 0;
+    stack[top] = id;
+    level[top++] = 0;
+    double sum = 0.0;
+    while (top > 0) {
+      --top;
+      const std::uint32_t x = stack[top];
+      const int lv = level[top];
+      if (!is_cluster_id(x)) {
+        sum += double(forest_.node(x).area) * std::max(0.0f, glm::dot(normal_of(x), w));
+      } else if (lv == levels) {
+        sum += estimated_projected_area(cluster_of(x), w);
+      } else {
+        for (std::uint32_t c : cluster_of(x).child) {
+          stack[top] = c;
+          level[top++] = lv + 1;
+        }
+      }
+    }
+    return sum;
+  }
+
+  // Pulls B up the clusters: each the area-weighted mean of its children's (children come after
+  // their parent, so a pass from the last cluster visits children first).
+  void pull_clusters() {
+    for (std::size_t c = cluster_b_.size(); c-- > 0;) {
+      const ClusterNode& k = clusters_.cluster(std::uint32_t(c));
+      Accum sum{};
+      for (std::uint32_t id : k.child) sum += area_of(id) * Accum(b_of(id));
+      cluster_b_[c] = k.area > 0.0f ? Color(sum / double(k.area)) : Color{};
+    }
   }
 
   // Node i faces node j: some corner of j is in front of i's plane, and some corner of i in front
@@ -248,6 +417,7 @@ class HierarchicalSolver {
   // nothing (not facing, zero factor, wholly hidden). `rays` receives the shadow rays traced.
   bool make_link(std::uint32_t r, std::uint32_t s, Link& out, std::uint32_t& rays) const {
     rays = 0;
+    if (is_cluster_id(r) || is_cluster_id(s)) return make_cluster_link(r, s, out, rays);
     const PatchNode& nr = forest_.node(r);
     const PatchNode& ns = forest_.node(s);
     const glm::vec3 normal_r = forest_.roots()[nr.root].normal;
@@ -267,69 +437,353 @@ class HierarchicalSolver {
     return true;
   }
 
-  // Evaluates candidate pairs in parallel; appends the links that carry energy, in pair order.
-  // `hidden_parent`, when given, says per four consecutive pairs (the children of one refined
-  // link) whether that link's rays were all blocked: if every child's are too, the 5n rays
-  // between them say the link is hidden, and the children are dropped rather than refined again
+  // The link receiver ← source where either is a cluster (the solver's comment, "Cluster links"),
+  // or false when it carries nothing. The pair has passed expand (the ends are clear of each
+  // other, and a cluster is wholly in front of a patch end).
+  bool make_cluster_link(std::uint32_t r, std::uint32_t s, Link& out, std::uint32_t& rays) const {
+    const glm::dvec3 cr(centre_of(r)), cs(centre_of(s));
+    const double d = glm::length(cs - cr);
+    if (!(d > 0.0)) return false;
+    const glm::vec3 u = glm::vec3((cs - cr) / d);
+    const double as = projected_area(s, -u);
+    if (!(as > 0.0)) return false;
+    const bool cluster_r = is_cluster_id(r);
+    // The receiver's share: its projected area over its area (a cluster), or its cosine (a
+    // patch), at the centre and at the four sample points.
+    const double area_r = area_of(r);
+    const double share = cluster_r ? projected_area(r, u) / area_r
+                                   : double(std::max(0.0f, glm::dot(normal_of(r), u)));
+    if (!(share > 0.0)) return false;
+    // The point model between the centres, g·share, refined into the sum over pairs of pieces:
+    // each end cut kPieceLevels levels down (up to 8 pieces a cluster; a patch is one), each pair
+    // joined by its own centres, projected areas and distance. That takes the point model's bias
+    // (it ignores how the cosines fall off over an extended end) down by about the square of the
+    // pieces' extent over the ends'.
+    const double g_point = as / (std::numbers::pi * d * d);
+    const double transfer = piecewise_transfer(r, s);
+    if (!(transfer > 0.0)) return false;
+    const double factor = transfer / area_r;
+    const double g = factor / share;
+    // The kernel's variation over the ends: at four pairs of points, each end's centre moved by
+    // 3/4 of its bounding radius along a tetrahedron's directions, the source's the opposite way
+    // (a patch receiver takes its own sample points, 3/4 of the way to each corner, as the patch
+    // estimators do).
+    static constexpr std::array<glm::dvec3, 4> tetra = {
+        glm::dvec3(0.57735026918962584, 0.57735026918962584, 0.57735026918962584),
+        glm::dvec3(0.57735026918962584, -0.57735026918962584, -0.57735026918962584),
+        glm::dvec3(-0.57735026918962584, 0.57735026918962584, -0.57735026918962584),
+        glm::dvec3(-0.57735026918962584, -0.57735026918962584, 0.57735026918962584)};
+    const double rr = 0.75 * radius_of(r), rs = 0.75 * radius_of(s);
+    FormFactorEstimate e(factor);
+    for (int k = 0; k < kVariationSamples; ++k) {
+      glm::dvec3 q;
+      if (cluster_r) {
+        q = cr + rr * tetra[k];
+      } else {
+        const PatchNode& n = forest_.node(r);
+        if (std::uint32_t(k) >= n.count) continue;
+        q = cr + 0.75 * (glm::dvec3(n.corner[k]) - cr);
+      }
+      const glm::dvec3 p = cs - rs * tetra[k];
+      const double dk = glm::length(p - q);
+      double fk = 0.0;
+      if (dk > 0.0) {
+        const double share_k =
+            cluster_r ? share
+                      : std::max(0.0, glm::dot(glm::dvec3(normal_of(r)), (p - q) / dk));
+        fk = as * share_k / (std::numbers::pi * dk * dk);
+      }
+      // The point model's relative change, applied to the piecewise factor.
+      e.deviation[k] = factor * (fk / (g_point * share) - 1.0);
+      e.variation += e.deviation[k] * e.deviation[k];
+    }
+    e.variation = std::sqrt(e.variation);
+    const VisibilityEstimate v = cluster_visibility(r, s, u);
+    rays = v.shadow_rays;
+    // A cluster receiver's link stores G, what a member facing the source squarely gathers per
+    // unit B_s (the push weighs it by each member's cosine); a patch receiver's, its factor.
+    const double stored = cluster_r ? g : factor;
+    out = {r, s, typename Traits::Real(stored), typename Traits::Real(v.fraction)};
+    out.set_deviation(e);
+    return true;
+  }
+
+  // The pieces of node id for piecewise_transfer: a patch itself; a cluster's descendants
+  // kPieceLevels levels down (or root patches above that).
+  static constexpr int kPieceLevels = 3;
+  struct Pieces {
+    std::array<std::uint32_t, 1 << kPieceLevels> id{};
+    std::uint32_t count = 0;
+  };
+  Pieces pieces_of(std::uint32_t id) const {
+    Pieces p;
+    p.id[p.count++] = id;
+    for (int level = 0; level < kPieceLevels; ++level) {
+      Pieces next;
+      for (std::uint32_t k = 0; k < p.count; ++k) {
+        if (is_cluster_id(p.id[k])) {
+          next.id[next.count++] = cluster_of(p.id[k]).child[0];
+          next.id[next.count++] = cluster_of(p.id[k]).child[1];
+        } else {
+          next.id[next.count++] = p.id[k];
+        }
+      }
+      p = next;
+    }
+    return p;
+  }
+  // The projected area of a piece towards w: summed over its members two levels down (the
+  // estimate from area and vector area alone is poor for a piece of mixed orientations: three
+  // squares facing +x, −x, +x get 1.5 A of their 2 A towards +x).
+  double piece_projected_area(std::uint32_t id, const glm::vec3& w) const {
+    return projected_area(id, w, kPieceExactLevels);
+  }
+  static constexpr int kPieceExactLevels = 2;
+  // The unoccluded transfer between r and s, F_rs·A_r, as the sum over pairs of their pieces of
+  // A_i(u)·A_j(−u) / (π d² + A_i(u) + A_j(−u)): two facing discs' transfer to second order
+  // (between coaxial discs of areas A and B it is A·B/(π d² + A + B) less terms in (A·B)/d⁴; the
+  // point-to-disc factor of Wallace, Elmquist and Haines 1989 with both ends extended), where the
+  // point model A·B/(π d²) overestimates by (A + B)/(π d²).
+  double piecewise_transfer(std::uint32_t r, std::uint32_t s) const {
+    const Pieces pr = pieces_of(r), ps = pieces_of(s);
+    double t = 0.0;
+    for (std::uint32_t i = 0; i < pr.count; ++i) {
+      const glm::dvec3 ci(centre_of(pr.id[i]));
+      for (std::uint32_t j = 0; j < ps.count; ++j) {
+        const glm::dvec3 dj = glm::dvec3(centre_of(ps.id[j])) - ci;
+        const double d2 = glm::dot(dj, dj);
+        if (!(d2 > 0.0)) continue;
+        const glm::vec3 u(dj / std::sqrt(d2));
+        const double a = piece_projected_area(pr.id[i], u), b = piece_projected_area(ps.id[j], -u);
+        t += a * b / (std::numbers::pi * d2 + a + b);
+      }
+    }
+    return t;
+  }
+
+  // A polygon on node `id`'s surface: the node's own (a patch), or a member root patch drawn by
+  // descending from the cluster, each child taken with probability in proportion to its projected
+  // area towards w, times its B when `by_power` (its area where none has any). A source end is
+  // drawn by power: the link carries the members' visible power, and where bright and dark
+  // members are seen differently (a lamp below its ceiling hides the ceiling above it) a fraction
+  // of rays drawn by area would take the dark members' shadow for the lamp's.
+  std::span<const glm::vec3> draw_surface(std::uint32_t id, const glm::vec3& w, Pcg32& rng,
+                                          bool by_power) const {
+    while (is_cluster_id(id)) {
+      const ClusterNode& c = cluster_of(id);
+      std::array<double, 2> weight{};
+      for (int k = 0; k < 2; ++k) {
+        const std::uint32_t x = c.child[k];
+        if (options_.cluster_transfer == ClusterTransfer::isotropic)
+          weight[k] = area_of(x);
+        else if (is_cluster_id(x))
+          weight[k] = estimated_projected_area(cluster_of(x), w);
+        else
+          weight[k] = projected_area(x, w);
+        if (by_power) weight[k] *= double(ColorTraits<Color>::max_channel(b_of(x)));
+      }
+      if (!(weight[0] + weight[1] > 0.0)) weight = {area_of(c.child[0]), area_of(c.child[1])};
+      const double t = double(rng.uniform_float()) * (weight[0] + weight[1]);
+      id = t < weight[0] ? c.child[0] : c.child[1];
+    }
+    return forest_.node(id).polygon();
+  }
+
+  // The visibility of a link with a cluster end: visibility_samples ray pairs, each between a
+  // point on a surface drawn from each end (draw_surface: the receiver's by projected area, the
+  // source's by power, from the B of the time). Seeded from the two keys, the end of the smaller
+  // key drawn first.
+  VisibilityEstimate cluster_visibility(std::uint32_t r, std::uint32_t s, const glm::vec3& u) const {
+    const std::uint64_t kr = key_of(r), ks = key_of(s);
+    Pcg32 rng(pair_seed(kr, ks, 0x636c7573746572ull));
+    VisibilityEstimate out;
+    const int n = options_.visibility_samples;
+    for (int j = 0; j < n; ++j) {
+      std::span<const glm::vec3> pr, ps;
+      if (kr < ks) {
+        pr = draw_surface(r, u, rng, false);
+        ps = draw_surface(s, -u, rng, true);
+      } else {
+        ps = draw_surface(s, -u, rng, true);
+        pr = draw_surface(r, u, rng, false);
+      }
+      const VisibilityEstimate v = vis_.fraction(pr, ps, 1, rng.next_u32() | (std::uint64_t(j) << 32));
+      out.visible_pairs += v.visible_pairs;
+      out.shadow_rays += v.shadow_rays;
+    }
+    out.fraction = float(out.visible_pairs) / float(n);
+    return out;
+  }
+
+  // What to do with a candidate pair before it is evaluated.
+  enum class Pair { evaluate, drop, open_receiver, open_source };
+  Pair classify(std::uint32_t r, std::uint32_t s) const {
+    const bool cr = is_cluster_id(r), cs = is_cluster_id(s);
+    if (!cr && !cs) return Pair::evaluate;  // two patches: make_link decides
+    if (r == s) return Pair::open_receiver;  // a cluster's light to itself: its children's pairs
+    const double d = glm::distance(glm::dvec3(centre_of(r)), glm::dvec3(centre_of(s)));
+    const double clear = options_.cluster_separation * (radius_of(r) + radius_of(s));
+    if (cr && cs) {
+      if (d > clear) return Pair::evaluate;
+      return radius_of(r) >= radius_of(s) ? Pair::open_receiver : Pair::open_source;
+    }
+    // A patch and a cluster: nothing when the cluster's box is wholly behind the patch's plane (or
+    // in it), the cluster opened when the box straddles the plane or the two are not clear of each
+    // other (a patch is never split here: only the oracle splits patches).
+    const std::uint32_t patch = cr ? s : r;
+    const ClusterNode& c = cluster_of(cr ? r : s);
+    const glm::dvec3 n(normal_of(patch)), o(forest_.node(patch).centre);
+    bool front = false, behind = false;
+    for (int k = 0; k < 8; ++k) {
+      const glm::dvec3 corner((k & 1) ? c.bounds.hi.x : c.bounds.lo.x,
+                              (k & 2) ? c.bounds.hi.y : c.bounds.lo.y,
+                              (k & 4) ? c.bounds.hi.z : c.bounds.lo.z);
+      const double h = glm::dot(n, corner - o);
+      front = front || h > plane_tolerance_;
+      behind = behind || h < -plane_tolerance_;
+    }
+    if (!front) return Pair::drop;
+    if (behind || !(d > clear)) return cr ? Pair::open_receiver : Pair::open_source;
+    return Pair::evaluate;
+  }
+
+  // A candidate link: the pair, and the refined link it comes from (an index into the
+  // hidden-parent flags of evaluate; none for the first linking).
+  struct Candidate {
+    std::uint32_t receiver, source, group;
+  };
+  static constexpr std::uint32_t no_group = PatchNode::none;
+
+  // Replaces every candidate that classify says to open by its children's pairs, recursively, and
+  // drops those it says carry nothing; the order (and so each group's contiguity) is kept.
+  std::vector<Candidate> expand(std::vector<Candidate> in) const {
+    std::vector<Candidate> out;
+    out.reserve(in.size());
+    std::vector<Candidate> stack;
+    for (const Candidate& first : in) {
+      stack.push_back(first);
+      while (!stack.empty()) {
+        const Candidate c = stack.back();
+        stack.pop_back();
+        switch (classify(c.receiver, c.source)) {
+          case Pair::evaluate: out.push_back(c); break;
+          case Pair::drop: break;
+          case Pair::open_receiver: {
+            const Children k = children_of(c.receiver);
+            if (c.receiver == c.source) {
+              for (std::uint32_t i = k.count; i-- > 0;)
+                for (std::uint32_t j = k.count; j-- > 0;)
+                  if (i != j || is_cluster_id(k.id[i]))
+                    stack.push_back({k.id[i], k.id[j], c.group});
+            } else {
+              for (std::uint32_t i = k.count; i-- > 0;) stack.push_back({k.id[i], c.source, c.group});
+            }
+            break;
+          }
+          case Pair::open_source: {
+            const Children k = children_of(c.source);
+            for (std::uint32_t i = k.count; i-- > 0;) stack.push_back({c.receiver, k.id[i], c.group});
+            break;
+          }
+        }
+      }
+    }
+    return out;
+  }
+
+  // Evaluates candidate pairs in parallel (after expand); appends the links that carry energy, in
+  // candidate order. `hidden_parent`, when given, says per group (the candidates that replace one
+  // refined link) whether that link's rays were all blocked: if every candidate's are too, the
+  // rays between them say the link is hidden, and they are dropped rather than refined again
   // (a wholly hidden region, the floor under a block, say, would otherwise be refined to the
   // minimum area, each level's 16 blocked rays as inconclusive as the last's).
-  void evaluate(const std::vector<std::pair<std::uint32_t, std::uint32_t>>& pairs,
-                std::vector<Link>& out, const std::vector<std::uint8_t>* hidden_parent = nullptr) {
+  void evaluate(const std::vector<Candidate>& pairs, std::vector<Link>& out,
+                const std::vector<std::uint8_t>* hidden_parent = nullptr) {
     std::vector<Link> made(pairs.size());
     std::vector<std::uint32_t> rays(pairs.size());
     std::vector<std::uint8_t> ok(pairs.size());
     exec_.for_each(pairs.size(), [&](std::size_t i) {
-      ok[i] = make_link(pairs[i].first, pairs[i].second, made[i], rays[i]);
+      ok[i] = make_link(pairs[i].receiver, pairs[i].source, made[i], rays[i]);
     });
     for (std::size_t i = 0; i < pairs.size(); ++i) counts_.shadow_rays += rays[i];
     if (hidden_parent)
-      for (std::size_t g = 0; g < hidden_parent->size(); ++g) {
-        if (!(*hidden_parent)[g]) continue;
+      for (std::size_t i = 0, j = 0; i < pairs.size(); i = j) {
+        const std::uint32_t g = pairs[i].group;
+        for (j = i + 1; j < pairs.size() && pairs[j].group == g;) ++j;
+        if (g == no_group || !(*hidden_parent)[g]) continue;
         bool all_hidden = true;
-        for (std::size_t i = 4 * g; i < 4 * g + 4; ++i)
-          all_hidden = all_hidden && (!ok[i] || !(made[i].visibility > 0.0f));
+        for (std::size_t k = i; k < j; ++k)
+          all_hidden = all_hidden && (!ok[k] || !(made[k].visibility > 0.0f));
         if (all_hidden)
-          for (std::size_t i = 4 * g; i < 4 * g + 4; ++i) ok[i] = 0;
+          for (std::size_t k = i; k < j; ++k) ok[k] = 0;
       }
     for (std::size_t i = 0; i < pairs.size(); ++i)
       if (ok[i]) out.push_back(made[i]);
   }
 
   void link_roots() {
-    const auto n = static_cast<std::uint32_t>(forest_.roots().size());
-    std::vector<std::pair<std::uint32_t, std::uint32_t>> pairs;
-    // O(k²) over the root patches: clustering (Smits, Arvo, Greenberg 1994) replaces this later.
-    for (std::uint32_t r = 0; r < n; ++r)
-      for (std::uint32_t s = 0; s < n; ++s)
-        if (r != s) pairs.emplace_back(r, s);
+    std::vector<Candidate> pairs;
+    if (!clusters_.empty()) {
+      pairs.push_back({cluster_id(0), cluster_id(0), no_group});  // the root cluster to itself
+    } else {
+      // Without clusters: every pair of root patches, O(k²).
+      const auto n = static_cast<std::uint32_t>(forest_.roots().size());
+      for (std::uint32_t r = 0; r < n; ++r)
+        for (std::uint32_t s = 0; s < n; ++s)
+          if (r != s) pairs.push_back({r, s, no_group});
+    }
     links_.clear();
-    evaluate(pairs, links_);
+    evaluate(expand(std::move(pairs)), links_);
+  }
+
+  // A link's factor: what it stores, but for a cluster receiver, which stores G: G·A_r(u)/A_r.
+  double factor_of(const Link& l) const {
+    if (!is_cluster_id(l.receiver)) return l.form_factor;
+    const glm::vec3 d = centre_of(l.source) - centre_of(l.receiver);
+    const float len = glm::length(d);
+    if (!(len > 0.0f)) return 0.0;
+    return double(l.form_factor) * projected_area(l.receiver, d / len) / area_of(l.receiver);
+  }
+
+  // A cluster can always be opened; a patch while a quarter of it is no smaller than the minimum
+  // area.
+  bool splittable(std::uint32_t id) const {
+    if (is_cluster_id(id)) return true;
+    const PatchNode& n = forest_.node(id);
+    return n.depth < PatchForest<Traits>::max_depth && double(n.area) / 4.0 >= context_.min_area;
   }
 
   LinkState state_of(const Link& l, double uncancelled) const {
-    const PatchNode& r = forest_.node(l.receiver);
-    const PatchNode& s = forest_.node(l.source);
     LinkState st;
-    st.form_factor = l.form_factor;
+    st.form_factor = factor_of(l);
     st.variation = l.variation();
     st.uncancelled = uncancelled;
+    // A cluster link errs also by what is left of the point model's bias after the pieces
+    // (piecewise_transfer), which no other link cancels: the model overestimates a near transfer,
+    // as the cosines fall off over extended ends (two facing squares their side apart: 1/π
+    // against 0.1998), by a share growing as the square of the ends' extent over their distance;
+    // the pieces' extent is about half the ends' (three binary cuts halve a cluster's size).
+    // Passed to the oracle as the share of the variation it may not take as cancelled.
+    if (is_cluster_link(l) && st.variation > 0.0) {
+      const double d = glm::distance(glm::dvec3(centre_of(l.receiver)),
+                                     glm::dvec3(centre_of(l.source)));
+      const double extent = 0.5 * (radius_of(l.receiver) + radius_of(l.source)) / d;
+      const double bias = st.form_factor * extent * extent;
+      st.uncancelled = std::min(1.0, uncancelled + bias / st.variation);
+    }
     st.visibility = l.visibility;
-    st.receiver_area = r.area;
-    st.source_area = s.area;
-    const Color bs = forest_.radiosity()[l.source];
+    st.receiver_area = area_of(l.receiver);
+    st.source_area = area_of(l.source);
+    const Color bs = b_of(l.source);
     st.source_radiosity = ColorTraits<Color>::max_channel(bs);
-    if (!s.is_leaf())
-      for (std::uint32_t k = 0; k < 4; ++k)
-        st.source_radiosity_variation = std::max(
-            st.source_radiosity_variation,
-            double(ColorTraits<Color>::max_channel(
-                glm::abs(forest_.radiosity()[s.first_child + k] - bs))));
-    st.receiver_reflectance = ColorTraits<Color>::max_channel(forest_.roots()[r.root].reflectance);
-    auto splittable = [&](const PatchNode& n) {
-      return n.depth < PatchForest<Traits>::max_depth && double(n.area) / 4.0 >= context_.min_area;
-    };
-    st.receiver_splittable = splittable(r);
-    st.source_splittable = splittable(s);
+    const Children kids = children_of(l.source);
+    for (std::uint32_t k = 0; k < kids.count; ++k)
+      st.source_radiosity_variation =
+          std::max(st.source_radiosity_variation,
+                   double(ColorTraits<Color>::max_channel(glm::abs(b_of(kids.id[k]) - bs))));
+    st.receiver_reflectance = reflectance_of(l.receiver);
+    st.receiver_splittable = splittable(l.receiver);
+    st.source_splittable = splittable(l.source);
     return st;
   }
 
@@ -343,14 +797,13 @@ class HierarchicalSolver {
     double rounding = 0.0;
   };
   struct Weighted {
-    std::array<Accum, kVariationSamples> c;
+    std::array<Accum, kVariationSamples> c{};
     double norm = 0.0;      // |c| = |w| · |d|
     double rounding = 0.0;
   };
   Weighted weighted_deviation(const Link& l) const {
-    const Accum w = double(l.visibility) * (Oracle::uses_radiosity
-                                                ? Accum(forest_.radiosity()[l.source])
-                                                : Accum(1.0));
+    const Accum w = double(l.visibility) * (Oracle::uses_radiosity ? Accum(b_of(l.source))
+                                                                    : Accum(1.0));
     const double w_norm = std::sqrt(double(glm::dot(w, w)));
     Weighted out;
     double d2 = 0.0;
@@ -397,6 +850,19 @@ class HierarchicalSolver {
     return std::clamp(dot / (own * total), 0.0, 1.0) * std::min(1.0, surviving / g.norms);
   }
 
+  // Something per node: patches by index, clusters by cluster index.
+  template <class T>
+  struct PerNode {
+    std::vector<T> patch, cluster;
+    T& operator[](std::uint32_t id) {
+      return is_cluster_id(id) ? cluster[cluster_of_id(id)] : patch[id];
+    }
+    void resize(std::size_t patches, std::size_t clusters) {
+      patch.resize(patches, T{});
+      cluster.resize(clusters, T{});
+    }
+  };
+
   // One refinement round over all links, in passes: decide (in parallel), make the children the
   // decisions need (serially, in link order), link the children (in parallel). A link is judged
   // with the links its receiver has at the time, and later passes can give the receiver more (the
@@ -406,18 +872,20 @@ class HierarchicalSolver {
   bool refine_all() {
     // The links as the last round left them: sorted by receiver, offsets_ indexing them.
     bool sorted = !links_.empty() && offsets_.size() == forest_.nodes().size() + 1 &&
-                  offsets_.back() == links_.size();
+                  cluster_offsets_.size() == clusters_.clusters().size() + 1 &&
+                  cluster_offsets_.back() == links_.size();
     std::vector<Link> pending = std::move(links_), done;
     links_.clear();
     bool changed = false;
-    std::vector<std::pair<std::uint32_t, std::uint32_t>> pairs;
-    std::vector<std::uint8_t> hidden_parent;  // per four pairs: see evaluate
+    std::vector<Candidate> pairs;
+    std::vector<std::uint8_t> hidden_parent;  // per refined link: see evaluate
     // Per node: what its links add up to (those kept so far in this round, and while
     // a pass decides, its pending ones), how many it has kept, and whether it got new links after
     // some were kept.
-    std::vector<Group> kept;
-    std::vector<std::uint32_t> kept_count;
-    std::vector<std::uint8_t> revisit;
+    PerNode<Group> kept;
+    PerNode<std::uint32_t> kept_count;
+    PerNode<std::uint8_t> revisit;
+    const std::size_t nc = clusters_.clusters().size();
     for (;;) {
       if (pending.empty()) {
         // End of a sweep: judge again the links of the receivers whose links changed since some
@@ -432,25 +900,35 @@ class HierarchicalSolver {
         }
         done.resize(stay);
         if (pending.empty()) break;
-        for (std::size_t i = 0; i < revisit.size(); ++i)
-          if (revisit[i]) {
-            kept[i] = Group{};
-            kept_count[i] = 0;
-            revisit[i] = 0;
+        for (std::size_t i = 0; i < revisit.patch.size(); ++i)
+          if (revisit.patch[i]) {
+            kept.patch[i] = Group{};
+            kept_count.patch[i] = 0;
+            revisit.patch[i] = 0;
+          }
+        for (std::size_t i = 0; i < revisit.cluster.size(); ++i)
+          if (revisit.cluster[i]) {
+            kept.cluster[i] = Group{};
+            kept_count.cluster[i] = 0;
+            revisit.cluster[i] = 0;
           }
       }
       // Each pending link is judged with all the links its receiver has now: the kept ones and
       // the pending ones.
-      kept.resize(forest_.nodes().size());
-      kept_count.resize(forest_.nodes().size(), 0);
-      revisit.resize(forest_.nodes().size(), 0);
+      kept.resize(forest_.nodes().size(), nc);
+      kept_count.resize(forest_.nodes().size(), nc);
+      revisit.resize(forest_.nodes().size(), nc);
       // (Added to `kept` now, and taken out again below for the links that do not stay.) A
       // round's first pass holds the last round's links, still sorted by receiver with their
       // offsets: each receiver's sum is then made on its own, in parallel, in the same order.
       if (sorted) {
         exec_.for_each(offsets_.size() - 1, [&](std::size_t r) {
           for (std::uint32_t k = offsets_[r]; k < offsets_[r + 1]; ++k)
-            add(kept[r], weighted_deviation(pending[k]));
+            add(kept.patch[r], weighted_deviation(pending[k]));
+        });
+        exec_.for_each(nc, [&](std::size_t c) {
+          for (std::uint32_t k = cluster_offsets_[c]; k < cluster_offsets_[c + 1]; ++k)
+            add(kept.cluster[c], weighted_deviation(pending[k]));
         });
         sorted = false;
       } else {
@@ -477,16 +955,26 @@ class HierarchicalSolver {
         if (decision[i] == Refine::keep) continue;  // a wholly hidden link carries nothing
         changed = true;
         revisit[l.receiver] = 1;  // its receiver's group loses this link: judge the rest again
+        const auto group = static_cast<std::uint32_t>(hidden_parent.size());
         hidden_parent.push_back(!(l.visibility > 0.0f));
-        const std::uint32_t split = decision[i] == Refine::receiver ? l.receiver : l.source;
-        const std::uint32_t first = forest_.node(split).is_leaf()
-                                        ? forest_.subdivide(split)
-                                        : forest_.node(split).first_child;
-        for (std::uint32_t k = 0; k < 4; ++k) {
+        std::uint32_t split = decision[i] == Refine::receiver ? l.receiver : l.source;
+        // A cluster link errs by the extent of its ends next to their distance: when the oracle
+        // names a patch end and the other end is a larger cluster, the cluster is opened instead
+        // (Barnes and Hut's rule: a cluster lit by a small lamp; splitting the lamp would leave
+        // the cluster's error in every child link). A cluster the oracle names is opened as
+        // named: its radiosity may vary (a lamp in its ceiling), which only opening it mends.
+        if (is_cluster_link(l) && !is_cluster_id(split)) {
+          const std::uint32_t other = split == l.receiver ? l.source : l.receiver;
+          if (is_cluster_id(other) && radius_of(other) > radius_of(split)) split = other;
+          decision[i] = split == l.receiver ? Refine::receiver : Refine::source;
+        }
+        if (!is_cluster_id(split) && forest_.node(split).is_leaf()) forest_.subdivide(split);
+        const Children kids = children_of(split);
+        for (std::uint32_t k = 0; k < kids.count; ++k) {
           if (decision[i] == Refine::receiver)
-            pairs.emplace_back(first + k, l.source);
+            pairs.push_back({kids.id[k], l.source, group});
           else
-            pairs.emplace_back(l.receiver, first + k);
+            pairs.push_back({l.receiver, kids.id[k], group});
         }
       }
       pending.resize(stay);
@@ -499,9 +987,10 @@ class HierarchicalSolver {
       // the links about once, not twice.
       pending = std::vector<Link>();
       decision = std::vector<Refine>();
-      evaluate(pairs, pending, &hidden_parent);
-      kept_count.resize(forest_.nodes().size(), 0);
-      revisit.resize(forest_.nodes().size(), 0);
+      evaluate(expand(std::move(pairs)), pending, &hidden_parent);
+      pairs.clear();
+      kept_count.resize(forest_.nodes().size(), nc);
+      revisit.resize(forest_.nodes().size(), nc);
       for (const Link& l : pending)
         if (kept_count[l.receiver] > 0) revisit[l.receiver] = 1;
     }
@@ -513,10 +1002,49 @@ class HierarchicalSolver {
       return a.receiver != b.receiver ? a.receiver < b.receiver : a.source < b.source;
     });
     links_.shrink_to_fit();
+    // Patch receivers first (cluster ids have the top bit set), then cluster receivers.
     offsets_.assign(forest_.nodes().size() + 1, 0);
-    for (const Link& l : links_) ++offsets_[l.receiver + 1];
+    cluster_offsets_.assign(nc + 1, 0);
+    std::uint32_t patch_links = 0;
+    for (const Link& l : links_) {
+      if (is_cluster_id(l.receiver)) {
+        ++cluster_offsets_[cluster_of_id(l.receiver) + 1];
+      } else {
+        ++offsets_[l.receiver + 1];
+        ++patch_links;
+      }
+    }
     for (std::size_t i = 1; i < offsets_.size(); ++i) offsets_[i] += offsets_[i - 1];
+    cluster_offsets_[0] = patch_links;
+    for (std::size_t i = 1; i < cluster_offsets_.size(); ++i)
+      cluster_offsets_[i] += cluster_offsets_[i - 1];
     return changed;
+  }
+
+  // For each link of a cluster receiver: its members' exact projected area towards the link's
+  // direction, Σ A_m·max(0, n_m·u), over the projected_area that made its G (summed five levels
+  // down and estimated beneath, which for a large cluster of mixed orientations can be a third
+  // off). The push scales by it, so that what the members take adds up to the transfer the link
+  // was made with, F·V·A_r·B_s: light is neither made nor lost by the estimate.
+  void normalise_cluster_links() {
+    const std::uint32_t first = cluster_offsets_.empty() ? 0 : cluster_offsets_[0];
+    cluster_scale_.assign(links_.size() - first, 1.0f);
+    if (options_.cluster_transfer == ClusterTransfer::isotropic) return;
+    exec_.for_each(cluster_scale_.size(), [&](std::size_t k) {
+      const Link& l = links_[first + k];
+      const ClusterNode& c = cluster_of(l.receiver);
+      const glm::vec3 d = centre_of(l.source) - c.centre;
+      const float len = glm::length(d);
+      if (!(len > 0.0f)) return;
+      const glm::vec3 u = d / len;
+      double exact = 0.0;
+      for (std::uint32_t m = c.first; m < c.first + c.count; ++m) {
+        const std::uint32_t r = clusters_.members()[m];
+        exact += double(forest_.node(r).area) *
+                 std::max(0.0f, glm::dot(forest_.roots()[r].normal, u));
+      }
+      cluster_scale_[k] = exact > 0.0 ? float(projected_area(l.receiver, u) / exact) : 0.0f;
+    });
   }
 
   // One Jacobi iteration: gather over every link from the current B, then push-pull. Returns the
@@ -527,15 +1055,47 @@ class HierarchicalSolver {
     auto g = forest_.gathered();
     exec_.for_each(n, [&](std::size_t i) {
       Accum sum{};
-      for (std::uint32_t k = offsets_[i]; k < offsets_[i + 1]; ++k)
-        sum += double(links_[k].transport()) * Accum(b[links_[k].source]);
+      for (std::uint32_t k = offsets_[i]; k < offsets_[i + 1]; ++k) {
+        const std::uint32_t src = links_[k].source;
+        sum += double(links_[k].transport()) *
+               Accum(is_cluster_id(src) ? cluster_b_[cluster_of_id(src)] : b[src]);
+      }
       g[i] = Color(sum);
+    });
+    // A cluster's links, each as the irradiance B_s·V·G that a member facing the source squarely
+    // gathers, and the direction u it comes from (from the same B as the patches' gather).
+    const std::uint32_t first_cluster_link = cluster_offsets_.empty() ? 0 : cluster_offsets_[0];
+    const std::size_t cluster_links = links_.size() - first_cluster_link;
+    std::vector<Color> arriving(cluster_links);
+    std::vector<glm::vec3> from(cluster_links);
+    exec_.for_each(cluster_links, [&](std::size_t k) {
+      const Link& l = links_[first_cluster_link + k];
+      arriving[k] =
+          Color(double(l.transport()) * double(cluster_scale_[k]) * Accum(b_of(l.source)));
+      const glm::vec3 d = centre_of(l.source) - centre_of(l.receiver);
+      const float len = glm::length(d);
+      from[k] = len > 0.0f ? d / len : glm::vec3(0.0f);
     });
     const std::size_t roots = forest_.roots().size();
     std::vector<double> change(roots, 0.0);
     exec_.for_each(roots, [&](std::size_t r) {
-      push_pull(static_cast<std::uint32_t>(r), Color{}, change[r]);
+      // What the clusters above root r bring it: each of their links' irradiance by the root's
+      // cosine to the link's direction (isotropic clusters: a quarter, whatever the orientation).
+      Accum down{};
+      const glm::vec3 normal = forest_.roots()[r].normal;
+      for (std::uint32_t c = clusters_.empty() ? PatchNode::none : clusters_.parent_of_root(
+                                                                       std::uint32_t(r));
+           c != PatchNode::none; c = clusters_.cluster(c).parent)
+        for (std::uint32_t k = cluster_offsets_[c]; k < cluster_offsets_[c + 1]; ++k) {
+          const std::size_t j = k - first_cluster_link;
+          const double w = options_.cluster_transfer == ClusterTransfer::isotropic
+                               ? 0.25
+                               : double(std::max(0.0f, glm::dot(normal, from[j])));
+          down += w * Accum(arriving[j]);
+        }
+      push_pull(static_cast<std::uint32_t>(r), Color(down), change[r]);
     });
+    pull_clusters();
     const double biggest = *std::max_element(change.begin(), change.end());
     return brightest_ > 0.0 ? biggest / brightest_ : biggest;
   }
@@ -580,7 +1140,11 @@ class HierarchicalSolver {
   double plane_tolerance_ = 0.0;
   bool linked_ = false;
   std::vector<Link> links_;
-  std::vector<std::uint32_t> offsets_;
+  std::vector<std::uint32_t> offsets_;          ///< per patch node, into links_
+  std::vector<std::uint32_t> cluster_offsets_;  ///< per cluster, into links_ (after the patches')
+  ClusterTree clusters_;
+  std::vector<Color> cluster_b_;
+  std::vector<float> cluster_scale_;  ///< per link of a cluster receiver (normalise_cluster_links)
   HierarchicalCounts counts_;
 };
 

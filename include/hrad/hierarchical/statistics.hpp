@@ -22,6 +22,8 @@ Statistics statistics_of(const Solver& solver, const SolveResult& result) {
   st.elements = c.elements;
   st.leaves = c.leaves;
   st.links = c.links;
+  st.clusters = c.clusters;
+  st.cluster_links = c.cluster_links;
   st.shadow_rays = c.shadow_rays;
   st.iterations = result.iterations;
   st.rounds = result.rounds;

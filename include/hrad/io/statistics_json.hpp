@@ -22,6 +22,8 @@ inline nlohmann::json to_json(const Statistics& s) {
   j["elements"] = s.elements;
   j["leaves"] = s.leaves;
   j["links"] = s.links;
+  j["clusters"] = s.clusters;
+  j["cluster_links"] = s.cluster_links;
   j["shadow_rays"] = s.shadow_rays;
   j["iterations"] = s.iterations;
   j["rounds"] = s.rounds;

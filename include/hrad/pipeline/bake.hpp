@@ -188,6 +188,8 @@ inline void check_bake_outputs(const BakeOptions& o) {
       o.progressive.max_shots < 1)
     throw Error("the iteration limit must be at least 1");
   if (o.hierarchical.visibility_samples < 1) throw Error("visibility_samples must be at least 1");
+  if (!(o.hierarchical.cluster_separation >= 1.0))
+    throw Error("cluster_separation must be at least 1");
   if (o.classic.elements < 1 || o.progressive.elements < 1)
     throw Error("the element count must be at least 1");
   if (o.hemisphere_rays < 0) throw Error("hemisphere_rays must be 0 (hemicubes) or more");
@@ -393,6 +395,7 @@ inline void record_options(const BakeOptions& o, double eps, Statistics& st) {
     m["tolerance"] = detail::number(o.hierarchical.tolerance);
     m["max_iterations"] = std::to_string(o.hierarchical.max_iterations);
     m["visibility_samples"] = std::to_string(o.hierarchical.visibility_samples);
+    m["clusters"] = o.hierarchical.clusters ? "on" : "off";
   } else if (o.method == Method::classic) {
     m["elements"] = std::to_string(o.classic.elements);
     m["hemicube"] = std::to_string(o.classic.hemicube.resolution);

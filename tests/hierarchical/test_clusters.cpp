@@ -1,0 +1,436 @@
+// Clusters (core/cluster_tree.hpp; the solver's "Cluster links"): a cluster's transfer against the
+// brute-force sum over its members, a cluster of mixed orientations lit from one side, a closed box
+// of 9 600 faces against its analytic solution and its energy balance, a wall as one quad and as
+// 2 048 triangles against the closed-form field, and determinism across thread counts.
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <numbers>
+#include <vector>
+
+#include <catch2/catch.hpp>
+#include <glm/geometric.hpp>
+#include <glm/vec3.hpp>
+
+#include "hierarchical_test.hpp"
+#include "hrad/core/cluster_tree.hpp"
+#include "hrad/form_factor/point_polygon.hpp"
+
+namespace {
+
+using hrad_test::grey_material;
+using glm::vec3;
+
+// A small triangle of size `size` about `centre`, facing `normal`.
+hrad::InputFace triangle_facing(const vec3& centre, vec3 normal, float size, std::uint32_t m) {
+  normal = glm::normalize(normal);
+  const vec3 a = glm::normalize(glm::cross(normal, std::abs(normal.x) < 0.9f ? vec3(1, 0, 0)
+                                                                             : vec3(0, 1, 0)));
+  const vec3 b = glm::cross(normal, a);
+  return hrad::make_input_face({centre + size * a, centre + size * (-0.5f * a + 0.866f * b),
+                                centre + size * (-0.5f * a - 0.866f * b)},
+                               m);
+}
+
+// `n` triangles within `radius` of `centre`, facing random directions (a seeded Pcg32).
+std::vector<hrad::InputFace> random_cluster(const vec3& centre, float radius, int n,
+                                            std::uint32_t m, std::uint64_t seed) {
+  hrad::Pcg32 rng(seed);
+  std::vector<hrad::InputFace> out;
+  auto uniform = [&] { return 2.0f * rng.uniform_float() - 1.0f; };
+  while (int(out.size()) < n) {
+    const vec3 p(uniform(), uniform(), uniform()), d(uniform(), uniform(), uniform());
+    if (glm::length(p) > 1.0f || glm::length(d) > 1.0f || glm::length(d) < 0.1f) continue;
+    out.push_back(triangle_facing(centre + 0.8f * radius * p, d, 0.2f * radius, m));
+  }
+  return out;
+}
+
+// The brute-force irradiance factor at point x (normal n) from a set of one-sided faces: the sum
+// of the exact point-to-polygon factors of the faces x is in front of.
+double brute_force_factor(const glm::dvec3& x, const glm::dvec3& n,
+                          const std::vector<hrad::InputFace>& faces, std::size_t first,
+                          std::size_t count) {
+  double f = 0.0;
+  for (std::size_t i = first; i < first + count; ++i) {
+    const hrad::InputFace& s = faces[i];
+    if (glm::dot(glm::dvec3(s.normal), x - glm::dvec3(s.vertex[0])) <= 0.0) continue;
+    f += hrad::point_polygon_form_factor<double>(x, n, s.vertices());
+  }
+  return f;
+}
+
+// Clusters on (not yet the default, HierarchicalOptions::clusters).
+hrad::HierarchicalOptions clustered() {
+  hrad::HierarchicalOptions o;
+  o.clusters = true;
+  return o;
+}
+
+template <class Solver>
+std::size_t links_from_clusters(const Solver& s) {
+  std::size_t n = 0;
+  for (const auto& l : s.links()) n += hrad::is_cluster_id(l.source) || hrad::is_cluster_id(l.receiver);
+  return n;
+}
+
+}  // namespace
+
+TEST_CASE("Cluster tree: every root once, boxes that hold their members, areas that add up",
+          "[clusters]") {
+  const std::vector<hrad::Material> mats = {grey_material("m", 0.5f)};
+  const auto faces = random_cluster(vec3(0.0f), 1.0f, 257, 0, 7);
+  const hrad::PatchForest<> forest(faces, mats);
+  const hrad::ClusterTree tree(forest);
+  REQUIRE(tree.clusters().size() == faces.size() - 1);
+  std::vector<int> seen(faces.size(), 0);
+  for (std::uint32_t m : tree.members()) ++seen[m];
+  CHECK(std::count(seen.begin(), seen.end(), 1) == std::ptrdiff_t(faces.size()));
+  std::size_t bad = 0;
+  double total = 0.0;
+  for (const hrad::InputFace& f : faces) total += f.area;
+  CHECK(tree.cluster(0).area == Approx(total).epsilon(1e-5));
+  for (std::uint32_t c = 0; c < tree.clusters().size(); ++c) {
+    const hrad::ClusterNode& k = tree.cluster(c);
+    for (std::uint32_t i = k.first; i < k.first + k.count; ++i)
+      for (const vec3& p : faces[tree.members()[i]].vertices())
+        bad += glm::any(glm::lessThan(p, k.bounds.lo)) || glm::any(glm::greaterThan(p, k.bounds.hi));
+    for (std::uint32_t child : k.child)
+      if (hrad::is_cluster_id(child)) bad += tree.cluster(hrad::cluster_of_id(child)).parent != c;
+  }
+  CHECK(bad == 0);
+  // The projected-area estimate: exact for a flat cluster, A/4 for a closed one.
+  hrad::ClusterNode flat;
+  flat.area = 2.0f;
+  flat.vector_area = vec3(0, 0, 2);
+  CHECK(hrad::estimated_projected_area(flat, glm::normalize(vec3(0, 1, 1))) ==
+        Approx(2.0 / std::sqrt(2.0)));
+  CHECK(hrad::estimated_projected_area(flat, vec3(0, 0, -1)) == 0.0f);
+  hrad::ClusterNode closed;
+  closed.area = 6.0f;
+  CHECK(hrad::estimated_projected_area(closed, vec3(1, 0, 0)) == Approx(1.5));
+}
+
+TEST_CASE("A cluster's transfer agrees with the brute-force sum over its members", "[clusters]") {
+  // 24 small emitting triangles facing every way, 2 m above a small receiving square.
+  const std::vector<hrad::Material> mats = {grey_material("receiver", 0.0f),
+                                            grey_material("lamp", 0.0f, 1.0f)};
+  std::vector<hrad::InputFace> faces = {hrad::make_input_face(
+      {{-0.05f, -0.05f, 0}, {0.05f, -0.05f, 0}, {0.05f, 0.05f, 0}, {-0.05f, 0.05f, 0}}, 0)};
+  const auto lamps = random_cluster(vec3(0, 0, 2), 0.15f, 24, 1, 11);
+  faces.insert(faces.end(), lamps.begin(), lamps.end());
+  const double expected = brute_force_factor(glm::dvec3(0.0), glm::dvec3(0, 0, 1), faces, 1, 24);
+  REQUIRE(expected > 0.0);
+
+  SECTION("a patch receiving from a cluster") {
+    hrad_test::FreeSolver<hrad::NoRefinementOracle> solver(faces, mats, hrad::Unoccluded{}, {},
+                                                           clustered());
+    REQUIRE(solver.solve().status == hrad::SolveStatus::converged);
+    CHECK(links_from_clusters(solver) > 0);
+    const double h = solver.forest().irradiance()[0].r;  // E = 1: H is the factor
+    CAPTURE(h, expected, solver.links().size());
+    WARN("patch from a cluster of 24: " << h << " against the brute force " << expected);
+    CHECK(h == Approx(expected).epsilon(0.02));
+  }
+
+  SECTION("a cluster receiving from a patch: each member by its own orientation") {
+    // The lamp is now the square, the 24 triangles receive. Each member's mean H against the
+    // brute force at its centre, the error relative to the members' mean (a member turned almost
+    // edge-on to the lamp has a tiny H, whose relative error says nothing).
+    std::vector<hrad::Material> swapped = {grey_material("lamp", 0.0f, 1.0f),
+                                           grey_material("receiver", 0.0f)};
+    auto run = [&](auto oracle, double& worst, double& power_error) {
+      hrad_test::FreeSolver<decltype(oracle)> solver(faces, swapped, hrad::Unoccluded{}, oracle,
+                                                     clustered());
+      REQUIRE(solver.solve().status == hrad::SolveStatus::converged);
+      std::vector<double> got(faces.size(), 0.0), area(faces.size(), 0.0), want(faces.size(), 0.0);
+      solver.forest().for_each_leaf([&](std::uint32_t i) {
+        const std::uint32_t r = solver.forest().node(i).root;
+        got[r] += double(solver.forest().node(i).area) * solver.forest().irradiance()[i].r;
+        area[r] += double(solver.forest().node(i).area);
+      });
+      double power = 0.0, power_expected = 0.0, mean = 0.0;
+      for (std::uint32_t r = 1; r < faces.size(); ++r) {
+        got[r] /= area[r];
+        want[r] = brute_force_factor(glm::dvec3(solver.forest().node(r).centre),
+                                     glm::dvec3(faces[r].normal), faces, 0, 1);
+        power += area[r] * got[r];
+        power_expected += area[r] * want[r];
+        mean += want[r] / double(faces.size() - 1);
+        if (want[r] == 0.0) CHECK(got[r] == 0.0);  // turned away: nothing at all
+      }
+      worst = 0.0;
+      for (std::uint32_t r = 1; r < faces.size(); ++r)
+        worst = std::max(worst, std::abs(got[r] - want[r]) / mean);
+      power_error = std::abs(power - power_expected) / power_expected;
+      return links_from_clusters(solver);
+    };
+    double worst_coarse = 0.0, power_coarse = 0.0, worst_fine = 0.0, power_fine = 0.0;
+    CHECK(run(hrad::NoRefinementOracle{}, worst_coarse, power_coarse) > 0);
+    hrad::FOracle fine;
+    fine.eps = 1e-7;
+    run(fine, worst_fine, power_fine);
+    WARN("cluster of 24 receiving: coarse, members within "
+         << 100 * worst_coarse << " % of the mean (power " << 100 * power_coarse
+         << " %); refined (F-oracle, eps 1e-7), within " << 100 * worst_fine << " % (power "
+         << 100 * power_fine << " %)");
+    // The centre's distance and direction stand for every member's: a member 0.12 m off the
+    // centre, 2 m away, is off by about 2·0.12/2; the power, where those cancel, by far less.
+    CHECK(worst_coarse < 0.3);
+    CHECK(power_coarse < 0.03);
+    // What the oracle is told of that error makes it open the cluster.
+    CHECK(worst_fine < 0.02);
+    CHECK(power_fine < 0.01);
+  }
+}
+
+TEST_CASE("A cluster of mixed orientations lit from one side: faces turned away get nothing",
+          "[clusters]") {
+  // Ten small squares across x, alternately facing +x and -x; the lamp at x = 3, ten tiles facing
+  // -x (so that the cluster tree's first cut parts the squares from the lamp).
+  const std::vector<hrad::Material> mats = {grey_material("m", 0.0f),
+                                            grey_material("lamp", 0.0f, 1.0f)};
+  std::vector<hrad::InputFace> faces;
+  const float s = 0.08f;
+  for (int k = 0; k < 10; ++k) {
+    const float x = 0.03f * float(k);
+    const vec3 a(x, -s, -s), b(x, s, -s), c(x, s, s), d(x, -s, s);
+    faces.push_back(k % 2 == 0 ? hrad::make_input_face({a, b, c, d}, 0)    // normal +x
+                               : hrad::make_input_face({a, d, c, b}, 0));  // normal -x
+  }
+  for (int k = 0; k < 10; ++k) {
+    const float y0 = -0.25f + 0.05f * float(k), y1 = y0 + 0.05f;
+    faces.push_back(hrad::make_input_face({{3, y0, -0.2f}, {3, y0, 0.2f}, {3, y1, 0.2f},
+                                           {3, y1, -0.2f}},
+                                          1));
+  }
+  REQUIRE(faces[10].normal.x < -0.99f);
+  auto run = [&](hrad::ClusterTransfer transfer, auto oracle, std::vector<double>& h) {
+    hrad::HierarchicalOptions o = clustered();
+    o.cluster_transfer = transfer;
+    hrad_test::FreeSolver<decltype(oracle)> solver(faces, mats, hrad::Unoccluded{}, oracle, o);
+    REQUIRE(solver.solve().status == hrad::SolveStatus::converged);
+    h.assign(10, 0.0);
+    std::vector<double> area(10, 0.0);
+    solver.forest().for_each_leaf([&](std::uint32_t i) {
+      const std::uint32_t r = solver.forest().node(i).root;
+      if (r >= 10) return;
+      h[r] += double(solver.forest().node(i).area) * solver.forest().irradiance()[i].r;
+      area[r] += double(solver.forest().node(i).area);
+    });
+    for (int r = 0; r < 10; ++r) h[r] /= area[r];
+    return links_from_clusters(solver);
+  };
+  std::vector<double> coarse, fine, isotropic;
+  CHECK(run(hrad::ClusterTransfer::oriented, hrad::NoRefinementOracle{}, coarse) > 0);
+  hrad::FOracle f;
+  f.eps = 1e-6;
+  run(hrad::ClusterTransfer::oriented, f, fine);
+  CHECK(run(hrad::ClusterTransfer::isotropic, hrad::NoRefinementOracle{}, isotropic) > 0);
+  double coarse_error = 0.0, fine_error = 0.0, iso_dark = 0.0, iso_lit_error = 0.0;
+  for (std::uint32_t r = 0; r < 10; ++r) {
+    const glm::dvec3 centre(0.03 * r, 0, 0);
+    const double want = brute_force_factor(centre, glm::dvec3(faces[r].normal), faces, 10, 10);
+    if (r % 2 == 1) {
+      CHECK(want == 0.0);
+      CHECK(coarse[r] == 0.0);  // turned away: nothing, exactly
+      CHECK(fine[r] == 0.0);
+      iso_dark = std::max(iso_dark, isotropic[r] / brute_force_factor(centre, glm::dvec3(1, 0, 0),
+                                                                      faces, 10, 10));
+    } else {
+      coarse_error = std::max(coarse_error, std::abs(coarse[r] - want) / want);
+      fine_error = std::max(fine_error, std::abs(fine[r] - want) / want);
+      iso_lit_error = std::max(iso_lit_error, std::abs(isotropic[r] - want) / want);
+    }
+  }
+  WARN("oriented: lit faces within " << 100 * coarse_error << " % with one cluster link, "
+                                     << 100 * fine_error << " % refined, dark ones 0; isotropic: "
+                                     << "lit " << 100 * iso_lit_error << " % off, dark ones get "
+                                     << 100 * iso_dark << " % of a lit one's");
+  // One link: the cluster's centre stands for squares up to 0.135 m nearer or farther, 3 m away.
+  CHECK(coarse_error < 0.12);
+  CHECK(fine_error < 0.02);
+  // The isotropic model, measured: it lights the far side as much as the near one.
+  CHECK(iso_dark > 0.03);
+  CHECK(iso_lit_error > 0.3);
+}
+
+namespace {
+// The box [0, 1]³ with each wall cut into n × n quads, normals inward; material 0.
+std::vector<hrad::InputFace> tessellated_box(int n) {
+  std::vector<hrad::InputFace> faces;
+  for (int axis = 0; axis < 3; ++axis)
+    for (int side = 0; side < 2; ++side)
+      for (int i = 0; i < n; ++i)
+        for (int j = 0; j < n; ++j) {
+          auto point = [&](float u, float v) {
+            vec3 p(0.0f);
+            p[axis] = float(side);
+            p[(axis + 1) % 3] = u / float(n);
+            p[(axis + 2) % 3] = v / float(n);
+            return p;
+          };
+          const vec3 a = point(float(i), float(j)), b = point(float(i + 1), float(j)),
+                     c = point(float(i + 1), float(j + 1)), d = point(float(i), float(j + 1));
+          // Inward: +axis on side 0, -axis on side 1.
+          faces.push_back(side == 0 ? hrad::make_input_face({a, b, c, d})
+                                    : hrad::make_input_face({a, d, c, b}));
+        }
+  return faces;
+}
+}  // namespace
+
+TEST_CASE("A closed box of 9 600 faces: the furnace's analytic B and the energy balance",
+          "[clusters]") {
+  // Every face emits E = 1 with ρ = 0.5: B = E / (1 − ρ) = 2 everywhere (docs/reference/
+  // analytic_radiosity.md, the furnace), however the light is discretised, if the factors of
+  // every point add up to 1. Emitted = absorbed + escaped, and nothing escapes a closed box
+  // (counted by rays, apart from the solution). The energy error is what the oracle bounds: it
+  // must shrink as eps does.
+  const auto faces = tessellated_box(40);
+  REQUIRE(faces.size() == 9600);
+  const std::vector<hrad::Material> mats = {grey_material("furnace", 0.5f, 1.0f)};
+  const hrad::EmbreeVisibility vis(faces);
+  std::vector<double> balances, means;
+  for (double eps : {1e-5, 1e-6}) {
+    hrad::BFOracle oracle;
+    oracle.eps = eps;
+    hrad_test::FreeSolver<hrad::BFOracle> solver(faces, mats, hrad::Unoccluded{}, oracle,
+                                                 clustered());
+    REQUIRE(solver.solve().status == hrad::SolveStatus::converged);
+    double worst = 0.0, mean = 0.0, area = 0.0;
+    solver.forest().for_each_leaf([&](std::uint32_t i) {
+      const double b = solver.forest().radiosity()[i].r, a = solver.forest().node(i).area;
+      worst = std::max(worst, std::abs(b - 2.0) / 2.0);
+      mean += a * b;
+      area += a;
+    });
+    mean /= area;
+    const auto e = solver.energy();
+    const hrad::EscapeEstimate escape = hrad::measure_escape(vis, faces, mats, solver.forest());
+    const double balance = (e.emitted.r - e.absorbed.r - escape.out.r) / e.emitted.r;
+    const auto& c = solver.counts();
+    WARN("furnace of 9600 faces, eps " << eps << ": " << c.clusters << " clusters, " << c.links
+                                       << " links (" << c.cluster_links << " with a cluster), "
+                                       << c.leaves << " leaves; mean B " << mean
+                                       << ", worst leaf " << 100 * worst << " % off 2; escaped "
+                                       << escape.out.r << " W, balance " << 100 * balance << " %");
+    CHECK(c.cluster_links > 0);
+    CHECK(c.links < 100 * faces.size());  // the root pairs would be 92 M
+    CHECK(escape.out.r == 0.0);
+    CHECK(std::abs(mean - 2.0) / 2.0 < 0.015);
+    // The worst leaves are small ones at the box's edges, whose error carries little power.
+    CHECK(worst < 0.2);
+    CHECK(std::abs(balance) < 0.03);
+    balances.push_back(std::abs(balance));
+    means.push_back(std::abs(mean - 2.0));
+  }
+  CHECK(balances[1] < 0.75 * balances[0]);
+  CHECK(means[1] < 0.75 * means[0]);
+}
+
+TEST_CASE("A wall as one quad and as 2 048 triangles gives the same field", "[clusters]") {
+  // A unit square lamp 1 m above a unit square wall of ρ = 0.5, lamp ρ = 0: B(x) = ρ·E·F(x → lamp)
+  // exactly, the closed-form point-to-polygon factor (form_factor/point_polygon.hpp).
+  const std::vector<hrad::Material> mats = {grey_material("wall", 0.5f),
+                                            grey_material("lamp", 0.0f, 1.0f)};
+  const hrad::InputFace lamp =
+      hrad::make_input_face({{0, 0, 1}, {0, 1, 1}, {1, 1, 1}, {1, 0, 1}}, 1);
+  std::vector<hrad::InputFace> quad = {
+      hrad::make_input_face({{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}}, 0), lamp};
+  std::vector<hrad::InputFace> soup;
+  const int n = 32;
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j) {
+      const float u0 = float(i) / n, u1 = float(i + 1) / n, v0 = float(j) / n, v1 = float(j + 1) / n;
+      soup.push_back(hrad::make_input_face({{u0, v0, 0}, {u1, v0, 0}, {u1, v1, 0}}, 0));
+      soup.push_back(hrad::make_input_face({{u0, v0, 0}, {u1, v1, 0}, {u0, v1, 0}}, 0));
+    }
+  soup.push_back(lamp);
+  REQUIRE(soup.size() == 2049);
+  // The field's mean over each of 4 × 4 regions, from 8 × 8 points in each.
+  auto regions = [&](const auto& solver, bool triangles) {
+    std::vector<double> out;
+    for (int ri = 0; ri < 4; ++ri)
+      for (int rj = 0; rj < 4; ++rj) {
+        double sum = 0.0;
+        for (int a = 0; a < 8; ++a)
+          for (int b = 0; b < 8; ++b) {
+            const float u = (float(ri) + (float(a) + 0.5f) / 8.0f) / 4.0f,
+                        v = (float(rj) + (float(b) + 0.5f) / 8.0f) / 4.0f;
+            std::uint32_t face = 0;
+            if (triangles) {
+              const int i = std::min(n - 1, int(u * n)), j = std::min(n - 1, int(v * n));
+              const float fu = u * n - float(i), fv = v * n - float(j);
+              face = std::uint32_t(2 * (i * n + j) + (fv > fu ? 1 : 0));
+            }
+            const hrad::RootIndex root = solver.forest().root_of_face(hrad::FaceIndex(face), false);
+            sum += solver.forest().radiosity_at(root, vec3(u, v, 0)).r;
+          }
+        out.push_back(sum / 64.0);
+      }
+    return out;
+  };
+  std::vector<double> exact;
+  for (int ri = 0; ri < 4; ++ri)
+    for (int rj = 0; rj < 4; ++rj) {
+      double sum = 0.0;
+      for (int a = 0; a < 8; ++a)
+        for (int b = 0; b < 8; ++b) {
+          const double u = (ri + (a + 0.5) / 8.0) / 4.0, v = (rj + (b + 0.5) / 8.0) / 4.0;
+          sum += 0.5 * hrad::point_polygon_form_factor<double>(glm::dvec3(u, v, 0),
+                                                               glm::dvec3(0, 0, 1), lamp.vertices());
+        }
+      exact.push_back(sum / 64.0);
+    }
+  hrad_test::FreeSolver<hrad::BFOracle> one(quad, mats, hrad::Unoccluded{});
+  hrad_test::FreeSolver<hrad::BFOracle> many(soup, mats, hrad::Unoccluded{}, {}, clustered());
+  REQUIRE(one.solve().status == hrad::SolveStatus::converged);
+  REQUIRE(many.solve().status == hrad::SolveStatus::converged);
+  const auto a = regions(one, false), b = regions(many, true);
+  double worst_one = 0.0, worst_many = 0.0, between = 0.0;
+  for (std::size_t k = 0; k < exact.size(); ++k) {
+    worst_one = std::max(worst_one, std::abs(a[k] - exact[k]) / exact[k]);
+    worst_many = std::max(worst_many, std::abs(b[k] - exact[k]) / exact[k]);
+    between = std::max(between, std::abs(a[k] - b[k]) / exact[k]);
+  }
+  WARN("one quad: " << one.counts().leaves << " leaves, " << one.counts().links
+                    << " links, regions within " << 100 * worst_one << " %; 2048 triangles: "
+                    << many.counts().leaves << " leaves, " << many.counts().links << " links ("
+                    << many.counts().cluster_links << " with a cluster), within "
+                    << 100 * worst_many << " %; apart by " << 100 * between << " %");
+  CHECK(worst_one < 0.01);
+  CHECK(worst_many < 0.01);
+  CHECK(between < 0.015);
+}
+
+TEST_CASE("Clusters: the same hierarchy and B for any thread count", "[clusters]") {
+  const std::vector<hrad::Material> mats = {grey_material("m", 0.6f),
+                                            grey_material("lamp", 0.0f, 1.0f)};
+  auto faces = random_cluster(vec3(0.0f), 1.0f, 300, 0, 5);
+  faces.push_back(hrad::make_input_face({{-0.3f, 1.5f, -0.3f}, {0.3f, 1.5f, -0.3f},
+                                         {0.3f, 1.5f, 0.3f}, {-0.3f, 1.5f, 0.3f}},
+                                        1));
+  const hrad::EmbreeVisibility vis(faces);
+  using Serial = hrad::HierarchicalSolver<hrad::DefaultTraits, hrad::BFOracle,
+                                          hrad::PointPolygonEstimator, hrad::EmbreeVisibility>;
+  using Tbb = hrad::HierarchicalSolver<hrad::DefaultTraits, hrad::BFOracle,
+                                       hrad::PointPolygonEstimator, hrad::EmbreeVisibility,
+                                       hrad::TbbExecutor>;
+  Serial serial(faces, mats, vis, {}, clustered());
+  Tbb two(faces, mats, vis, {}, clustered(), {}, hrad::TbbExecutor(2));
+  REQUIRE(serial.solve().status == hrad::SolveStatus::converged);
+  REQUIRE(two.solve().status == hrad::SolveStatus::converged);
+  CHECK(links_from_clusters(serial) > 0);
+  REQUIRE(serial.links().size() == two.links().size());
+  REQUIRE(serial.forest().nodes().size() == two.forest().nodes().size());
+  std::size_t differ = 0;
+  for (std::size_t i = 0; i < serial.links().size(); ++i)
+    differ += serial.links()[i].receiver != two.links()[i].receiver ||
+              serial.links()[i].source != two.links()[i].source ||
+              serial.links()[i].form_factor != two.links()[i].form_factor ||
+              serial.links()[i].visibility != two.links()[i].visibility;
+  for (std::size_t i = 0; i < serial.forest().nodes().size(); ++i)
+    differ += serial.forest().radiosity()[i] != two.forest().radiosity()[i];
+  CHECK(differ == 0);
+}
