@@ -68,6 +68,7 @@ bench: bench-deps build
 	$(BUILD)/benchmarks/bench_kernels --benchmark_min_time=0.2 \
 	    --benchmark_out=$(RESULTS)/kernels.json --benchmark_out_format=json
 	$(BUILD)/benchmarks/bench_tradeoff --quick
+	$(BUILD)/benchmarks/bench_clusters --quick
 	$(PYTHON) benchmarks/plot_tradeoff.py $(RESULTS) --command "make bench"
 
 bench-full: bench-deps build

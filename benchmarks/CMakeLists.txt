@@ -26,6 +26,10 @@ hrad_add_benchmark(bench_classic classic_scaling.cpp)
 # memory, links and error, the time to reach 5/2/1 % error, scaling slopes (plot_tradeoff.py
 # draws the plots and RESULTS.md).
 hrad_add_benchmark(bench_tradeoff tradeoff.cpp LIBS TBB::tbb)
+# Cost against the input faces with clusters and without: a furnished hall of N props, the
+# Cornell box cut into k × k per face, a closed sphere (exact solution); time per phase, memory,
+# links per face, error, log-log slopes.
+hrad_add_benchmark(bench_clusters clusters_scaling.cpp LIBS TBB::tbb)
 
 # The kernels' per-call cost, with Google Benchmark (Debian's libbenchmark-dev, which make bench
 # installs); left out of a build without it.
