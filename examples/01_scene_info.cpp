@@ -106,7 +106,7 @@ int main(int argc, char** argv) {
     }
     if (!json_path.empty()) {
       const std::string text = describe(scene).dump(2) + "\n";
-      hrad::write_file_atomically(json_path, [&](std::ostream& out) { out << text; });
+      hrad::write_output(json_path, [&](std::ostream& out) { out << text; });
       std::printf("wrote %s\n", json_path.c_str());
     }
   } catch (const std::exception& e) {

@@ -182,6 +182,22 @@ if(TARGET hrad_cli)
     add_test(NAME "tests/data/bad: python3 not found, make_bad.py --check cannot run"
              COMMAND ${CMAKE_COMMAND} -E false)
   endif()
+  # Outputs onto devices, pipes, sockets and links are written through or followed, never
+  # replaced (io/output_file.hpp): /dev/null, /dev/full, /dev/stdout into a pipe, a FIFO with a
+  # reader, links to a file, to a FIFO and to a directory, lightmaps onto a device. As root the
+  # devices are copies made in the test's directory, so that a regression cannot harm /dev.
+  find_program(HRAD_BASH bash)
+  if(HRAD_BASH AND HRAD_PYTHON3)
+    hrad_add_checked_test("hrad solve writes through devices, pipes and links, never replacing them"
+      COMMAND ${HRAD_BASH} ${PROJECT_SOURCE_DIR}/tests/output_targets.sh $<TARGET_FILE:hrad_cli>
+              ${CMAKE_CURRENT_BINARY_DIR}/output_targets
+      EXPECT "all output targets kept")
+    set_tests_properties("hrad solve writes through devices, pipes and links, never replacing them"
+                         PROPERTIES TIMEOUT 600)
+  else()
+    add_test(NAME "output targets: bash or python3 not found, tests/output_targets.sh cannot run"
+             COMMAND ${CMAKE_COMMAND} -E false)
+  endif()
 
   # The glTF export, checked by the Khronos glTF Validator (cmake/test-tools.sh installs it; make
   # test runs that first). Without Node.js or the validator these tests fail, saying so: a check

@@ -7,6 +7,7 @@
 // glTF, lightmaps and the statistics JSON. Progress goes to stderr; a short summary to stdout;
 // errors name the input and what is wrong and exit non-zero, before any work where the options
 // alone show it. Every default is the library's own (BakeOptions and the structs it holds).
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <chrono>
@@ -84,42 +85,61 @@ class Progress {
   clock_type::time_point start_ = clock_type::now();
 };
 
-// The summary on stdout.
-void print_summary(const hrad::BakeResult& r) {
+// Whether an output goes to this process's stdout (--stats /dev/stdout, or a path naming what
+// stdout is): the summary then goes to stderr, so that `--stats /dev/stdout | jq` reads JSON only.
+bool output_on_stdout(const hrad::BakeOptions& bo) {
+  std::vector<fs::path> paths = bo.images;
+  if (!bo.gltf.empty()) paths.push_back(bo.gltf);
+  if (!bo.statistics.empty()) paths.push_back(bo.statistics);
+  struct stat out {};
+  const bool have_out = ::fstat(1, &out) == 0;
+  for (const fs::path& p : paths) {
+    const hrad::OutputTarget t = hrad::resolve_output(p);
+    if (t.kind == hrad::OutputKind::descriptor && t.fd == 1) return true;
+    struct stat st {};
+    if (have_out && t.kind != hrad::OutputKind::descriptor && ::stat(t.path.c_str(), &st) == 0 &&
+        st.st_dev == out.st_dev && st.st_ino == out.st_ino)
+      return true;
+  }
+  return false;
+}
+
+// The summary, on stdout unless an output goes there.
+void print_summary(const hrad::BakeResult& r, std::FILE* f) {
   const hrad::Statistics& st = r.statistics;
-  std::printf("%s (%s): %s after %d %s, residual %.2e\n", st.scene.c_str(), st.method.c_str(),
+  std::fprintf(f, "%s (%s): %s after %d %s, residual %.2e\n", st.scene.c_str(), st.method.c_str(),
               st.status.c_str(), st.iterations,
               st.method == "progressive" ? "shots" : "iterations", st.residual);
   // Smoothing (enclosure tests and corner fits), the glTF export and the lightmaps.
   const double outputs = st.time_s.reconstruction + st.time_s.export_gltf + st.time_s.lightmaps;
   if (st.method == "hierarchical") {
-    std::printf("  %zu input faces, %zu elements, %zu leaves, %zu links (%zu bytes each), %llu "
+    std::fprintf(f, "  %zu input faces, %zu elements, %zu leaves, %zu links (%zu bytes each), %llu "
                 "shadow rays, %d refinement rounds\n",
                 st.input_faces, st.elements, st.leaves, st.links, st.bytes_per_link,
                 static_cast<unsigned long long>(st.shadow_rays), st.rounds);
-    std::printf("  time: load %.3fs, link %.3fs, refine %.3fs, solve %.3fs, render %.3fs, other "
+    std::fprintf(f, "  time: load %.3fs, link %.3fs, refine %.3fs, solve %.3fs, render %.3fs, other "
                 "outputs %.3fs, total %.3fs\n",
                 st.time_s.load, st.time_s.link, st.time_s.refine, st.time_s.solve,
                 st.time_s.render, outputs, st.time_s.total);
   } else {
-    std::printf("  %zu input faces, %zu elements, %zu form factors stored\n", st.input_faces,
+    std::fprintf(f, "  %zu input faces, %zu elements, %zu form factors stored\n", st.input_faces,
                 st.elements, st.links);
-    std::printf("  time: load %.3fs, form factors %.3fs, solve %.3fs, render %.3fs, other outputs "
+    std::fprintf(f, "  time: load %.3fs, form factors %.3fs, solve %.3fs, render %.3fs, other outputs "
                 "%.3fs, total %.3fs\n",
                 st.time_s.load, st.time_s.form_factors, st.time_s.solve, st.time_s.render,
                 outputs, st.time_s.total);
   }
-  std::printf("  memory: solver %.1f MB, process peak %.1f MB\n", double(st.solver_bytes) / 1e6,
+  std::fprintf(f, "  memory: solver %.1f MB, process peak %.1f MB\n", double(st.solver_bytes) / 1e6,
               double(st.peak_memory_bytes) / 1e6);
   if (st.energy.escape_rays > 0)
-    std::printf("  energy: emitted %.4g W, absorbed %.4g W, escaped %.4g W (+- %.2g, %llu rays); "
+    std::fprintf(f, "  energy: emitted %.4g W, absorbed %.4g W, escaped %.4g W (+- %.2g, %llu rays); "
                 "balance error %.2e (+- %.1e)\n",
                 st.energy.emitted_w, st.energy.absorbed_w, st.energy.escaped_w,
                 st.energy.escaped_standard_error_w,
                 static_cast<unsigned long long>(st.energy.escape_rays), st.energy.balance_error,
                 st.energy.balance_standard_error);
   else
-    std::printf("  energy: emitted %.4g W, absorbed %.4g W (escape not counted)\n",
+    std::fprintf(f, "  energy: emitted %.4g W, absorbed %.4g W (escape not counted)\n",
                 st.energy.emitted_w, st.energy.absorbed_w);
 }
 
@@ -298,7 +318,7 @@ int main(int argc, char** argv) {
     else if (r.lightmaps && !o.quiet)
       std::fprintf(stderr, "lightmaps: %zu maps (texel %.3g)\n", r.lightmaps->maps.size(),
                    r.lightmaps->texel_size);
-    print_summary(r);
+    print_summary(r, output_on_stdout(bo) ? stderr : stdout);
     return r.solve.status == hrad::SolveStatus::cancelled ? 3 : 0;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "hrad: error: %s\n", e.what());

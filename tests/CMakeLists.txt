@@ -100,7 +100,9 @@ function(hrad_add_test name)
     target_precompile_headers(${name} REUSE_FROM hrad_test_pch)
   endif()
   file(MAKE_DIRECTORY "${CMAKE_CURRENT_BINARY_DIR}/out")
-  catch_discover_tests(${name} TEST_PREFIX "${name}: " DISCOVERY_TIMEOUT 60)
+  # A test that hangs (a FIFO nobody opens) fails after 15 minutes instead of holding CI.
+  catch_discover_tests(${name} TEST_PREFIX "${name}: " DISCOVERY_TIMEOUT 60
+                       PROPERTIES TIMEOUT 900)
 endfunction()
 
 add_subdirectory(core)

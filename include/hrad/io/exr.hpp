@@ -22,19 +22,20 @@
 
 #include "hrad/core/error.hpp"
 #include "hrad/core/image.hpp"
-#include "hrad/io/atomic_file.hpp"
+#include "hrad/io/output_file.hpp"
 
 namespace hrad {
 
 namespace detail {
 
-/// OpenEXR's output stream over a std::ostream (the temporary file of write_file_atomically).
+/// OpenEXR's output stream over a std::ostream (write_output's temporary file, or its buffer in
+/// memory for a pipe).
 /// OpenEXR seeks back to fill in its table of line offsets, which a file stream allows. A failed
 /// write or seek throws Iex::IoExc, the exception OpenEXR's own streams throw and its code
 /// expects. tellp() never throws: OpenEXR's OutputFile destructor, which writes that table, calls
 /// it outside its try block, also while unwinding from an earlier failed write, where a throw
 /// would terminate the program; on a failed stream it returns 0, and the stream stays failed for
-/// write_file_atomically to report.
+/// write_output to report.
 class ExrOStream final : public Imf::OStream {
  public:
   ExrOStream(std::ostream& out, const std::string& name) : Imf::OStream(name.c_str()), out_(out) {}
@@ -62,9 +63,9 @@ class ExrOStream final : public Imf::OStream {
 /// (values kept exactly, HDR and negative ones included; nothing is clamped or tone-mapped),
 /// lossless ZIP compression, data window [0, width−1] × [0, height−1], row 0 at the top.
 ///
-/// The write is atomic (write_file_atomically): the file goes to a temporary beside `path` and is
-/// renamed over it only when complete, so an interrupted or failed write leaves `path` as it was
-/// and no temporary behind. Throws hrad::Error naming `path` when the image is empty or the file
+/// Written by write_output: a file goes to a temporary beside `path`, renamed over it only when
+/// complete, so an interrupted or failed write leaves `path` as it was and no temporary behind; a
+/// device, pipe or descriptor (/dev/stdout) is written through. Throws hrad::Error naming `path` when the image is empty or the file
 /// cannot be written. Thread-safe for distinct paths.
 inline void write_exr(const Image& image, const std::filesystem::path& path) {
   if (image.empty())
@@ -73,7 +74,7 @@ inline void write_exr(const Image& image, const std::filesystem::path& path) {
   if (std::size_t(image.width()) > std::numeric_limits<std::size_t>::max() / sizeof(glm::vec3))
     throw Error(path.string() + ": image too wide for EXR");
   try {
-    write_file_atomically(
+    write_output(
         path,
         [&](std::ostream& out) {
           Imf::Header header(image.width(), image.height());

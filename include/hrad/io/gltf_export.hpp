@@ -32,7 +32,7 @@
 #include "hrad/core/polygon.hpp"
 #include "hrad/core/version.hpp"
 #include "hrad/core/patch_forest.hpp"
-#include "hrad/io/atomic_file.hpp"
+#include "hrad/io/output_file.hpp"
 #include "hrad/openmesh/scene.hpp"
 
 namespace hrad {
@@ -229,7 +229,7 @@ float auto_export_exposure(const PatchForest<Traits>& forest) {
 ///
 /// `value(leaf, k)` is the radiosity at corner k of leaf node `leaf`: VertexRadiosity::corner for
 /// smooth shading, the leaf's B for constant. `forest` must have been built from scene.faces().
-/// The write is atomic. Throws hrad::Error naming `path` when its extension is neither .gltf nor
+/// Written by write_output (atomic for a file, through for a pipe or device). Throws hrad::Error naming `path` when its extension is neither .gltf nor
 /// .glb, when the file cannot be written, or when the mesh is beyond what glTF indexes (2³² vertices).
 template <class Traits, class CornerValue>
 GltfExportReport export_gltf(const Scene& scene, const PatchForest<Traits>& forest,
@@ -426,7 +426,7 @@ GltfExportReport export_gltf(const Scene& scene, const PatchForest<Traits>& fore
     std::string bin_head;
     u32(bin_head, std::uint32_t(bin.size()));
     u32(bin_head, 0x004E4942u);  // "BIN\0"
-    write_file_atomically(
+    write_output(
         path,
         [&](std::ostream& out) {
           out << head << text << bin_head;
@@ -436,7 +436,7 @@ GltfExportReport export_gltf(const Scene& scene, const PatchForest<Traits>& fore
     report.bytes = std::size_t(total);
   } else {
     text += '\n';
-    write_file_atomically(path, [&](std::ostream& out) { out << text; });
+    write_output(path, [&](std::ostream& out) { out << text; });
     report.bytes = text.size();
   }
   return report;

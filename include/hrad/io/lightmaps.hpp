@@ -1,6 +1,6 @@
 // Lightmaps for a scene (docs/design.md, "outputs: lightmaps"): one float EXR of radiosity per surface
 // that has lightmap coordinates (glTF TEXCOORD_1), baked by bake_lightmap, and a lightmaps.json
-// that lists them. Every file is written atomically.
+// that lists them. Every file is written atomically (write_output).
 #pragma once
 
 #include <algorithm>
@@ -19,7 +19,7 @@
 #include "hrad/bake/lightmap.hpp"
 #include "hrad/core/error.hpp"
 #include "hrad/core/version.hpp"
-#include "hrad/io/atomic_file.hpp"
+#include "hrad/io/output_file.hpp"
 #include "hrad/io/exr.hpp"
 #include "hrad/openmesh/scene.hpp"
 
@@ -111,8 +111,10 @@ LightmapsReport write_lightmaps(const Scene& scene, const std::filesystem::path&
   HRAD_CHECK_MSG(report.texel_size > 0.0 && std::isfinite(report.texel_size),
                  "the lightmap texel size must be positive, not " << report.texel_size);
   std::error_code ec;
-  fs::create_directory(dir, ec);
-  if (ec && !fs::is_directory(dir))
+  // A link to a directory is followed (also one to a directory still to be made), never replaced.
+  const fs::path target = resolve_output(dir).path;
+  fs::create_directory(target, ec);
+  if (ec && !fs::is_directory(target))
     throw Error(dir.string() + ": cannot make the lightmap directory: " + ec.message());
 
   nlohmann::json index = {{"hrad_version", version_string},
@@ -179,7 +181,7 @@ LightmapsReport write_lightmaps(const Scene& scene, const std::filesystem::path&
   // Names that are not UTF-8 are written with U+FFFD in place of their bad bytes.
   const std::string text =
       index.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n";
-  write_file_atomically(dir / "lightmaps.json", [&](std::ostream& out) { out << text; });
+  write_output(dir / "lightmaps.json", [&](std::ostream& out) { out << text; });
   return report;
 }
 

@@ -21,7 +21,7 @@
 #include "hrad/core/color.hpp"
 #include "hrad/core/error.hpp"
 #include "hrad/core/image.hpp"
-#include "hrad/io/atomic_file.hpp"
+#include "hrad/io/output_file.hpp"
 
 namespace hrad {
 
@@ -136,8 +136,8 @@ inline std::vector<unsigned char> encode_png(const Image& image, const ToneMap& 
 }
 
 /// Writes `image` to `path` as an 8-bit sRGB PNG preview under `tone` (see ToneMap: by default
-/// automatic exposure and clipping). Atomic like write_exr: a failed write leaves `path` as it was
-/// and no temporary behind. Throws hrad::Error naming `path`.
+/// automatic exposure and clipping). Written like write_exr (write_output): a failed write leaves
+/// a file as it was and no temporary behind; a pipe or device is written through. Throws hrad::Error naming `path`.
 inline void write_png(const Image& image, const std::filesystem::path& path,
                       const ToneMap& tone = {}) {
   std::vector<unsigned char> png;
@@ -146,7 +146,7 @@ inline void write_png(const Image& image, const std::filesystem::path& path,
   } catch (const Error& e) {
     throw Error(path.string() + ": " + e.what());
   }
-  write_file_atomically(
+  write_output(
       path,
       [&](std::ostream& out) {
         out.write(reinterpret_cast<const char*>(png.data()), std::streamsize(png.size()));

@@ -1,4 +1,5 @@
-// Statistics (core/statistics.hpp) as the JSON object of docs/design.md, written atomically.
+// Statistics (core/statistics.hpp) as the JSON object of docs/design.md, written by write_output
+// (atomically to a file, through to /dev/stdout or a pipe).
 #pragma once
 
 #include <cmath>
@@ -9,7 +10,7 @@
 
 #include "hrad/core/statistics.hpp"
 #include "hrad/core/version.hpp"
-#include "hrad/io/atomic_file.hpp"
+#include "hrad/io/output_file.hpp"
 
 namespace hrad {
 
@@ -53,11 +54,11 @@ inline nlohmann::json to_json(const Statistics& s) {
   return j;
 }
 
-/// Writes the statistics as one JSON object (2-space indented) to `path`, atomically.
+/// Writes the statistics as one JSON object (2-space indented) to `path` (write_output).
 inline void write_statistics(const Statistics& s, const std::filesystem::path& path) {
   const std::string text =
       to_json(s).dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n";
-  write_file_atomically(path, [&](std::ostream& out) { out << text; });
+  write_output(path, [&](std::ostream& out) { out << text; });
 }
 
 }  // namespace hrad

@@ -228,7 +228,7 @@ inline void check_bake_outputs(const BakeOptions& o) {
         throw Error(path.string() + ": the " + what + " would overwrite " + r.string() +
                     ", which is an input");
     for (std::size_t k = 0; k < i; ++k)
-      if (same_file(path, outputs[k].first))
+      if (outputs_collide(path, outputs[k].first))
         throw Error(path.string() + ": given twice as an output (" + outputs[k].second + " and " +
                     what + "); the second would overwrite the first");
   }
