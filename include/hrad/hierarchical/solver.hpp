@@ -29,7 +29,11 @@
 // down to five levels and estimated below that (estimated_projected_area). The error of a cluster
 // link is the variation of the point kernel over the two ends' bounding spheres, sampled at four
 // pairs of points (deviations the oracle adds up per receiver, as for patches), and the point
-// model's bias; visibility is the fraction of ray pairs that get through between points on member
+// model's bias; a source cluster's radiosity varies by the spread of its members' B (the
+// largest and smallest, pulled up with the mean). A source cluster sends the radiosity its members
+// send towards the receiver, Σ B_m·A_m(−u) / Σ A_m(−u) (emitted_towards; its radiant intensity
+// over its projected area, Sillion 1995), not its mean B, so that a cluster holding a bright face
+// and dark ones turned elsewhere does not send the bright face's light every way; visibility is the fraction of ray pairs that get through between points on member
 // surfaces, drawn by projected area at the receiver and by power at the source.
 //
 // Determinism. Every parallel loop writes only to its own slots; links are refined in passes whose
@@ -39,6 +43,7 @@
 #pragma once
 
 #include <algorithm>
+#include <limits>
 #include <cfloat>
 #include <array>
 #include <chrono>
@@ -178,6 +183,7 @@ class HierarchicalSolver {
     if (options_.clusters && forest_.roots().size() >= 2) {
       clusters_ = ClusterTree(forest_);
       cluster_b_.assign(clusters_.clusters().size(), Color{});
+      cluster_spread_.assign(clusters_.clusters().size(), {0.0, 0.0});
       pull_clusters();
     }
     update_context();
@@ -298,7 +304,8 @@ class HierarchicalSolver {
     counts_.memory_bytes = forest_.memory_bytes() + links_.capacity() * sizeof(Link) +
                            (offsets_.capacity() + cluster_offsets_.capacity()) *
                                sizeof(std::uint32_t) +
-                           clusters_.memory_bytes() + cluster_b_.capacity() * sizeof(Color);
+                           clusters_.memory_bytes() + cluster_b_.capacity() * sizeof(Color) +
+                           cluster_spread_.capacity() * sizeof(std::pair<double, double>);
   }
 
   // ---- Nodes: a patch node's index, or a cluster's (cluster_id) ----
@@ -388,14 +395,71 @@ class HierarchicalSolver {
     return sum;
   }
 
-  // Pulls B up the clusters: each the area-weighted mean of its children's (children come after
-  // their parent, so a pass from the last cluster visits children first).
+  // The radiosity source `id` sends towards unit direction w: a patch's B; for a cluster its
+  // members' B weighted by their projected areas towards w, Σ B_m·A_m(w) / Σ A_m(w), summed over
+  // the same walk as projected_area (exactly down to kExactLevels, each cluster there taken
+  // with its mean B), so that it and the projected area in the link's G agree. Its mean B when
+  // nothing faces w, and for isotropic clusters. Moving from the mean to this took the Cornell box
+  // cut 16 × 16 per face from 2.99 % to 2.0 % of its power lost (docs/decisions.md, "Clusters").
+  Accum emitted_towards(std::uint32_t id, const glm::vec3& w) const {
+    if (!is_cluster_id(id) || options_.cluster_transfer == ClusterTransfer::isotropic)
+      return Accum(b_of(id));
+    std::array<std::uint32_t, 2 * kExactLevels + 2> stack;
+    std::array<int, 2 * kExactLevels + 2> level;
+    int top = 0;
+    stack[top] = id;
+    level[top++] = 0;
+    Accum sum{};
+    double projected = 0.0;
+    while (top > 0) {
+      --top;
+      const std::uint32_t x = stack[top];
+      const int lv = level[top];
+      if (is_cluster_id(x) && lv < kExactLevels) {
+        for (std::uint32_t c : cluster_of(x).child) {
+          stack[top] = c;
+          level[top++] = lv + 1;
+        }
+        continue;
+      }
+      const double a = is_cluster_id(x) ? estimated_projected_area(cluster_of(x), w)
+                                        : double(forest_.node(x).area) *
+                                              std::max(0.0f, glm::dot(normal_of(x), w));
+      sum += a * Accum(b_of(x));
+      projected += a;
+    }
+    return projected > 0.0 ? sum / projected : Accum(b_of(id));
+  }
+
+  // What source `src` sends to receiver `r` along their link, per unit transport.
+  Accum source_radiosity(std::uint32_t src, std::uint32_t r) const {
+    if (!is_cluster_id(src)) return Accum(b_of(src));
+    const glm::vec3 d = centre_of(r) - centre_of(src);
+    const float len = glm::length(d);
+    return len > 0.0f ? emitted_towards(src, d / len) : Accum(b_of(src));
+  }
+
+  // Pulls B up the clusters: each the area-weighted mean of its children's, and the largest and
+  // smallest of its members' (by max_channel, a root patch's own mean B), for the oracle (children
+  // come after their parent, so a pass from the last cluster visits children first).
   void pull_clusters() {
     for (std::size_t c = cluster_b_.size(); c-- > 0;) {
       const ClusterNode& k = clusters_.cluster(std::uint32_t(c));
       Accum sum{};
-      for (std::uint32_t id : k.child) sum += area_of(id) * Accum(b_of(id));
+      double hi = 0.0, lo = std::numeric_limits<double>::infinity();
+      for (std::uint32_t id : k.child) {
+        sum += area_of(id) * Accum(b_of(id));
+        if (is_cluster_id(id)) {
+          hi = std::max(hi, cluster_spread_[cluster_of_id(id)].first);
+          lo = std::min(lo, cluster_spread_[cluster_of_id(id)].second);
+        } else {
+          const double v = double(ColorTraits<Color>::max_channel(b_of(id)));
+          hi = std::max(hi, v);
+          lo = std::min(lo, v);
+        }
+      }
       cluster_b_[c] = k.area > 0.0f ? Color(sum / double(k.area)) : Color{};
+      cluster_spread_[c] = {hi, std::isfinite(lo) ? lo : 0.0};
     }
   }
 
@@ -781,6 +845,12 @@ class HierarchicalSolver {
       st.source_radiosity_variation =
           std::max(st.source_radiosity_variation,
                    double(ColorTraits<Color>::max_channel(glm::abs(b_of(kids.id[k]) - bs))));
+    // A source cluster's B varies by its members' spread, however its children's means agree.
+    if (is_cluster_id(l.source)) {
+      const auto [hi, lo] = cluster_spread_[cluster_of_id(l.source)];
+      st.source_radiosity_variation = std::max(
+          {st.source_radiosity_variation, hi - st.source_radiosity, st.source_radiosity - lo});
+    }
     st.receiver_reflectance = reflectance_of(l.receiver);
     st.receiver_splittable = splittable(l.receiver);
     st.source_splittable = splittable(l.source);
@@ -1058,7 +1128,7 @@ class HierarchicalSolver {
       for (std::uint32_t k = offsets_[i]; k < offsets_[i + 1]; ++k) {
         const std::uint32_t src = links_[k].source;
         sum += double(links_[k].transport()) *
-               Accum(is_cluster_id(src) ? cluster_b_[cluster_of_id(src)] : b[src]);
+               (is_cluster_id(src) ? source_radiosity(src, std::uint32_t(i)) : Accum(b[src]));
       }
       g[i] = Color(sum);
     });
@@ -1070,8 +1140,8 @@ class HierarchicalSolver {
     std::vector<glm::vec3> from(cluster_links);
     exec_.for_each(cluster_links, [&](std::size_t k) {
       const Link& l = links_[first_cluster_link + k];
-      arriving[k] =
-          Color(double(l.transport()) * double(cluster_scale_[k]) * Accum(b_of(l.source)));
+      arriving[k] = Color(double(l.transport()) * double(cluster_scale_[k]) *
+                          source_radiosity(l.source, l.receiver));
       const glm::vec3 d = centre_of(l.source) - centre_of(l.receiver);
       const float len = glm::length(d);
       from[k] = len > 0.0f ? d / len : glm::vec3(0.0f);
@@ -1144,6 +1214,7 @@ class HierarchicalSolver {
   std::vector<std::uint32_t> cluster_offsets_;  ///< per cluster, into links_ (after the patches')
   ClusterTree clusters_;
   std::vector<Color> cluster_b_;
+  std::vector<std::pair<double, double>> cluster_spread_;  // members' largest and smallest B
   std::vector<float> cluster_scale_;  ///< per link of a cluster receiver (normalise_cluster_links)
   HierarchicalCounts counts_;
 };
