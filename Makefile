@@ -53,7 +53,9 @@ test: deps
 
 # Speed lives here, never in the tests: each benchmark prints its table and saves it under
 # build/$(PRESET)/benchmarks/results/ (with the plots and RESULTS.md of the speed/accuracy study).
-# bench-full runs the study in full and writes benchmarks/RESULTS.md and benchmarks/plots/.
+# bench-full runs the study in full and writes benchmarks/RESULTS.md and benchmarks/plots/, then
+# bench_clusters in full, its plot into benchmarks/plots/clusters_scaling.png (the table, for
+# benchmarks/CLUSTERS.md, beside the CSV).
 RESULTS := $(BUILD)/benchmarks/results
 PYTHON := /usr/bin/python3
 
@@ -70,6 +72,8 @@ bench: bench-deps build
 	$(BUILD)/benchmarks/bench_tradeoff --quick
 	$(BUILD)/benchmarks/bench_clusters --quick
 	$(PYTHON) benchmarks/plot_tradeoff.py $(RESULTS) --command "make bench"
+	$(PYTHON) benchmarks/plot_clusters.py $(RESULTS)/clusters_scaling.csv \
+	    --markdown $(RESULTS)/clusters_scaling.md
 
 bench-full: bench-deps build
 	@mkdir -p $(RESULTS)
@@ -78,6 +82,9 @@ bench-full: bench-deps build
 	$(BUILD)/benchmarks/bench_tradeoff
 	$(PYTHON) benchmarks/plot_tradeoff.py $(RESULTS) --plots benchmarks/plots \
 	    --markdown benchmarks/RESULTS.md --command "make bench-full"
+	$(BUILD)/benchmarks/bench_clusters
+	$(PYTHON) benchmarks/plot_clusters.py $(RESULTS)/clusters_scaling.csv \
+	    --plot benchmarks/plots/clusters_scaling.png --markdown $(RESULTS)/clusters_scaling.md
 
 # The glTF loader under libFuzzer with ASan and UBSan (tests/fuzz), built by clang in its own
 # build/fuzz. It starts from a copy of the stored inputs (the broken files of tests/data/bad, the

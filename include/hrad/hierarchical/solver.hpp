@@ -29,12 +29,12 @@
 // down to five levels and estimated below that (estimated_projected_area). The error of a cluster
 // link is the variation of the point kernel over the two ends' bounding spheres, sampled at four
 // pairs of points (deviations the oracle adds up per receiver, as for patches), and the point
-// model's bias; a source cluster's radiosity varies by the spread of its members' B (the
-// largest and smallest, pulled up with the mean). A source cluster sends the radiosity its members
-// send towards the receiver, Σ B_m·A_m(−u) / Σ A_m(−u) (emitted_towards; its radiant intensity
-// over its projected area, Sillion 1995), not its mean B, so that a cluster holding a bright face
-// and dark ones turned elsewhere does not send the bright face's light every way; visibility is the fraction of ray pairs that get through between points on member
-// surfaces, drawn by projected area at the receiver and by power at the source.
+// model's bias. A source cluster sends the radiosity its members send towards the receiver,
+// Σ B_m·A_m(−u) / Σ A_m(−u) (emitted_towards; its radiant intensity over its projected area,
+// Sillion 1995), not its mean B, so that a cluster holding a bright face and dark ones turned
+// elsewhere does not send the bright face's light every way. Visibility is the fraction of ray
+// pairs that get through between points on member surfaces that face each other, drawn by
+// projected area at the receiver and by power at the source.
 //
 // Determinism. Every parallel loop writes only to its own slots; links are refined in passes whose
 // decisions are made in parallel and whose new nodes are made serially in link order; visibility is
@@ -43,7 +43,6 @@
 #pragma once
 
 #include <algorithm>
-#include <limits>
 #include <cfloat>
 #include <array>
 #include <chrono>
@@ -103,8 +102,8 @@ struct HierarchicalOptions {
   /// so that the cost follows what the light needs rather than the square of the face count. Off
   /// (the default for now): link every pair of root patches, O(k²). Not yet the default because
   /// in finely tessellated scenes with occluders clustered solves lose more light than unclustered
-  /// ones: the Cornell box cut 16 × 16 per face balances to 3.0 % with clusters against 0.27 %
-  /// without (bench_clusters; docs/decisions.md, "Clusters").
+  /// ones: the Cornell box cut 16 × 16 per face loses 1.34 % of its power with clusters against
+  /// 0.27 % without (bench_clusters; docs/decisions.md, "Clusters").
   bool clusters = false;
   ClusterTransfer cluster_transfer = ClusterTransfer::oriented;
   /// A link with a cluster end is made only between ends whose distance is at least this many
@@ -183,7 +182,6 @@ class HierarchicalSolver {
     if (options_.clusters && forest_.roots().size() >= 2) {
       clusters_ = ClusterTree(forest_);
       cluster_b_.assign(clusters_.clusters().size(), Color{});
-      cluster_spread_.assign(clusters_.clusters().size(), {0.0, 0.0});
       pull_clusters();
     }
     update_context();
@@ -304,8 +302,7 @@ class HierarchicalSolver {
     counts_.memory_bytes = forest_.memory_bytes() + links_.capacity() * sizeof(Link) +
                            (offsets_.capacity() + cluster_offsets_.capacity()) *
                                sizeof(std::uint32_t) +
-                           clusters_.memory_bytes() + cluster_b_.capacity() * sizeof(Color) +
-                           cluster_spread_.capacity() * sizeof(std::pair<double, double>);
+                           clusters_.memory_bytes() + cluster_b_.capacity() * sizeof(Color);
   }
 
   // ---- Nodes: a patch node's index, or a cluster's (cluster_id) ----
@@ -400,7 +397,7 @@ class HierarchicalSolver {
   // the same walk as projected_area (exactly down to kExactLevels, each cluster there taken
   // with its mean B), so that it and the projected area in the link's G agree. Its mean B when
   // nothing faces w, and for isotropic clusters. Moving from the mean to this took the Cornell box
-  // cut 16 × 16 per face from 2.99 % to 2.0 % of its power lost (docs/decisions.md, "Clusters").
+  // cut 16 × 16 per face from 2.99 % to 2.01 % of its power lost (docs/decisions.md, "Clusters").
   Accum emitted_towards(std::uint32_t id, const glm::vec3& w) const {
     if (!is_cluster_id(id) || options_.cluster_transfer == ClusterTransfer::isotropic)
       return Accum(b_of(id));
@@ -439,27 +436,14 @@ class HierarchicalSolver {
     return len > 0.0f ? emitted_towards(src, d / len) : Accum(b_of(src));
   }
 
-  // Pulls B up the clusters: each the area-weighted mean of its children's, and the largest and
-  // smallest of its members' (by max_channel, a root patch's own mean B), for the oracle (children
-  // come after their parent, so a pass from the last cluster visits children first).
+  // Pulls B up the clusters: each the area-weighted mean of its children's (children come after
+  // their parent, so a pass from the last cluster visits children first).
   void pull_clusters() {
     for (std::size_t c = cluster_b_.size(); c-- > 0;) {
       const ClusterNode& k = clusters_.cluster(std::uint32_t(c));
       Accum sum{};
-      double hi = 0.0, lo = std::numeric_limits<double>::infinity();
-      for (std::uint32_t id : k.child) {
-        sum += area_of(id) * Accum(b_of(id));
-        if (is_cluster_id(id)) {
-          hi = std::max(hi, cluster_spread_[cluster_of_id(id)].first);
-          lo = std::min(lo, cluster_spread_[cluster_of_id(id)].second);
-        } else {
-          const double v = double(ColorTraits<Color>::max_channel(b_of(id)));
-          hi = std::max(hi, v);
-          lo = std::min(lo, v);
-        }
-      }
+      for (std::uint32_t id : k.child) sum += area_of(id) * Accum(b_of(id));
       cluster_b_[c] = k.area > 0.0f ? Color(sum / double(k.area)) : Color{};
-      cluster_spread_[c] = {hi, std::isfinite(lo) ? lo : 0.0};
     }
   }
 
@@ -625,14 +609,14 @@ class HierarchicalSolver {
     return t;
   }
 
-  // A polygon on node `id`'s surface: the node's own (a patch), or a member root patch drawn by
+  // A patch on node `id`'s surface: the node itself (a patch), or a member root patch drawn by
   // descending from the cluster, each child taken with probability in proportion to its projected
   // area towards w, times its B when `by_power` (its area where none has any). A source end is
   // drawn by power: the link carries the members' visible power, and where bright and dark
   // members are seen differently (a lamp below its ceiling hides the ceiling above it) a fraction
   // of rays drawn by area would take the dark members' shadow for the lamp's.
-  std::span<const glm::vec3> draw_surface(std::uint32_t id, const glm::vec3& w, Pcg32& rng,
-                                          bool by_power) const {
+  std::uint32_t draw_surface(std::uint32_t id, const glm::vec3& w, Pcg32& rng,
+                             bool by_power) const {
     while (is_cluster_id(id)) {
       const ClusterNode& c = cluster_of(id);
       std::array<double, 2> weight{};
@@ -650,32 +634,43 @@ class HierarchicalSolver {
       const double t = double(rng.uniform_float()) * (weight[0] + weight[1]);
       id = t < weight[0] ? c.child[0] : c.child[1];
     }
-    return forest_.node(id).polygon();
+    return id;
   }
 
   // The visibility of a link with a cluster end: visibility_samples ray pairs, each between a
   // point on a surface drawn from each end (draw_surface: the receiver's by projected area, the
   // source's by power, from the B of the time). Seeded from the two keys, the end of the smaller
-  // key drawn first.
+  // key drawn first. A pair of surfaces that do not face each other (by their centres) carries
+  // nothing and is drawn again, up to four times the samples in all: counted, such a pair's ray
+  // would run into its own object (a block's side seen past its edge) and pass for a shadow. That
+  // took the Cornell box cut 16 × 16 per face from 2.02 % to 1.34 % of its power lost, the blocks'
+  // faces' light most (docs/decisions.md, "Clusters"). The fraction is of the pairs that face.
   VisibilityEstimate cluster_visibility(std::uint32_t r, std::uint32_t s, const glm::vec3& u) const {
     const std::uint64_t kr = key_of(r), ks = key_of(s);
     Pcg32 rng(pair_seed(kr, ks, 0x636c7573746572ull));
     VisibilityEstimate out;
     const int n = options_.visibility_samples;
-    for (int j = 0; j < n; ++j) {
-      std::span<const glm::vec3> pr, ps;
+    int facing_pairs = 0;
+    for (int j = 0; j < 4 * n && facing_pairs < n; ++j) {
+      std::uint32_t ir, is;
       if (kr < ks) {
-        pr = draw_surface(r, u, rng, false);
-        ps = draw_surface(s, -u, rng, true);
+        ir = draw_surface(r, u, rng, false);
+        is = draw_surface(s, -u, rng, true);
       } else {
-        ps = draw_surface(s, -u, rng, true);
-        pr = draw_surface(r, u, rng, false);
+        is = draw_surface(s, -u, rng, true);
+        ir = draw_surface(r, u, rng, false);
       }
-      const VisibilityEstimate v = vis_.fraction(pr, ps, 1, rng.next_u32() | (std::uint64_t(j) << 32));
+      const PatchNode &nr = forest_.node(ir), &ns = forest_.node(is);
+      if (!(glm::dot(normal_of(is), nr.centre - ns.centre) > 0.0f) ||
+          !(glm::dot(normal_of(ir), ns.centre - nr.centre) > 0.0f))
+        continue;
+      ++facing_pairs;
+      const VisibilityEstimate v =
+          vis_.fraction(nr.polygon(), ns.polygon(), 1, rng.next_u32() | (std::uint64_t(j) << 32));
       out.visible_pairs += v.visible_pairs;
       out.shadow_rays += v.shadow_rays;
     }
-    out.fraction = float(out.visible_pairs) / float(n);
+    out.fraction = facing_pairs > 0 ? float(out.visible_pairs) / float(facing_pairs) : 0.0f;
     return out;
   }
 
@@ -845,12 +840,6 @@ class HierarchicalSolver {
       st.source_radiosity_variation =
           std::max(st.source_radiosity_variation,
                    double(ColorTraits<Color>::max_channel(glm::abs(b_of(kids.id[k]) - bs))));
-    // A source cluster's B varies by its members' spread, however its children's means agree.
-    if (is_cluster_id(l.source)) {
-      const auto [hi, lo] = cluster_spread_[cluster_of_id(l.source)];
-      st.source_radiosity_variation = std::max(
-          {st.source_radiosity_variation, hi - st.source_radiosity, st.source_radiosity - lo});
-    }
     st.receiver_reflectance = reflectance_of(l.receiver);
     st.receiver_splittable = splittable(l.receiver);
     st.source_splittable = splittable(l.source);
@@ -1214,7 +1203,6 @@ class HierarchicalSolver {
   std::vector<std::uint32_t> cluster_offsets_;  ///< per cluster, into links_ (after the patches')
   ClusterTree clusters_;
   std::vector<Color> cluster_b_;
-  std::vector<std::pair<double, double>> cluster_spread_;  // members' largest and smallest B
   std::vector<float> cluster_scale_;  ///< per link of a cluster receiver (normalise_cluster_links)
   HierarchicalCounts counts_;
 };
