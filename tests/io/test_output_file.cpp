@@ -172,7 +172,8 @@ TEST_CASE("a link to a file: the file is replaced, the link kept", "[atomic_file
   CHECK_THROWS_WITH(hrad::write_output(dir / "loop_a", [](std::ostream& o) { o << "x"; }),
                     Catch::Contains("loop_a: too many levels of symbolic links"));
   CHECK_THROWS_WITH(hrad::check_output_file(dir / "loop_a", "statistics"),
-                    Catch::Contains("too many levels"));
+                    Catch::EndsWith("loop_a: cannot write the statistics: too many levels of "
+                                    "symbolic links"));
 }
 
 TEST_CASE("devices are written through, never replaced", "[atomic_file][targets]") {

@@ -359,29 +359,28 @@ class HierarchicalSolver {
     return c;
   }
 
-  // The projected area of node `id` towards unit direction w: Σ A_i·max(0, n_i·w) over its
-  // members, summed exactly down to kExactLevels below it and estimated from area and vector area
-  // beneath (estimated_projected_area). Isotropic clusters: A/4.
+  // Calls part(x, a) for each part x of cluster `id` `levels` deep, with its projected area a
+  // towards unit direction w: member patches above that depth exactly, A·max(0, n·w), and the
+  // clusters at it estimated from area and vector area (estimated_projected_area). Depth first,
+  // so the order (and the rounding of any sum) is fixed.
   static constexpr int kExactLevels = 5;
-  double projected_area(std::uint32_t id, const glm::vec3& w, int levels = kExactLevels) const {
-    if (!is_cluster_id(id))
-      return double(forest_.node(id).area) * std::max(0.0f, glm::dot(normal_of(id), w));
-    if (options_.cluster_transfer == ClusterTransfer::isotropic) return 0.25 * area_of(id);
+  template <class Part>
+  void for_each_projected_part(std::uint32_t id, const glm::vec3& w, int levels,
+                               Part&& part) const {
     HRAD_CHECK_LE(levels, kExactLevels);  // the stack holds a depth-first walk that deep
     std::array<std::uint32_t, 2 * kExactLevels + 2> stack;
     std::array<int, 2 * kExactLevels + 2> level;
     int top = 0;
     stack[top] = id;
     level[top++] = 0;
-    double sum = 0.0;
     while (top > 0) {
       --top;
       const std::uint32_t x = stack[top];
       const int lv = level[top];
       if (!is_cluster_id(x)) {
-        sum += double(forest_.node(x).area) * std::max(0.0f, glm::dot(normal_of(x), w));
+        part(x, double(forest_.node(x).area) * std::max(0.0f, glm::dot(normal_of(x), w)));
       } else if (lv == levels) {
-        sum += estimated_projected_area(cluster_of(x), w);
+        part(x, estimated_projected_area(cluster_of(x), w));
       } else {
         for (std::uint32_t c : cluster_of(x).child) {
           stack[top] = c;
@@ -389,42 +388,35 @@ class HierarchicalSolver {
         }
       }
     }
+  }
+
+  // The projected area of node `id` towards unit direction w: Σ A_i·max(0, n_i·w) over its
+  // members, summed exactly down to `levels` below it and estimated beneath
+  // (for_each_projected_part). Isotropic clusters: A/4.
+  double projected_area(std::uint32_t id, const glm::vec3& w, int levels = kExactLevels) const {
+    if (!is_cluster_id(id))
+      return double(forest_.node(id).area) * std::max(0.0f, glm::dot(normal_of(id), w));
+    if (options_.cluster_transfer == ClusterTransfer::isotropic) return 0.25 * area_of(id);
+    double sum = 0.0;
+    for_each_projected_part(id, w, levels, [&](std::uint32_t, double a) { sum += a; });
     return sum;
   }
 
   // The radiosity source `id` sends towards unit direction w: a patch's B; for a cluster its
-  // members' B weighted by their projected areas towards w, Σ B_m·A_m(w) / Σ A_m(w), summed over
-  // the same walk as projected_area (exactly down to kExactLevels, each cluster there taken
-  // with its mean B), so that it and the projected area in the link's G agree. Its mean B when
-  // nothing faces w, and for isotropic clusters. Moving from the mean to this took the Cornell box
-  // cut 16 × 16 per face from 2.99 % to 2.01 % of its power lost (docs/decisions.md, "Clusters").
+  // members' B weighted by their projected areas towards w, Σ B_m·A_m(w) / Σ A_m(w), over the
+  // parts projected_area sums (each cluster at the depth limit with its mean B), so that it and
+  // the projected area in the link's G agree. Its mean B when nothing faces w, and for isotropic
+  // clusters. Moving from the mean to this took the Cornell box cut 16 × 16 per face from 2.99 %
+  // to 2.01 % of its power lost (docs/decisions.md, "Clusters").
   Accum emitted_towards(std::uint32_t id, const glm::vec3& w) const {
     if (!is_cluster_id(id) || options_.cluster_transfer == ClusterTransfer::isotropic)
       return Accum(b_of(id));
-    std::array<std::uint32_t, 2 * kExactLevels + 2> stack;
-    std::array<int, 2 * kExactLevels + 2> level;
-    int top = 0;
-    stack[top] = id;
-    level[top++] = 0;
     Accum sum{};
     double projected = 0.0;
-    while (top > 0) {
-      --top;
-      const std::uint32_t x = stack[top];
-      const int lv = level[top];
-      if (is_cluster_id(x) && lv < kExactLevels) {
-        for (std::uint32_t c : cluster_of(x).child) {
-          stack[top] = c;
-          level[top++] = lv + 1;
-        }
-        continue;
-      }
-      const double a = is_cluster_id(x) ? estimated_projected_area(cluster_of(x), w)
-                                        : double(forest_.node(x).area) *
-                                              std::max(0.0f, glm::dot(normal_of(x), w));
+    for_each_projected_part(id, w, kExactLevels, [&](std::uint32_t x, double a) {
       sum += a * Accum(b_of(x));
       projected += a;
-    }
+    });
     return projected > 0.0 ? sum / projected : Accum(b_of(id));
   }
 
@@ -1110,14 +1102,12 @@ class HierarchicalSolver {
   // largest change of a leaf's B relative to the brightest emitter.
   double iterate() {
     const std::size_t n = forest_.nodes().size();
-    auto b = forest_.radiosity();
     auto g = forest_.gathered();
     exec_.for_each(n, [&](std::size_t i) {
       Accum sum{};
       for (std::uint32_t k = offsets_[i]; k < offsets_[i + 1]; ++k) {
         const std::uint32_t src = links_[k].source;
-        sum += double(links_[k].transport()) *
-               (is_cluster_id(src) ? source_radiosity(src, std::uint32_t(i)) : Accum(b[src]));
+        sum += double(links_[k].transport()) * source_radiosity(src, std::uint32_t(i));
       }
       g[i] = Color(sum);
     });

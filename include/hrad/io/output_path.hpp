@@ -26,6 +26,20 @@ inline bool same_file(const std::filesystem::path& a, const std::filesystem::pat
   return !ec1 && !ec2 && ca == cb;
 }
 
+namespace detail {
+
+/// resolve_output(p), its error (a loop of links, a path that cannot be examined) told after
+/// `head` ("P: cannot write the image: ").
+inline OutputTarget resolve_checked(const std::filesystem::path& p, const std::string& head) {
+  try {
+    return resolve_output(p);
+  } catch (const InputError& e) {
+    throw Error(head + e.detail());
+  }
+}
+
+}  // namespace detail
+
 /// Throws hrad::Error unless an output can go to `p` (io/output_file.hpp says how each kind of
 /// place is written): a file or a new name in a writable directory, a link to one, or a writable
 /// character device, FIFO, socket or open descriptor. A directory, a block device and a
@@ -34,12 +48,7 @@ inline bool same_file(const std::filesystem::path& a, const std::filesystem::pat
 inline void check_output_file(const std::filesystem::path& p, const std::string& what) {
   namespace fs = std::filesystem;
   const std::string head = p.string() + ": cannot write the " + what + ": ";
-  OutputTarget t;
-  try {
-    t = resolve_output(p);
-  } catch (const Error& e) {
-    throw Error(head + e.what());
-  }
+  const OutputTarget t = detail::resolve_checked(p, head);
   const std::string via =
       t.path == p ? std::string() : " (where the link '" + p.string() + "' points)";
   switch (t.kind) {
@@ -94,12 +103,7 @@ inline bool outputs_collide(const std::filesystem::path& a, const std::filesyste
 inline void check_output_directory(const std::filesystem::path& d, const std::string& what) {
   namespace fs = std::filesystem;
   const std::string head = d.string() + ": cannot write the " + what + ": ";
-  OutputTarget t;
-  try {
-    t = resolve_output(d);
-  } catch (const Error& e) {
-    throw Error(head + e.what());
-  }
+  const OutputTarget t = detail::resolve_checked(d, head);
   std::error_code ec;
   if (t.kind == OutputKind::directory) {
     if (::access(t.path.c_str(), W_OK) != 0) throw Error(head + "not writable");

@@ -37,11 +37,6 @@ struct OutputTarget {
   OutputKind kind = OutputKind::new_file;
   std::filesystem::path path;  ///< the final path (for new_file and regular_file: where to rename)
   int fd = -1;                 ///< for OutputKind::descriptor
-  /// Whether it is written in place, as a stream, rather than replaced by a new file.
-  bool written_through() const {
-    return kind == OutputKind::stream || kind == OutputKind::socket ||
-           kind == OutputKind::descriptor;
-  }
 };
 
 namespace detail {
@@ -65,7 +60,7 @@ inline std::optional<int> own_descriptor(const std::filesystem::path& p) {
 }  // namespace detail
 
 /// Follows `path` link by link (at most 40, as the kernel does) to what it names. Throws
-/// hrad::Error naming `path` for a loop of links or a path that cannot be examined (a component
+/// hrad::InputError (source `path`) for a loop of links or a path that cannot be examined (a component
 /// that is not a directory, no permission). A link to nothing (a dangling link) names the new
 /// file it points to, which is then made there and the link kept.
 inline OutputTarget resolve_output(const std::filesystem::path& path) {
@@ -86,16 +81,17 @@ inline OutputTarget resolve_output(const std::filesystem::path& path) {
         t.path = p;
         return t;
       }
-      throw Error(path.string() + ": cannot examine " +
-                  (p == path ? std::string("it") : "'" + p.string() + "'") + ": " +
-                  std::strerror(errno));
+      throw InputError(path.string(), "cannot examine " +
+                                          (p == path ? std::string("it") : "'" + p.string() + "'") +
+                                          ": " + std::strerror(errno));
     }
     if (S_ISLNK(st.st_mode)) {
-      if (links == 40) throw Error(path.string() + ": too many levels of symbolic links");
+      if (links == 40) throw InputError(path.string(), "too many levels of symbolic links");
       std::error_code ec;
       const fs::path to = fs::read_symlink(p, ec);
-      if (ec) throw Error(path.string() + ": cannot read the link '" + p.string() + "': " +
-                          ec.message());
+      if (ec)
+        throw InputError(path.string(),
+                         "cannot read the link '" + p.string() + "': " + ec.message());
       p = to.is_absolute() ? to : p.parent_path() / to;
       continue;
     }
