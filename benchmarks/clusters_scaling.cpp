@@ -3,8 +3,9 @@
 // generated series:
 //  - hall: a closed 12 m × 10 m × 4 m hall lit by six ceiling panels, with N sets of a table, a
 //    chair and a 320-triangle sphere on the table (386 faces a set);
-//  - cornell: the Cornell box with each face cut into k × k quads; its error is against the box
-//    as 17 faces (B at 32 × 32 points per face, relative RMS);
+//  - cornell: the Cornell box with each quad cut into k × k cells of two triangles (glTF gives
+//    triangles); its error is against the box as 17 faces (B at 32 × 32 points per face,
+//    relative RMS), with coplanar merging (the default) and without it;
 //  - sphere: a closed icosphere of inward triangles with an emitting cap, whose exact solution is
 //    known: every point of a sphere's inside sees every area alike (F = A/(4πR²)), so
 //    B_i = E_i + ρ·Ē/(1 − ρ), Ē the area mean of E (flat triangles are a little off a sphere).
@@ -125,7 +126,8 @@ Geometry hall(int sets) {
   return g;
 }
 
-// Each face of `base` cut into k × k (quads bilinearly; the Cornell box's faces are quads).
+// Each face of `base` cut into k × k cells (quads bilinearly; the Cornell box's faces are quads),
+// each cell two triangles along its (u0, v0)–(u1, v1) diagonal.
 Geometry tessellated(const hrad::Scene& base, int k) {
   Geometry g;
   g.materials.assign(base.materials().begin(), base.materials().end());
@@ -142,10 +144,13 @@ Geometry tessellated(const hrad::Scene& base, int k) {
     for (int i = 0; i < k; ++i)
       for (int j = 0; j < k; ++j) {
         const float u0 = float(i) / k, u1 = float(i + 1) / k, v0 = float(j) / k, v1 = float(j + 1) / k;
-        hrad::InputFace q = hrad::make_input_face({at(u0, v0), at(u1, v0), at(u1, v1), at(u0, v1)}, f.material);
-        q.surface = f.surface;
-        q.face = f.face;
-        g.faces.push_back(q);
+        for (const auto& t : {std::array{at(u0, v0), at(u1, v0), at(u1, v1)},
+                              std::array{at(u0, v0), at(u1, v1), at(u0, v1)}}) {
+          hrad::InputFace q = hrad::make_input_face({t[0], t[1], t[2]}, f.material);
+          q.surface = f.surface;
+          q.face = f.face;
+          g.faces.push_back(q);
+        }
       }
   }
   return g;
@@ -155,6 +160,7 @@ struct Run {
   std::string series;
   std::size_t faces = 0;
   bool clusters = true;
+  bool merge = true;
   hrad::Statistics st;
   double seconds = 0.0;
   std::size_t peak = 0;
@@ -162,9 +168,9 @@ struct Run {
 };
 
 template <class Solver>
-Run finish(const std::string& series, const Geometry& g, bool clusters, Solver& solver,
+Run finish(const std::string& series, const Geometry& g, bool clusters, bool merge, Solver& solver,
            const hrad::SolveResult& r, double seconds, const hrad::EmbreeVisibility& vis) {
-  Run run{series, g.faces.size(), clusters, hrad::statistics_of(solver, r), seconds,
+  Run run{series, g.faces.size(), clusters, merge, hrad::statistics_of(solver, r), seconds,
           hrad::peak_memory_bytes()};
   hrad::EscapeOptions eo;
   eo.rays = 1 << 17;
@@ -175,8 +181,9 @@ Run finish(const std::string& series, const Geometry& g, bool clusters, Solver& 
 }
 
 void print(const Run& r) {
-  std::printf("%-8s %8zu %-3s %8.2f %6.2f %6.2f %6.2f %9zu %7.1f %7zu %8.0f %8.0f %7.2f %8s\n",
-              r.series.c_str(), r.faces, r.clusters ? "on" : "off", r.seconds, r.st.time_s.link,
+  std::printf("%-8s %8zu %-3s %-3s %7zu %8.2f %6.2f %6.2f %6.2f %9zu %7.1f %7zu %8.0f %8.0f %7.2f %8s\n",
+              r.series.c_str(), r.faces, r.clusters ? "on" : "off", r.merge ? "on" : "off",
+              r.st.roots, r.seconds, r.st.time_s.link,
               r.st.time_s.refine, r.st.time_s.solve, r.st.links, double(r.st.links) / double(r.faces),
               r.st.leaves, double(r.st.solver_bytes) / 1048576.0, double(r.peak) / 1048576.0,
               100.0 * r.st.energy.balance_error,
@@ -206,21 +213,22 @@ int main(int argc, char** argv) {
   if (!options.ok) return 2;
   const int cores = int(std::thread::hardware_concurrency());
   std::printf("machine: %d hardware threads; BF-oracle at its defaults, Embree, all cores\n", cores);
-  std::printf("%-8s %8s %-3s %8s %6s %6s %6s %9s %7s %7s %8s %8s %7s %8s\n", "series", "faces",
-              "cl", "total_s", "link", "refine", "solve", "links", "l/face", "leaves", "solverMB",
+  std::printf("%-8s %8s %-3s %-3s %7s %8s %6s %6s %6s %9s %7s %7s %8s %8s %7s %8s\n", "series",
+              "faces", "cl", "mrg", "roots", "total_s", "link", "refine", "solve", "links", "l/face", "leaves", "solverMB",
               "peakMB", "bal%", "error");
   using clock = std::chrono::steady_clock;
   std::vector<Run> runs;
   auto solve = [&](const std::string& series, const Geometry& g, bool clusters,
-                   auto&& error_of) {
+                   auto&& error_of, bool merge = true) {
     const hrad::EmbreeVisibility vis(g.faces);
     hrad::HierarchicalOptions ho;
     ho.clusters = clusters;
+    ho.merge_coplanar = merge;
     const auto t0 = clock::now();
     hrad::EmbreeHierarchicalSolver<> solver(g.faces, g.materials, vis, {}, ho, {}, hrad::TbbExecutor());
     const hrad::SolveResult r = solver.solve();
     const double seconds = std::chrono::duration<double>(clock::now() - t0).count();
-    Run run = finish(series, g, clusters, solver, r, seconds, vis);
+    Run run = finish(series, g, clusters, merge, solver, r, seconds, vis);
     run.error = error_of(solver);
     print(run);
     runs.push_back(run);
@@ -264,13 +272,18 @@ int main(int argc, char** argv) {
     if (g.faces.size() <= 6200) solve("sphere", g, false, error_of);
   }
 
-  // The Cornell box cut into k × k per face, against the box as 17 faces (clusters on).
+  // The Cornell box cut into k × k cells of two triangles per face, against the box as 17 faces
+  // solved with the same options (its time printed: the tessellated box should take at most
+  // twice it).
   const hrad::Scene box = hrad::cornell_box();
   const hrad::EmbreeVisibility box_vis(box.faces());
+  const auto r0 = clock::now();
   hrad::EmbreeHierarchicalSolver<> reference(box.faces(), box.materials(), box_vis, {}, {}, {},
                                              hrad::TbbExecutor());
   reference.solve();
-  for (int k : options.quick ? std::vector<int>{1, 4, 16} : std::vector<int>{1, 2, 4, 8, 16, 32, 42}) {
+  std::printf("cornell as %zu faces (the reference): %.2f s, %zu links\n", box.faces().size(),
+              std::chrono::duration<double>(clock::now() - r0).count(), reference.counts().links);
+  for (int k : options.quick ? std::vector<int>{1, 4, 16} : std::vector<int>{1, 2, 4, 8, 16, 32}) {
     const Geometry g = tessellated(box, k);
     auto error_of = [&](const auto& solver) {
       double se = 0.0, sb = 0.0;
@@ -286,7 +299,9 @@ int main(int argc, char** argv) {
             const glm::vec3 want = reference.forest().radiosity_at(
                 reference.forest().root_of_face(hrad::FaceIndex(f), false), p);
             const int ci = std::min(k - 1, int(u * float(k))), cj = std::min(k - 1, int(v * float(k)));
-            const std::uint32_t tf = g.first_piece[f] + std::uint32_t(ci * k + cj);
+            // The cell's first triangle holds the points below its diagonal (u over v).
+            const bool lower = u * float(k) - float(ci) >= v * float(k) - float(cj);
+            const std::uint32_t tf = g.first_piece[f] + std::uint32_t(2 * (ci * k + cj) + (lower ? 0 : 1));
             const glm::vec3 got = solver.forest().radiosity_at(
                 solver.forest().root_of_face(hrad::FaceIndex(tf), false), p);
             se += glm::dot(got - want, got - want);
@@ -296,7 +311,8 @@ int main(int argc, char** argv) {
       return std::sqrt(se / sb);
     };
     solve("cornell", g, true, error_of);
-    if (k <= 16) solve("cornell", g, false, error_of);
+    solve("cornell", g, true, error_of, false);
+    if (k <= 8) solve("cornell", g, false, error_of, false);
   }
 
   // Slopes of the hall's time and memory against faces, with clusters.
@@ -313,10 +329,11 @@ int main(int argc, char** argv) {
 
   std::filesystem::create_directories(std::filesystem::path(options.out).parent_path());
   std::ofstream csv(options.out);
-  csv << "series,faces,clusters,total_s,link_s,refine_s,solve_s,links,links_per_face,leaves,"
+  csv << "series,faces,clusters,merge,roots,total_s,link_s,refine_s,solve_s,links,links_per_face,leaves,"
          "cluster_links,solver_bytes,peak_bytes,balance_error,error\n";
   for (const Run& r : runs)
-    csv << r.series << ',' << r.faces << ',' << (r.clusters ? 1 : 0) << ',' << r.seconds << ','
+    csv << r.series << ',' << r.faces << ',' << (r.clusters ? 1 : 0) << ',' << (r.merge ? 1 : 0)
+        << ',' << r.st.roots << ',' << r.seconds << ','
         << r.st.time_s.link << ',' << r.st.time_s.refine << ',' << r.st.time_s.solve << ','
         << r.st.links << ',' << double(r.st.links) / double(r.faces) << ',' << r.st.leaves << ','
         << r.st.cluster_links << ',' << r.st.solver_bytes << ',' << r.peak << ','

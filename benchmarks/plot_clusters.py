@@ -3,9 +3,9 @@
 
     plot_clusters.py CSV [--plot PNG] [--markdown FILE]
 
-Reads bench_clusters' CSV (series, faces, clusters, times, links, memory, balance, error) and
-draws, log-log against the input faces, the total time and the solver's memory of each series
-with clusters on (solid) and off (dashed), with the slopes of the hall with clusters on in the
+Reads bench_clusters' CSV (series, faces, clusters, merge, roots, times, links, memory, balance,
+error) and draws, log-log against the input faces, the total time and the solver's memory of each
+series with clusters on (solid; dotted without coplanar merging) and off (dashed), with the slopes of the hall with clusters on in the
 legend, into --plot (default: clusters_scaling.png beside the CSV). With --markdown, writes the
 table of every run in Markdown to that file. Needs matplotlib (Debian's python3-matplotlib).
 """
@@ -53,20 +53,23 @@ def main():
             r[k] = float(r[k])
         r["error"] = float(r["error"]) if r["error"] not in ("", "nan") else None
         r["clusters"] = r["clusters"] == "1"
+        r["merge"] = r.get("merge", "1") == "1"
 
     fig, (ax_t, ax_m) = plt.subplots(1, 2, figsize=(11, 4.5))
     for name, colour in SERIES:
-        for on in (True, False):
-            runs = sorted((r for r in rows if r["series"] == name and r["clusters"] == on),
-                          key=lambda r: r["faces"])
+        for on, merge, style in ((True, True, "-o"), (True, False, ":s"), (False, True, "--x"),
+                                 (False, False, "--x")):
+            runs = sorted((r for r in rows if r["series"] == name and r["clusters"] == on
+                           and r["merge"] == merge), key=lambda r: r["faces"])
             if not runs:
                 continue
             xs = [r["faces"] for r in runs]
             label = f"{name}, clusters {'on' if on else 'off'}"
+            if not merge:
+                label += ", no merge"
             if name == "hall" and on and len(runs) >= 2:
                 label += (f" (slopes: time {slope(xs, [r['total_s'] for r in runs]):.2f}, "
                           f"memory {slope(xs, [r['solver_bytes'] for r in runs]):.2f})")
-            style = "-o" if on else "--x"
             ax_t.plot(xs, [r["total_s"] for r in runs], style, color=colour, label=label)
             ax_m.plot(xs, [r["solver_bytes"] / 2**20 for r in runs], style, color=colour,
                       label=label)
@@ -86,13 +89,14 @@ def main():
     print(f"saved {plot}")
 
     if args.markdown:
-        lines = ["| series | faces | cl | total s | link s | refine s | solve s | links | "
-                 "links/face | solver MiB | balance | error |",
-                 "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+        lines = ["| series | faces | clusters | merge | roots | total s | link s | refine s | "
+                 "solve s | links | links/face | solver MiB | balance | error |",
+                 "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
         for r in rows:
             err = f"{100 * r['error']:.2f} %" if r["error"] is not None else ""
             lines.append(
                 f"| {r['series']} | {number(r['faces'])} | {'on' if r['clusters'] else 'off'} | "
+                f"{'on' if r['merge'] else 'off'} | {number(int(r.get('roots') or 0))} | "
                 f"{r['total_s']:.3g} | {r['link_s']:.3g} | {r['refine_s']:.3g} | "
                 f"{r['solve_s']:.3g} | {number(r['links'])} | "
                 f"{number(round(r['links'] / r['faces']))} | {r['solver_bytes'] / 2**20:.0f} | "

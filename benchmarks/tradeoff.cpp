@@ -1,7 +1,9 @@
 // bench_tradeoff: the speed/accuracy trade of every solver, on the same scenes, measured against
 // an independent reference (embree/path_reference.hpp) that no solver grades for itself.
 //
-//   bench_tradeoff [--quick] [--out DIR] [--scenes a,b,c]
+//   bench_tradeoff [--quick] [--out DIR] [--scenes a,b,c] [--references-only]
+//   bench_tradeoff --run SCENE METHOD A B [--quick] [--out DIR]   (one configuration; METHOD
+//     hierarchical, hierarchical-f, hierarchical-clusters, hierarchical-roots, classic, progressive)
 //
 // For each scene (the Cornell box, a furnished room, an open yard: tests/support/scenes.hpp):
 // 1. the reference: B at area-stratified surface points and at the scene camera's pixel centres,
@@ -329,7 +331,7 @@ int run_one(const std::string& scene_name, const std::string& method, double a, 
     const glm::dvec3 d = e.emitted - e.absorbed - esc.escaped();
     return std::abs(d.x + d.y + d.z) / 3.0 / emitted;
   };
-  auto hierarchical = [&](auto oracle) {
+  auto hierarchical = [&](auto oracle, hrad::HierarchicalOptions options = {}) {
     row.eps = a;
     row.min_area = b;
     oracle.eps = a;
@@ -337,7 +339,7 @@ int run_one(const std::string& scene_name, const std::string& method, double a, 
     const auto t = clock_type::now();
     hrad::HierarchicalSolver<hrad::DefaultTraits, decltype(oracle), hrad::PointPolygonEstimator,
                              hrad::EmbreeVisibility, hrad::TbbExecutor>
-        solver(scene.faces(), scene.materials(), vis, oracle);
+        solver(scene.faces(), scene.materials(), vis, oracle, options);
     const hrad::SolveResult r = solver.solve();
     row.time = seconds_since(t);
     const auto& c = solver.counts();
@@ -358,6 +360,11 @@ int run_one(const std::string& scene_name, const std::string& method, double a, 
     hierarchical(hrad::BFOracle{});
   } else if (method == "hierarchical-f") {
     hierarchical(hrad::FOracle{});
+  } else if (method == "hierarchical-clusters" || method == "hierarchical-roots") {
+    // The BF oracle with clusters on, or every pair of roots linked: for comparing the two.
+    hrad::HierarchicalOptions o;
+    o.clusters = method == "hierarchical-clusters";
+    hierarchical(hrad::BFOracle{}, o);
   } else if (method == "classic") {
     row.elements = std::size_t(a);
     row.hemicube = int(b);
@@ -472,10 +479,13 @@ int main(int argc, char** argv) {
   fs::path dir = HRAD_BENCH_RESULTS_DIR;
   std::vector<std::string> scenes = {"cornell", "furnished_room", "open_yard"};
   std::vector<std::string> run_args;
+  bool references_only = false;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--quick") {
       mode.quick = true;
+    } else if (a == "--references-only") {
+      references_only = true;
     } else if (a == "--out" && i + 1 < argc) {
       dir = argv[++i];
     } else if (a == "--scenes" && i + 1 < argc) {
@@ -485,7 +495,8 @@ int main(int argc, char** argv) {
     } else if (a == "--run" && i + 4 < argc) {
       for (int k = 0; k < 4; ++k) run_args.push_back(argv[++i]);
     } else {
-      std::fprintf(stderr, "usage: %s [--quick] [--out DIR] [--scenes a,b,c]\n", argv[0]);
+      std::fprintf(stderr, "usage: %s [--quick] [--out DIR] [--scenes a,b,c] [--references-only]\n"
+                           "       %s --run SCENE METHOD A B [--quick] [--out DIR]\n", argv[0], argv[0]);
       return 2;
     }
   }
@@ -513,6 +524,7 @@ int main(int argc, char** argv) {
         std::printf("%s: reference from %s\n", name.c_str(), rp.c_str());
       }
       std::fflush(stdout);
+      if (references_only) continue;
       // The configurations.
       std::vector<std::pair<std::string, std::pair<double, double>>> configs;
       // Quick: the grid that brackets 5, 2 and 1 % on the Cornell box in about two minutes a
@@ -568,6 +580,7 @@ int main(int argc, char** argv) {
       }
     }
 
+    if (references_only) return 0;
     {
       std::ofstream out(dir / "tradeoff.csv");
       out << kHeader << '\n';

@@ -24,6 +24,8 @@ nlohmann::json describe(const hrad::Scene& s) {
   using nlohmann::json;
   const hrad::SceneReport& r = s.report();
   const glm::dvec3 power = s.emitted_power();
+  // What the hierarchical solver merges before it builds its roots (core/coplanar_merge.hpp).
+  const hrad::FaceMerge merge = hrad::merge_coplanar_faces(s.faces());
   json j = {{"hrad_version", hrad::version_string},
             {"scene", s.name()},
             {"surfaces", s.surfaces().size()},
@@ -34,6 +36,11 @@ nlohmann::json describe(const hrad::Scene& s) {
             {"polygons_triangulated", r.triangulated},
             {"degenerate_dropped", r.degenerate_dropped},
             {"emitting_faces", r.emitting_faces},
+            {"coplanar_merge",
+             {{"faces_merged", merge.merged_faces},
+              {"into_polygons", merge.merged_groups},
+              {"roots_after", merge.groups.size()},
+              {"regions_not_convex", merge.regions_not_convex}}},
             {"area_m2", s.area()},
             {"size_m", s.size()},
             {"origin", {s.origin().x, s.origin().y, s.origin().z}},
@@ -87,6 +94,16 @@ int main(int argc, char** argv) {
                 r.triangles);
     std::printf("  %zu polygons given, %zu split into triangles, %zu degenerate dropped\n",
                 r.input_polygons, r.triangulated, r.degenerate_dropped);
+    {
+      const hrad::FaceMerge merge = hrad::merge_coplanar_faces(scene.faces());
+      std::printf("  coplanar merging: %zu faces into %zu polygons, %zu roots for the hierarchical "
+                  "solver (one side each)%s\n",
+                  merge.merged_faces, merge.merged_groups, merge.groups.size(),
+                  merge.regions_not_convex == 0
+                      ? ""
+                      : (", " + std::to_string(merge.regions_not_convex) +
+                         " coplanar regions not convex (only triangle pairs merged)").c_str());
+    }
     std::printf("  area %.6f m², size (bounding diagonal) %.6f m\n", scene.area(), scene.size());
     const glm::dvec3 o = scene.origin();
     if (o != glm::dvec3(0.0))  // the scene is far from the file's origin (Scene::origin)

@@ -117,6 +117,9 @@ void print_summary(const hrad::BakeResult& r, std::FILE* f) {
                 "shadow rays, %d refinement rounds\n",
                 st.input_faces, st.elements, st.leaves, st.links, st.bytes_per_link,
                 static_cast<unsigned long long>(st.shadow_rays), st.rounds);
+    if (st.merged_faces > 0)
+      std::fprintf(f, "  %zu coplanar faces merged into %zu polygons: %zu root patches\n",
+                   st.merged_faces, st.merged_roots, st.roots);
     std::fprintf(f, "  time: load %.3fs, link %.3fs, refine %.3fs, solve %.3fs, render %.3fs, other "
                 "outputs %.3fs, total %.3fs\n",
                 st.time_s.load, st.time_s.link, st.time_s.refine, st.time_s.solve,
@@ -190,6 +193,10 @@ int main(int argc, char** argv) {
                   "hierarchical: start from a cluster hierarchy over the input faces instead of "
                   "linking every pair (O(N^2)); experimental: finely tessellated scenes with "
                   "occluders lose more light");
+  solve->add_flag("--merge,!--no-merge", bo.hierarchical.merge_coplanar,
+                  "hierarchical: merge adjacent coplanar faces of one material into the convex "
+                  "triangle or quad their union is, one root patch each (--no-merge: a root per face)")
+      ->capture_default_str();
   solve->add_option("--render", o.render, "image from the scene camera: OUT.exr (linear B/π) or "
                                           "OUT.png (tone-mapped); may be given more than once");
   solve->add_option("--reconstruction", o.reconstruction,

@@ -6,6 +6,7 @@
 #include "hrad/core/check.hpp"
 #include "hrad/core/clip_polygon_to_halfspace.hpp"
 #include "hrad/core/color.hpp"
+#include "hrad/core/coplanar_merge.hpp"
 #include "hrad/core/coplanar_overlap.hpp"
 #include "hrad/core/error.hpp"
 #include "hrad/core/error_metrics.hpp"

@@ -61,9 +61,12 @@ double brute_force_factor(const glm::dvec3& x, const glm::dvec3& n,
 }
 
 // Clusters on (not yet the default, HierarchicalOptions::clusters).
+// Clusters over every face as given: coplanar merging (core/coplanar_merge.hpp) would make the
+// tessellated walls of these tests the quads they were, and leave the clusters nothing to do.
 hrad::HierarchicalOptions clustered() {
   hrad::HierarchicalOptions o;
   o.clusters = true;
+  o.merge_coplanar = false;
   return o;
 }
 
@@ -402,6 +405,25 @@ TEST_CASE("A wall as one quad and as 2 048 triangles gives the same field", "[cl
   CHECK(worst_one < 0.01);
   CHECK(worst_many < 0.01);
   CHECK(between < 0.015);
+
+  // Merged (the default), the 2 048 triangles are the one quad again: one root for them, the
+  // quad's hierarchy and its field.
+  hrad::HierarchicalOptions clusters_merged = clustered();
+  clusters_merged.merge_coplanar = true;
+  hrad_test::FreeSolver<hrad::BFOracle> merged(soup, mats, hrad::Unoccluded{}, {}, clusters_merged);
+  REQUIRE(merged.solve().status == hrad::SolveStatus::converged);
+  const auto m = regions(merged, true);
+  double merged_between = 0.0;
+  for (std::size_t k = 0; k < exact.size(); ++k)
+    merged_between = std::max(merged_between, std::abs(m[k] - a[k]) / exact[k]);
+  WARN("2048 triangles merged: " << merged.counts().roots << " roots, " << merged.counts().leaves
+                                 << " leaves, " << merged.counts().links << " links; apart from "
+                                 << "the quad's by " << 100 * merged_between << " %");
+  CHECK(merged.counts().roots == 2);
+  CHECK(merged.counts().merged_faces == 2048);
+  CHECK(merged.counts().merged_roots == 1);
+  CHECK(merged.counts().leaves == one.counts().leaves);
+  CHECK(merged_between < 1e-4);
 }
 
 TEST_CASE("Clusters: the same hierarchy and B for any thread count", "[clusters]") {

@@ -205,10 +205,13 @@ TEST_CASE("Extremes: the Cornell box scaled by 1e-4 and 1e4 and moved far from t
     std::vector<glm::dvec3> means;
     bool consistent;
   };
-  auto solve = [&](std::span<const hrad::InputFace> base_faces, double s, const glm::dvec3& t) {
+  auto solve = [&](std::span<const hrad::InputFace> base_faces, double s, const glm::dvec3& t,
+                   bool merge = true) {
     const std::vector<hrad::InputFace> faces = moved(base_faces, s, t);
     const hrad::EmbreeVisibility vis(faces);
-    hrad::EmbreeHierarchicalSolver<> solver(faces, scene.materials(), vis);
+    hrad::HierarchicalOptions options;
+    options.merge_coplanar = merge;
+    hrad::EmbreeHierarchicalSolver<> solver(faces, scene.materials(), vis, {}, options);
     const hrad::SolveResult r = solver.solve();
     std::vector<glm::vec3> b;
     for (const std::uint32_t i : leaves_of(solver)) b.push_back(solver.forest().radiosity()[i]);
@@ -282,8 +285,15 @@ TEST_CASE("Extremes: the Cornell box scaled by 1e-4 and 1e4 and moved far from t
     for (hrad::InputFace& f : lowered)
       if (f.surface == light)
         for (glm::vec3& v : f.vertex) v.y -= 0.02f;
-    const Out low = solve(lowered, 1.0, glm::dvec3(0.0));
-    const Out o = solve(lowered, 1.0, glm::dvec3(1e4 * size, -0.6e4 * size, 0.3e4 * size));
+    // There too the red wall's two triangles, 0.8 mm out of one plane, are one plane to within the
+    // float corners' millimetre: coplanar merging (core/coplanar_merge.hpp) makes them one quad
+    // there and not at the origin. That is the same float limit; the hierarchies compared here
+    // are of the faces as given.
+    const glm::dvec3 far(1e4 * size, -0.6e4 * size, 0.3e4 * size);
+    CHECK(hrad::merge_coplanar_faces(moved(lowered, 1.0, far)).merged_faces == 2);
+    CHECK(hrad::merge_coplanar_faces(lowered).merged_faces == 0);
+    const Out low = solve(lowered, 1.0, glm::dvec3(0.0), false);
+    const Out o = solve(lowered, 1.0, far, false);
     const auto [leaf, mean] = compare(low, o, "light 2 cm down, moved 1e4 sizes");
     CHECK(std::abs(double(o.c.leaves) - double(low.c.leaves)) <= 0.02 * double(low.c.leaves));
     CHECK(std::abs(double(o.c.links) - double(low.c.links)) <= 0.02 * double(low.c.links));

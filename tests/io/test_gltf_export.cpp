@@ -202,6 +202,74 @@ TEST_CASE("A glTF export round-trips: the leaves, their radiance, lightmap coord
   }
 }
 
+TEST_CASE("A glTF export of merged faces: each face its own part of the merged root's leaves",
+          "[io][export]") {
+  // The floor's five faces are one 2 × 2 m square: merged (core/coplanar_merge.hpp) they are one
+  // root, whose leaves cross the faces' edges. Each face is exported with the leaves clipped to
+  // it, so the floor's triangles add up to its area, every vertex lies on the face it was written
+  // for (its lightmap coordinates are that face's: u = x/2, v = z/2), and the linear field is
+  // still reconstructed exactly at every vertex, the clipped ones included.
+  const hrad::Scene scene = make_scene();
+  const hrad::FaceMerge merge = hrad::merge_coplanar_faces(scene.faces());
+  REQUIRE(merge.merged_faces == 5);
+  hrad::PatchForest<> forest(scene.faces(), scene.materials(), merge);
+  REQUIRE(forest.roots().size() == 3);  // the floor, the panel's two sides
+  auto split_all = [&](std::uint32_t node, int depth, auto&& self) -> void {
+    if (depth <= 0) return;
+    const std::uint32_t c = forest.subdivide(node);
+    for (std::uint32_t k = 0; k < 4; ++k) self(c + k, depth - (k == 0 ? 1 : 2), self);
+  };
+  split_all(0, 3, split_all);  // leaves of two sizes; the two triangles' diagonal cuts some
+  for (std::uint32_t i = 0; i < forest.nodes().size(); ++i)
+    forest.radiosity()[i] = glm::vec3(field(forest.node(i).centre));
+  const hrad::VertexRadiosity<> smooth(forest, scene.faces());
+  const fs::path path = out_dir() / "merged.glb";
+  hrad::GltfExportOptions eo;
+  eo.exposure = 0.25f;
+  const hrad::GltfExportReport report = hrad::export_gltf(
+      scene, forest, [&](std::uint32_t l, std::uint32_t k) { return smooth.corner(l, k); }, path,
+      eo);
+  tinygltf::TinyGLTF loader;
+  tinygltf::Model m;
+  std::string err, warn;
+  REQUIRE(loader.LoadBinaryFromFile(&m, &err, &warn, path.string()));
+  double floor_area = 0.0, worst_radiance = 0.0, worst_uv = 0.0;
+  std::size_t floor_triangles = 0;
+  for (const tinygltf::Mesh& mesh : m.meshes) {
+    if (mesh.name.find("floor") == std::string::npos) continue;
+    for (const tinygltf::Primitive& p : mesh.primitives) {
+      const auto pos = read_accessor<glm::vec3>(m, p.attributes.at("POSITION"));
+      const auto rad = read_accessor<glm::vec3>(m, p.attributes.at("_RADIANCE"));
+      const auto uv = read_accessor<glm::vec2>(m, p.attributes.at("TEXCOORD_1"));
+      const auto idx = read_accessor<std::uint32_t>(m, p.indices);
+      for (std::size_t i = 0; i < pos.size(); ++i) {
+        const glm::dvec3 want = field(pos[i]) / std::numbers::pi;
+        worst_radiance =
+            std::max(worst_radiance, glm::length(glm::dvec3(rad[i]) - want) / glm::length(want));
+        worst_uv = std::max(
+            worst_uv, double(glm::length(uv[i] - glm::vec2(pos[i].x / 2.0f, pos[i].z / 2.0f))));
+      }
+      for (std::size_t t = 0; t + 2 < idx.size(); t += 3) {
+        const glm::dvec3 a(pos[idx[t]]), b(pos[idx[t + 1]]), c(pos[idx[t + 2]]);
+        const glm::dvec3 n = glm::cross(b - a, c - a);
+        floor_area += 0.5 * glm::length(n);
+        CHECK(n.y > 0.0);  // wound about the floor's normal
+        ++floor_triangles;
+      }
+    }
+  }
+  std::size_t floor_leaves = 0;
+  forest.for_each_leaf([&](std::uint32_t i) { floor_leaves += forest.node(i).root == 0; });
+  INFO(report.triangles << " triangles, " << floor_triangles << " on the floor from "
+                        << floor_leaves << " leaves; worst radiance error " << worst_radiance
+                        << ", TEXCOORD_1 " << worst_uv);
+  // Every quad leaf is two triangles, or pieces on both sides of the triangles' diagonal.
+  CHECK(floor_triangles >= 2 * floor_leaves);
+  CHECK(floor_area == Approx(4.0).epsilon(1e-6));
+  CHECK(worst_radiance < 1e-5);
+  CHECK(worst_uv < 1e-6);
+}
+
 TEST_CASE("A failed export leaves an existing file as it was", "[io][export]") {
   const hrad::Scene scene = make_scene();
   hrad::PatchForest<> forest(scene.faces(), scene.materials());

@@ -17,6 +17,7 @@
 #include "hrad/core/check.hpp"
 #include "hrad/core/color.hpp"
 #include "hrad/core/index.hpp"
+#include "hrad/core/coplanar_merge.hpp"
 #include "hrad/core/input_face.hpp"
 #include "hrad/core/material.hpp"
 #include "hrad/core/polygon.hpp"
@@ -43,10 +44,11 @@ struct PatchNode {
   std::span<const glm::vec3> polygon() const { return {corner.data(), count}; }
 };
 
-/// A root patch: one side of one input face, with what the radiosity equation needs of it.
+/// A root patch: one side of one input face, or of the union of coplanar faces merged into one
+/// (core/coplanar_merge.hpp), with what the radiosity equation needs of it.
 template <class Color>
 struct RootPatch {
-  std::uint32_t face = 0;   ///< index into the faces the forest was built from
+  std::uint32_t face = 0;   ///< index into the faces the forest was built from (a merged root's first)
   bool back = false;        ///< the back side of a double-sided face
   glm::vec3 normal{0.0f};   ///< the side it emits, reflects and receives on
   Color reflectance{};      ///< ρ
@@ -62,19 +64,37 @@ class PatchForest {
 
   /// One root per face, two for a face whose material is double-sided (the back one wound the
   /// other way). B starts at E.
-  PatchForest(std::span<const InputFace> faces, std::span<const Material> materials) {
-    for (std::uint32_t f = 0; f < faces.size(); ++f) {
-      const InputFace& face = faces[f];
+  PatchForest(std::span<const InputFace> faces, std::span<const Material> materials)
+      : PatchForest(faces, materials, unmerged_faces(faces)) {}
+
+  /// One root per group of `merge` (merge_coplanar_faces over `faces`: the polygon its faces'
+  /// union is), two for a double-sided material; every face of a group maps to its group's root.
+  PatchForest(std::span<const InputFace> faces, std::span<const Material> materials,
+              const FaceMerge& merge) {
+    HRAD_CHECK_EQ(merge.group_of_face.size(), faces.size());
+    HRAD_CHECK_EQ(merge.groups.size(), merge.first_face.size());
+    std::vector<std::uint32_t> root_of_group(merge.groups.size() * 2, PatchNode::none);
+    for (std::uint32_t g = 0; g < merge.groups.size(); ++g) {
+      const InputFace& face = merge.groups[g];
       HRAD_CHECK_LT(face.material, materials.size());
+      HRAD_CHECK_LT(merge.first_face[g], faces.size());
       const Material& m = materials[face.material];
-      add_root(face, f, m, false);
-      if (m.double_sided) add_root(face, f, m, true);
+      root_of_group[2 * g] = std::uint32_t(roots_.size());
+      add_root(face, merge.first_face[g], m, false);
+      if (m.double_sided) {
+        root_of_group[2 * g + 1] = std::uint32_t(roots_.size());
+        add_root(face, merge.first_face[g], m, true);
+      }
     }
     total_area_ = 0.0;
     for (std::uint32_t r = 0; r < roots_.size(); ++r) total_area_ += nodes_[r].area;
     root_index_.assign(faces.size() * 2, PatchNode::none);
-    for (std::uint32_t r = 0; r < roots_.size(); ++r)
-      root_index_[2 * roots_[r].face + (roots_[r].back ? 1 : 0)] = r;
+    for (std::uint32_t f = 0; f < faces.size(); ++f) {
+      const std::uint32_t g = merge.group_of_face[f];
+      HRAD_CHECK_LT(g, merge.groups.size());
+      root_index_[2 * f] = root_of_group[2 * g];
+      root_index_[2 * f + 1] = root_of_group[2 * g + 1];
+    }
   }
 
   /// The root patch of input face `face`, its back side when `back` (or the front when the face

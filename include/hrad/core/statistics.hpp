@@ -15,6 +15,10 @@ struct Statistics {
   std::string scene;
   std::string method = "hierarchical";
   std::size_t input_faces = 0;
+  std::size_t roots = 0;          ///< root patches (hierarchical; both sides of a double-sided face)
+  std::size_t merged_faces = 0;   ///< input faces merged with coplanar neighbours (hierarchical)
+  std::size_t merged_roots = 0;   ///< the polygons they were merged into
+  std::size_t regions_not_convex = 0;  ///< coplanar regions whose union is no convex triangle or quad
   std::size_t elements = 0;  ///< nodes of the hierarchy (all levels)
   std::size_t leaves = 0;
   std::size_t links = 0;

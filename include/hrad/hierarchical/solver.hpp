@@ -60,6 +60,7 @@
 #include "hrad/core/check.hpp"
 #include "hrad/core/cluster_tree.hpp"
 #include "hrad/core/color.hpp"
+#include "hrad/core/coplanar_merge.hpp"
 #include "hrad/core/executor.hpp"
 #include "hrad/core/input_face.hpp"
 #include "hrad/core/material.hpp"
@@ -111,11 +112,19 @@ struct HierarchicalOptions {
   /// link overestimates a near transfer (the cosines fall off over an extended end): two facing
   /// squares as far apart as their side get 1/π from it, 0.1998 exactly.
   double cluster_separation = 2.0;
+  /// Merge adjacent coplanar faces of one material and surface into the convex triangle or quad
+  /// their union is, one root patch for them all (core/coplanar_merge.hpp): a wall given as
+  /// 2 000 triangles costs what one quad does. Only where exact, so on by default; off keeps one
+  /// root per face, for comparison.
+  bool merge_coplanar = true;
 };
 
 /// Counts and times of the last solve (the statistics JSON of docs/design.md is made from these).
 struct HierarchicalCounts {
   std::size_t roots = 0, elements = 0, leaves = 0, links = 0;
+  std::size_t merged_faces = 0;   ///< input faces merged into roots of two or more faces
+  std::size_t merged_roots = 0;   ///< groups of two or more faces (each one root, two if double-sided)
+  std::size_t regions_not_convex = 0;  ///< coplanar regions too irregular to merge whole
   std::size_t clusters = 0;       ///< clusters above the root patches (0 without clustering)
   std::size_t cluster_links = 0;  ///< links with a cluster at either end (in `links`)
   std::uint64_t shadow_rays = 0;
@@ -159,7 +168,8 @@ class HierarchicalSolver {
                      const Vis& visibility, Oracle oracle = {}, HierarchicalOptions options = {},
                      Estimator estimator = {}, Exec exec = {})
       : faces_(faces),
-        forest_(faces, materials),
+        merge_(options.merge_coplanar ? merge_coplanar_faces(faces) : unmerged_faces(faces)),
+        forest_(faces, materials, merge_),
         vis_(visibility),
         oracle_(oracle),
         options_(options),
@@ -292,6 +302,9 @@ class HierarchicalSolver {
 
   void finish_counts() {
     counts_.roots = forest_.roots().size();
+    counts_.merged_faces = merge_.merged_faces;
+    counts_.merged_roots = merge_.merged_groups;
+    counts_.regions_not_convex = merge_.regions_not_convex;
     counts_.elements = forest_.nodes().size();
     counts_.leaves = forest_.leaf_count();
     counts_.links = links_.size();
@@ -1178,6 +1191,7 @@ class HierarchicalSolver {
   }
 
   std::span<const InputFace> faces_;
+  FaceMerge merge_;  ///< which faces share a root (core/coplanar_merge.hpp)
   PatchForest<Traits> forest_;
   const Vis& vis_;
   Oracle oracle_;

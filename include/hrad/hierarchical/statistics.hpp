@@ -19,6 +19,10 @@ Statistics statistics_of(const Solver& solver, const SolveResult& result) {
   const auto& c = solver.counts();
   Statistics st;
   st.method = "hierarchical";
+  st.roots = c.roots;
+  st.merged_faces = c.merged_faces;
+  st.merged_roots = c.merged_roots;
+  st.regions_not_convex = c.regions_not_convex;
   st.elements = c.elements;
   st.leaves = c.leaves;
   st.links = c.links;

@@ -21,12 +21,14 @@
 #include <vector>
 
 #include <glm/geometric.hpp>
+#include <glm/vector_relational.hpp>
 #include <glm/gtc/quaternion.hpp>
 #include <glm/mat3x3.hpp>
 #include <glm/vec2.hpp>
 #include <glm/vec3.hpp>
 #include <nlohmann/json.hpp>
 
+#include "hrad/core/bounds.hpp"
 #include "hrad/core/color.hpp"
 #include "hrad/core/error.hpp"
 #include "hrad/core/polygon.hpp"
@@ -57,6 +59,27 @@ struct GltfExportReport {
 };
 
 namespace detail {
+
+// The part of a leaf of a merged root that lies on face f (convex, in the leaf's plane): the
+// leaf clipped by the inner half-plane of each of f's edges (Sutherland & Hodgman 1974), in double.
+inline std::vector<glm::vec3> clip_to_face(std::span<const glm::vec3> leaf, const InputFace& f) {
+  std::vector<glm::dvec3> poly(leaf.begin(), leaf.end()), next;
+  const glm::dvec3 n(f.normal);
+  for (std::uint32_t e = 0; e < f.vertex_count && !poly.empty(); ++e) {
+    const glm::dvec3 a(f.vertex[e]), b(f.vertex[(e + 1) % f.vertex_count]);
+    const glm::dvec3 inward = glm::cross(n, b - a);  // points into f
+    auto side = [&](const glm::dvec3& p) { return glm::dot(inward, p - a); };
+    next.clear();
+    for (std::size_t i = 0; i < poly.size(); ++i) {
+      const glm::dvec3 &p = poly[i], &q = poly[(i + 1) % poly.size()];
+      const double sp = side(p), sq = side(q);
+      if (sp >= 0.0) next.push_back(p);
+      if ((sp > 0.0 && sq < 0.0) || (sp < 0.0 && sq > 0.0)) next.push_back(p + (q - p) * (sp / (sp - sq)));
+    }
+    poly.swap(next);
+  }
+  return {poly.begin(), poly.end()};
+}
 
 inline std::string base64_encode(std::span<const unsigned char> in) {
   static constexpr char table[] =
@@ -254,9 +277,20 @@ GltfExportReport export_gltf(const Scene& scene, const PatchForest<Traits>& fore
   // Leaves by root, in depth-first order.
   std::vector<std::vector<std::uint32_t>> leaves(forest.roots().size());
   forest.for_each_leaf([&](std::uint32_t i) { leaves[forest.node(i).root].push_back(i); });
-  std::vector<std::vector<std::uint32_t>> roots_of_face(faces.size());
-  for (std::uint32_t r = 0; r < forest.roots().size(); ++r)
-    roots_of_face[forest.roots()[r].face].push_back(r);
+  // A root merged from coplanar faces (core/coplanar_merge.hpp) covers several: each face is
+  // exported with its own part of the root's leaves, so that it keeps its mesh, its material and
+  // its lightmap coordinates. A root of one face is exported leaf by leaf as it is.
+  std::vector<std::uint32_t> faces_of_root(forest.roots().size(), 0);
+  auto roots_of_face = [&](std::uint32_t f) {
+    const std::uint32_t front = forest.root_of_face(FaceIndex(f), false).value(),
+                        back = forest.root_of_face(FaceIndex(f), true).value();
+    return std::pair{front, back};
+  };
+  for (std::uint32_t f = 0; f < faces.size(); ++f) {
+    const auto [front, back] = roots_of_face(f);
+    ++faces_of_root[front];
+    if (back != front) ++faces_of_root[back];
+  }
 
   const glm::dvec3 origin = scene.origin();
   nlohmann::json doc;
@@ -303,32 +337,80 @@ GltfExportReport export_gltf(const Scene& scene, const PatchForest<Traits>& fore
       const std::array<glm::vec2, 4> uv = scene.uv1_of(f);  // the face's lightmap coordinates
       const PatchNode& face_node = forest.node(PatchForest<Traits>::root_node(
           forest.root_of_face(FaceIndex(std::uint32_t(face_index)), false)));
-      for (const std::uint32_t r : roots_of_face[face_index]) {
+      const auto [front_root, back_root] = roots_of_face(std::uint32_t(face_index));
+      const std::uint32_t sides = back_root == front_root ? 1 : 2;
+      for (std::uint32_t side = 0; side < sides; ++side) {
+        const std::uint32_t r = side == 0 ? front_root : back_root;
         const glm::vec3 n = forest.roots()[r].normal;
         detail::ExportPrimitive& prim = prim_of(f.material);
-        for (const std::uint32_t leaf : leaves[r]) {
-          const PatchNode& node = forest.node(leaf);
+        // One polygon of the export: its corners, their values, lightmap coordinates from the
+        // face's corners.
+        auto emit = [&](std::span<const glm::vec3> corner, auto&& value_at) {
           // glTF indices are 32-bit and 2³² − 1 is reserved (glTF 2.0 §3.7.2.1).
-          if (prim.positions.size() + 4 >= std::numeric_limits<std::uint32_t>::max())
+          if (prim.positions.size() + corner.size() >= std::numeric_limits<std::uint32_t>::max())
             throw Error(path.string() + ": cannot export: surface '" + s.name +
                         "' has more vertices than glTF's 32-bit indices reach");
-          std::array<std::uint32_t, 4> idx{};
-          for (std::uint32_t k = 0; k < node.count; ++k) {
+          std::array<std::uint32_t, 8> idx{};
+          for (std::uint32_t k = 0; k < corner.size(); ++k) {
             std::optional<glm::vec2> t;
             if (s.has_uv1) {
-              // Weights over the front root's corners, which are the face's own corners.
-              const std::array<double, 4> w =
-                  corner_weights(face_node.polygon(), node.corner[k]);
+              // Weights over the front root's corners, which are the face's own corners (a
+              // merged root's are not: the face's own then).
+              const std::array<double, 4> w = corner_weights(
+                  faces_of_root[front_root] == 1 ? face_node.polygon() : f.vertices(), corner[k]);
               glm::dvec2 sum(0.0);
               for (std::uint32_t c = 0; c < f.vertex_count; ++c) sum += w[c] * glm::dvec2(uv[c]);
               t = glm::vec2(sum);
             }
-            const glm::vec3 l = CT::to_rgb(Color(value(leaf, k))) * inv_pi;
+            const glm::vec3 l = value_at(k);
             const glm::vec3 c = glm::clamp(l * report.exposure, 0.0f, 1.0f);
-            idx[k] = prim.vertex(node.corner[k], n, l, c, t);
+            idx[k] = prim.vertex(corner[k], n, l, c, t);
           }
-          for (std::uint32_t k = 1; k + 1 < node.count; ++k)
+          for (std::uint32_t k = 1; k + 1 < corner.size(); ++k)
             prim.indices.insert(prim.indices.end(), {idx[0], idx[k], idx[k + 1]});
+        };
+        auto leaf_value = [&](std::uint32_t leaf, std::uint32_t k) {
+          return CT::to_rgb(Color(value(leaf, k))) * inv_pi;
+        };
+        if (faces_of_root[r] == 1) {
+          for (const std::uint32_t leaf : leaves[r]) {
+            const PatchNode& node = forest.node(leaf);
+            emit(node.polygon(), [&](std::uint32_t k) { return leaf_value(leaf, k); });
+          }
+          continue;
+        }
+        // A merged root: the leaves over this face (down the quadtree by bounding boxes), each
+        // clipped to the face, its values interpolated over the leaf's corners.
+        Bounds fb;
+        for (const glm::vec3& p : f.vertices()) fb.extend(p);
+        const float slack = 1e-6f * fb.diagonal();
+        auto overlaps = [&](const PatchNode& node) {
+          Bounds nb;
+          for (const glm::vec3& p : node.polygon()) nb.extend(p);
+          return glm::all(glm::lessThanEqual(nb.lo, fb.hi + slack)) &&
+                 glm::all(glm::lessThanEqual(fb.lo - slack, nb.hi));
+        };
+        std::vector<std::uint32_t> stack = {PatchForest<Traits>::root_node(RootIndex(r))};
+        while (!stack.empty()) {
+          const std::uint32_t i = stack.back();
+          stack.pop_back();
+          const PatchNode& node = forest.node(i);
+          if (!overlaps(node)) continue;
+          if (!node.is_leaf()) {
+            for (std::uint32_t k = 4; k-- > 0;) stack.push_back(node.first_child + k);
+            continue;
+          }
+          const std::vector<glm::vec3> piece = detail::clip_to_face(node.polygon(), f);
+          if (piece.size() < 3 || !(polygon_area(std::span<const glm::vec3>(piece)) >
+                                    1e-9 * double(f.area)))
+            continue;
+          emit(piece, [&](std::uint32_t k) {
+            const std::array<double, 4> w = corner_weights(node.polygon(), piece[k]);
+            glm::dvec3 sum(0.0);
+            for (std::uint32_t c = 0; c < node.count; ++c)
+              sum += w[c] * glm::dvec3(leaf_value(i, c));
+            return glm::vec3(sum);
+          });
         }
       }
     }

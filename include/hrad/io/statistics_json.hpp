@@ -20,6 +20,10 @@ inline nlohmann::json to_json(const Statistics& s) {
   j["scene"] = s.scene;
   j["method"] = s.method;
   j["input_faces"] = s.input_faces;
+  j["roots"] = s.roots;
+  j["merged_faces"] = s.merged_faces;
+  j["merged_roots"] = s.merged_roots;
+  j["regions_not_convex"] = s.regions_not_convex;
   j["elements"] = s.elements;
   j["leaves"] = s.leaves;
   j["links"] = s.links;

@@ -396,6 +396,7 @@ inline void record_options(const BakeOptions& o, double eps, Statistics& st) {
     m["max_iterations"] = std::to_string(o.hierarchical.max_iterations);
     m["visibility_samples"] = std::to_string(o.hierarchical.visibility_samples);
     m["clusters"] = o.hierarchical.clusters ? "on" : "off";
+    m["merge"] = o.hierarchical.merge_coplanar ? "on" : "off";
   } else if (o.method == Method::classic) {
     m["elements"] = std::to_string(o.classic.elements);
     m["hemicube"] = std::to_string(o.classic.hemicube.resolution);
