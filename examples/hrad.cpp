@@ -189,10 +189,11 @@ int main(int argc, char** argv) {
   solve->add_option("--visibility-samples", bo.hierarchical.visibility_samples,
                     "ray pairs per link")
       ->capture_default_str();
-  solve->add_flag("--clusters", bo.hierarchical.clusters,
-                  "hierarchical: start from a cluster hierarchy over the input faces instead of "
-                  "linking every pair (O(N^2)); experimental: finely tessellated scenes with "
-                  "occluders lose more light");
+  solve->add_flag("--clusters,!--no-clusters", bo.hierarchical.clusters,
+                  "hierarchical: start from a cluster hierarchy over the input faces (one link, "
+                  "the whole scene to itself, opened where the light asks); --no-clusters links "
+                  "every pair of faces instead (O(N^2)), for comparison")
+      ->capture_default_str();
   solve->add_flag("--merge,!--no-merge", bo.hierarchical.merge_coplanar,
                   "hierarchical: merge adjacent coplanar faces of one material into the convex "
                   "triangle or quad their union is, one root patch each (--no-merge: a root per face)")

@@ -86,7 +86,9 @@ TEST_CASE("merge_coplanar_faces: a tessellated square becomes the one quad it wa
       CHECK(m.merged_groups == 1);
       CHECK(m.regions_not_convex == 0);
       CHECK(glm::dot(m.groups[0].normal, vec3(0, 0, 1)) == Approx(1.0f));
-      // The quad's corners are the square's.
+      // The quad starts where the first face does (so a face cut up and merged back has its own
+      // corner order, and its own hierarchy), and its corners are the square's.
+      CHECK(m.groups[0].vertex[0] == faces[0].vertex[0]);
       for (const vec3 corner : {vec3(0, 0, 0), vec3(1, 0, 0), vec3(1, 1, 0), vec3(0, 1, 0)}) {
         float nearest = 1.0f;
         for (std::uint32_t i = 0; i < 4; ++i)

@@ -20,6 +20,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <limits>
 #include <span>
 #include <vector>
 
@@ -297,6 +298,18 @@ inline FaceMerge merge_coplanar_faces(std::span<const InputFace> faces,
     // Filled up to a band of the distance tolerance along the boundary (rounded corners bulge).
     if (planar && (hull.size() == 3 || hull.size() == 4) &&
         std::abs(hull_area - area_sum) <= options.area_tolerance * hull_area + dist_tol * perimeter) {
+      // Starting at the corner nearest the first face's first corner: a face cut up and merged
+      // back is then the face as it was, corner for corner, and so is its hierarchy (children
+      // and their keys, which seed the visibility rays, follow the corners' order). Another
+      // start gives another sample of the same solution: the Cornell box's 15 quads, each cut in
+      // two triangles and merged with the hull's own start, solved 1.0 % (RMS of B) from the box.
+      std::size_t start_at = 0;
+      double nearest = std::numeric_limits<double>::infinity();
+      for (std::size_t k = 0; k < hull.size(); ++k) {
+        const double d = glm::distance(glm::dvec3(pts3[hull[k]]), glm::dvec3(s.vertex[0]));
+        if (d < nearest) nearest = d, start_at = k;
+      }
+      std::rotate(hull.begin(), hull.begin() + std::ptrdiff_t(start_at), hull.end());
       InputFace u = s;
       u.vertex_count = std::uint32_t(hull.size());
       for (std::uint32_t k = 0; k < u.vertex_count; ++k) u.vertex[k] = pts3[hull[k]];

@@ -6,8 +6,8 @@
 //  1. link: with clusters (HierarchicalOptions::clusters), one link, the root cluster to itself
 //     (core/cluster_tree.hpp), opened at once into the pairs of its children that can carry a
 //     link: two clusters `cluster_separation` times their radii apart, a patch and a cluster
-//     wholly in front of it and as clear of it, or two root patches that face each other; without
-//     (the default for now), every pair of root patches, O(k²);
+//     wholly in front of it and as clear of it, or two root patches that face each other (the
+//     default); without, every pair of root patches, O(k²), for comparison;
 //  2. refine: an oracle looks at each link and either keeps it or opens one side (a cluster's two
 //     children, a patch's four), linking the children instead, until every link carries its
 //     energy accurately enough;
@@ -100,12 +100,13 @@ struct HierarchicalOptions {
   /// Ray pairs per visibility estimate of a link.
   int visibility_samples = 16;
   /// Start from a cluster hierarchy over the root patches (one link, the root cluster to itself),
-  /// so that the cost follows what the light needs rather than the square of the face count. Off
-  /// (the default for now): link every pair of root patches, O(k²). Not yet the default because
-  /// in finely tessellated scenes with occluders clustered solves lose more light than unclustered
-  /// ones: the Cornell box cut 16 × 16 per face loses 1.34 % of its power with clusters against
-  /// 0.27 % without (bench_clusters; docs/decisions.md, "Clusters").
-  bool clusters = false;
+  /// so that the cost follows what the light needs rather than the square of the face count
+  /// (Smits, Arvo, Greenberg 1994; Sillion 1995). Off: link every pair of root patches, O(k²),
+  /// kept for comparison. On the Cornell box and the furnished room the two give the same
+  /// hierarchy and error (bench_tradeoff, hierarchical-clusters against hierarchical-roots);
+  /// finely tessellated scenes with occluders that merging cannot make whole lose more light with
+  /// clusters (docs/decisions.md, "Clusters").
+  bool clusters = true;
   ClusterTransfer cluster_transfer = ClusterTransfer::oriented;
   /// A link with a cluster end is made only between ends whose distance is at least this many
   /// times the sum of their bounding radii; closer ones are opened. The point model of a cluster
