@@ -62,13 +62,19 @@ class Progress {
     const double t = seconds_since(start_);
     const std::string phase = p.phase;
     const bool iterating = phase == "solve" || phase == "shoot";
-    if (mode_ == Mode::redraw) {
+    const bool partial = p.done >= 0.0 && p.done < 1.0;  // a slice of the link phase
+    if (mode_ == Mode::redraw && partial) {
+      std::fprintf(stderr, "\r%-9s %3.0f %% of the candidate links evaluated  links %zu  %.2fs   ",
+                   p.phase, 100.0 * p.done, p.links, t);
+      std::fflush(stderr);
+      redrawn_ = true;
+    } else if (mode_ == Mode::redraw) {
       std::fprintf(stderr,
                    "\r%-9s round %d  iteration %4d  residual %.2e  leaves %zu  links %zu  %.2fs   ",
                    p.phase, p.round, p.iteration, p.residual, p.leaves, p.links, t);
       std::fflush(stderr);
       redrawn_ = true;
-    } else if (mode_ == Mode::lines && !iterating) {
+    } else if (mode_ == Mode::lines && !iterating && !partial) {
       std::fprintf(stderr, "%s: round %d, %zu leaves, %zu links, %.2fs\n", p.phase, p.round,
                    p.leaves, p.links, t);
     }

@@ -426,6 +426,53 @@ TEST_CASE("A wall as one quad and as 2 048 triangles gives the same field", "[cl
   CHECK(merged_between < 1e-4);
 }
 
+TEST_CASE("Linking a large scene reports its progress in slices and can be cancelled there",
+          "[clusters][cancel]") {
+  // A closed box of 2 400 faces: its clusters open into more candidate links than one slice
+  // holds, so the link phase reports the share done as it goes (SolveProgress::done), and a
+  // cancel there leaves nothing half linked: solved again, it links from the start and ends as
+  // an uncancelled solve does.
+  const auto faces = tessellated_box(20);
+  const std::vector<hrad::Material> mats = {grey_material("furnace", 0.5f, 1.0f)};
+  using Solver = hrad_test::FreeSolver<hrad::NoRefinementOracle>;
+  Solver full(faces, mats, hrad::Unoccluded{}, {}, clustered());
+  std::vector<double> done;
+  std::vector<std::size_t> links;
+  REQUIRE(full.solve([&](const hrad::SolveProgress& p) {
+    if (std::string(p.phase) == "link") {
+      done.push_back(p.done);
+      links.push_back(p.links);
+    }
+    return true;
+  }).status == hrad::SolveStatus::converged);
+  WARN("linking 2400 faces: " << done.size() << " link reports for " << full.counts().links
+                              << " links");
+  REQUIRE(done.size() >= 3);
+  CHECK(done.back() == 1.0);
+  CHECK(links.back() == full.counts().links);
+  for (std::size_t k = 0; k + 1 < done.size(); ++k) {
+    CHECK(done[k] > 0.0);
+    CHECK(done[k] < done[k + 1]);
+    CHECK(links[k] < links[k + 1]);
+  }
+
+  Solver cut(faces, mats, hrad::Unoccluded{}, {}, clustered());
+  std::size_t calls = 0;
+  const hrad::SolveResult r = cut.solve([&](const hrad::SolveProgress& p) {
+    ++calls;
+    return !(std::string(p.phase) == "link" && p.done < 1.0);  // cancel at the first slice
+  });
+  CHECK(r.status == hrad::SolveStatus::cancelled);
+  CHECK(calls == 1);
+  CHECK(cut.solve().status == hrad::SolveStatus::converged);
+  CHECK(cut.counts().links == full.counts().links);
+  const auto bf = full.forest().radiosity(), bc = cut.forest().radiosity();
+  REQUIRE(bf.size() == bc.size());
+  double worst = 0.0;
+  for (std::size_t i = 0; i < bf.size(); ++i) worst = std::max(worst, double(std::abs(bf[i].r - bc[i].r)));
+  CHECK(worst == 0.0);
+}
+
 TEST_CASE("Clusters: the same hierarchy and B for any thread count", "[clusters]") {
   const std::vector<hrad::Material> mats = {grey_material("m", 0.6f),
                                             grey_material("lamp", 0.0f, 1.0f)};

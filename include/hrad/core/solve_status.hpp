@@ -38,6 +38,9 @@ struct SolveProgress {
   double residual = 0.0;      ///< the last iteration's largest change of B, relative
   std::size_t leaves = 0;
   std::size_t links = 0;
+  /// The share of the phase done, in [0, 1], where it is known (the hierarchical solver's link
+  /// phase, reported in slices on large scenes); negative otherwise.
+  double done = -1.0;
 };
 
 using ProgressCallback = std::function<bool(const SolveProgress&)>;

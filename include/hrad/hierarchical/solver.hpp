@@ -176,6 +176,10 @@ class HierarchicalSolver {
         options_(options),
         estimator_(estimator),
         exec_(std::move(exec)) {
+    // The forest holds what it needs of the merge (every face's root); the counts stay.
+    merge_.group_of_face = {};
+    merge_.groups = {};
+    merge_.first_face = {};
     HRAD_CHECK_GE(options_.visibility_samples, 1);
     HRAD_CHECK_GE(options_.cluster_separation, 1.0);
     HRAD_CHECK_GE(oracle_.min_area, 0.0);
@@ -208,10 +212,11 @@ class HierarchicalSolver {
       return std::chrono::duration<double>(b - a).count();
     };
     SolveResult result;
-    auto report = [&](const char* phase) {
+    auto report = [&](const char* phase, double done = -1.0) {
       if (!progress) return true;
       SolveProgress p;
       p.phase = phase;
+      p.done = done;
       p.round = result.rounds;
       p.iteration = result.iterations;
       p.residual = result.residual;
@@ -222,10 +227,16 @@ class HierarchicalSolver {
 
     if (!linked_) {
       const auto t0 = clock::now();
-      link_roots();
+      // Reported as the candidates are evaluated, in slices of a large scene's (the hall of
+      // 98 828 faces spends 15 s here); cancelled, the next solve links again from the start.
+      const bool linked = link_roots([&](double done) { return report("link", done); });
       counts_.time_link += seconds(t0, clock::now());
+      if (!linked) {
+        links_.clear();
+        return cancel(result);
+      }
       linked_ = true;
-      if (!report("link")) return cancel(result);
+      if (!report("link", 1.0)) return cancel(result);
     }
     for (;;) {
       const auto t0 = clock::now();
@@ -762,7 +773,7 @@ class HierarchicalSolver {
   // rays between them say the link is hidden, and they are dropped rather than refined again
   // (a wholly hidden region, the floor under a block, say, would otherwise be refined to the
   // minimum area, each level's 16 blocked rays as inconclusive as the last's).
-  void evaluate(const std::vector<Candidate>& pairs, std::vector<Link>& out,
+  void evaluate(std::span<const Candidate> pairs, std::vector<Link>& out,
                 const std::vector<std::uint8_t>* hidden_parent = nullptr) {
     std::vector<Link> made(pairs.size());
     std::vector<std::uint32_t> rays(pairs.size());
@@ -786,7 +797,10 @@ class HierarchicalSolver {
       if (ok[i]) out.push_back(made[i]);
   }
 
-  void link_roots() {
+  // Links the roots; `progress(done)` is told the share of the candidates evaluated after each
+  // slice of a large set (none for a small one) and returning false stops (returns false).
+  template <class Progress>
+  bool link_roots(Progress&& progress) {
     std::vector<Candidate> pairs;
     if (!clusters_.empty()) {
       pairs.push_back({cluster_id(0), cluster_id(0), no_group});  // the root cluster to itself
@@ -798,7 +812,17 @@ class HierarchicalSolver {
           if (r != s) pairs.push_back({r, s, no_group});
     }
     links_.clear();
-    evaluate(expand(std::move(pairs)), links_);
+    const std::vector<Candidate> candidates = expand(std::move(pairs));
+    // Slices of at least 16 384 candidates (the Cornell box's few hundred are one) and at most
+    // 64 of them; links_ comes out in the same order as from one slice.
+    const std::size_t slice = std::max<std::size_t>(16384, (candidates.size() + 63) / 64);
+    for (std::size_t begin = 0; begin < candidates.size(); begin += slice) {
+      const std::size_t end = std::min(candidates.size(), begin + slice);
+      evaluate(std::span<const Candidate>(candidates).subspan(begin, end - begin), links_);
+      if (end < candidates.size() && !progress(double(end) / double(candidates.size())))
+        return false;
+    }
+    return true;
   }
 
   // A link's factor: what it stores, but for a cluster receiver, which stores G: G·A_r(u)/A_r.
@@ -1192,7 +1216,7 @@ class HierarchicalSolver {
   }
 
   std::span<const InputFace> faces_;
-  FaceMerge merge_;  ///< which faces share a root (core/coplanar_merge.hpp)
+  FaceMerge merge_;  ///< its counts, once the forest is built (core/coplanar_merge.hpp)
   PatchForest<Traits> forest_;
   const Vis& vis_;
   Oracle oracle_;

@@ -436,6 +436,7 @@ inline BakeResult bake_in_arena(const Scene& scene, const BakeOptions& options) 
     if (!options.progress) return true;
     SolveProgress p = last;
     p.phase = phase;
+    p.done = -1.0;
     return options.progress(p);
   };
   auto forward = [&](const SolveProgress& p) {
