@@ -335,8 +335,6 @@ GltfExportReport export_gltf(const Scene& scene, const PatchForest<Traits>& fore
     for (; face_index < faces.size() && faces[face_index].surface == si; ++face_index) {
       const InputFace& f = faces[face_index];
       const std::array<glm::vec2, 4> uv = scene.uv1_of(f);  // the face's lightmap coordinates
-      const PatchNode& face_node = forest.node(PatchForest<Traits>::root_node(
-          forest.root_of_face(FaceIndex(std::uint32_t(face_index)), false)));
       const auto [front_root, back_root] = roots_of_face(std::uint32_t(face_index));
       const std::uint32_t sides = back_root == front_root ? 1 : 2;
       for (std::uint32_t side = 0; side < sides; ++side) {
@@ -354,10 +352,8 @@ GltfExportReport export_gltf(const Scene& scene, const PatchForest<Traits>& fore
           for (std::uint32_t k = 0; k < corner.size(); ++k) {
             std::optional<glm::vec2> t;
             if (s.has_uv1) {
-              // Weights over the front root's corners, which are the face's own corners (a
-              // merged root's are not: the face's own then).
-              const std::array<double, 4> w = corner_weights(
-                  faces_of_root[front_root] == 1 ? face_node.polygon() : f.vertices(), corner[k]);
+              // Weights over the face's own corners (a merged root's are the union's).
+              const std::array<double, 4> w = corner_weights(f.vertices(), corner[k]);
               glm::dvec2 sum(0.0);
               for (std::uint32_t c = 0; c < f.vertex_count; ++c) sum += w[c] * glm::dvec2(uv[c]);
               t = glm::vec2(sum);
