@@ -75,7 +75,14 @@ int main(int argc, char** argv) {
   // Under AddressSanitizer (the asan preset) the address space holds its shadow memory, terabytes
   // reserved up front, so no such limit can be set; there the asan test preset's
   // max_allocation_size_mb=4096 makes ASan report a larger allocation as an error.
-#if !defined(__SANITIZE_ADDRESS__)
+#if defined(__SANITIZE_ADDRESS__)  // GCC
+#define HRAD_REPLAY_ASAN 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)  // clang
+#define HRAD_REPLAY_ASAN 1
+#endif
+#endif
+#ifndef HRAD_REPLAY_ASAN
   const rlim_t limit = rlim_t(2048) << 20;
   rlimit rl{limit, limit};
   if (setrlimit(RLIMIT_AS, &rl) != 0) std::perror("setrlimit");

@@ -479,7 +479,9 @@ GltfExportReport export_gltf(const Scene& scene, const PatchForest<Traits>& fore
   nlohmann::json buf = {{"byteLength", bin.size()}};
   if (!binary)
     buf["uri"] = "data:application/octet-stream;base64," + detail::base64_encode(bin);
-  doc["buffers"] = {buf};
+  // json::array: `= {buf}` is a copy of buf, not an array, for a compiler that applies CWG 2137
+  // (clang), and the file then had no buffers.
+  doc["buffers"] = nlohmann::json::array({buf});
 
   // Names that are not UTF-8 are written with U+FFFD in place of their bad bytes.
   std::string text = doc.dump(binary ? -1 : 1, ' ', false, nlohmann::json::error_handler_t::replace);
