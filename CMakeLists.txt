@@ -19,6 +19,12 @@ cmake_dependent_option(HRAD_BUILD_UNIT_TESTS "Build the unit tests (with the tes
                        "HRAD_BUILD_TESTS" OFF)
 option(HRAD_BUILD_EXAMPLES "Build the examples" ${HRAD_TOP_LEVEL})
 option(HRAD_BUILD_BENCHMARKS "Build the benchmarks" ${HRAD_TOP_LEVEL})
+# make test only checks that the benchmarks compile (-fsyntax-only: every template instantiated,
+# no code generated), a quarter of the CPU of building them (bench_tradeoff: 11 s against 46 s);
+# make bench builds them (it configures with OFF).
+cmake_dependent_option(HRAD_BENCHMARKS_CHECK_ONLY
+                       "Only check that the benchmarks compile (GCC and clang: -fsyntax-only)" OFF
+                       "HRAD_BUILD_BENCHMARKS" OFF)
 # The tests of the build itself (headers self-contained and built without exceptions, the package
 # found and added, the repository self-contained, the test scripts able to fail): checks that a
 # sanitizer build (the asan preset) need not repeat.

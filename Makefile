@@ -1,10 +1,10 @@
 # The README's two commands, and the few others a developer wants.
 #   make demo   install what is missing, build the command line (release), solve the built-in
 #               Cornell box and write out/cornell.exr, out/cornell.png and out/cornell.json
-#   make test   install what is missing (and the glTF validator the tests run), then every test
-#               through CTest, each built once: the release build (examples, command line, build
-#               checks, benchmarks compiled) without the unit tests, then the unit tests under
-#               ASan and UBSan
+#   make test   install what is missing (clang for the sanitizer build, and the glTF validator the
+#               tests run), then every test through CTest, each built once: the release build
+#               (examples, command line, build checks, the benchmarks checked to compile) without
+#               the unit tests, then the unit tests under ASan and UBSan (clang)
 #   make bench  build and run the benchmarks (figures printed and saved, never asserted; quick)
 #   make bench-full  the speed/accuracy study in full, into benchmarks/RESULTS.md
 #   make fuzz   install clang, build the glTF loader's libFuzzer target in build/fuzz and fuzz it
@@ -15,15 +15,18 @@ JOBS ?= $(shell nproc)
 PRESET ?= release
 BUILD := build/$(PRESET)
 
-.PHONY: all deps configure build demo test bench bench-deps bench-full fuzz clean
+.PHONY: all deps deps-test configure build demo test bench bench-deps bench-full fuzz clean
 
 all: build
 
 deps:
 	@bash cmake/debian-deps.sh
 
+deps-test:
+	@bash cmake/debian-deps.sh --test
+
 configure: deps
-	cmake --preset $(PRESET)
+	cmake --preset $(PRESET) -DHRAD_BENCHMARKS_CHECK_ONLY=OFF
 
 build: configure
 	cmake --build --preset $(PRESET) -j $(JOBS)
@@ -39,11 +42,14 @@ demo: configure
 # each: tests/CMakeLists.txt). First $(PRESET) without the unit tests (HRAD_BUILD_UNIT_TESTS=OFF;
 # it stays so in build/$(PRESET) until configured with ON): the examples and the command line with
 # their tests (the glTF export tests run the Khronos validator, which cmake/test-tools.sh installs
-# with npm), the header, packaging and repository checks, the benchmarks compiled. Then the unit
-# tests, built once, with AddressSanitizer and UndefinedBehaviorSanitizer (the asan preset: no
-# examples, benchmarks or build checks, -O1) in build/asan.
-test: deps
-	cmake --preset $(PRESET) -DHRAD_BUILD_UNIT_TESTS=OFF
+# with npm), the header, packaging and repository checks, the benchmarks checked to compile
+# (HRAD_BENCHMARKS_CHECK_ONLY, -fsyntax-only; `make bench` builds them). Then the unit tests,
+# built once, with AddressSanitizer and UndefinedBehaviorSanitizer (the asan preset: clang++-14,
+# which compiles them in half the CPU time GCC 12 takes, 855 s against 1 675 s, and whose UBSan
+# found a glTF export bug that GCC's did not; no examples, benchmarks or build checks; -O1) in
+# build/asan.
+test: deps-test
+	cmake --preset $(PRESET) -DHRAD_BUILD_UNIT_TESTS=OFF -DHRAD_BENCHMARKS_CHECK_ONLY=ON
 	cmake --build --preset $(PRESET) -j $(JOBS)
 	@bash cmake/test-tools.sh build/tools
 	ctest --preset $(PRESET) -j $(JOBS)

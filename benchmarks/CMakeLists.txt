@@ -6,9 +6,16 @@ endif()
 
 # hrad_add_benchmark(NAME SOURCE [LIBS ...]): a program on Embree and OpenMesh, with its results
 # directory.
+# With HRAD_BENCHMARKS_CHECK_ONLY, an object library compiled with -fsyntax-only instead (no
+# object file is written, so it is checked again at every build).
 function(hrad_add_benchmark name source)
   cmake_parse_arguments(ARG "" "" "LIBS" ${ARGN})
-  add_executable(${name} ${source})
+  if(HRAD_BENCHMARKS_CHECK_ONLY AND CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+    add_library(${name} OBJECT ${source})
+    target_compile_options(${name} PRIVATE -fsyntax-only)
+  else()
+    add_executable(${name} ${source})
+  endif()
   target_link_libraries(${name} PRIVATE hrad::embree hrad::openmesh ${ARG_LIBS} hrad_warnings)
   target_compile_definitions(${name} PRIVATE
     HRAD_BENCH_RESULTS_DIR="${CMAKE_CURRENT_BINARY_DIR}/results")

@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # Installs the Debian 12 packages that hrad's build, tests and examples need, and only those that
-# are missing. Run by `make demo` and `make test`; `--bench` adds what the benchmarks need (make
-# bench), `--fuzz` the compiler of the libFuzzer target (make fuzz). Not root and something
-# missing: says what to install and exits non-zero. Nothing is downloaded but Debian's own packages.
+# are missing. Run by `make demo` and `make test`; `--test` adds the sanitizer build's compiler
+# (make test), `--bench` what the benchmarks need (make bench), `--fuzz` the compiler of the
+# libFuzzer target (make fuzz). Not root and something missing: says what to install and exits
+# non-zero. Nothing is downloaded but Debian's own packages.
 set -euo pipefail
 
 packages=(
@@ -24,6 +25,10 @@ packages=(
 if [ "${1:-}" = "--bench" ]; then
   # bench_kernels (Google Benchmark) and the plots of plot_tradeoff.py
   packages+=(libbenchmark-dev python3-matplotlib)
+fi
+if [ "${1:-}" = "--test" ]; then
+  # clang++-14 and its sanitizer runtimes, for the unit tests under ASan and UBSan (the asan preset)
+  packages+=(clang-14 libclang-rt-14-dev)
 fi
 if [ "${1:-}" = "--fuzz" ]; then
   # clang++-14 with libFuzzer and the sanitizer runtimes (libclang_rt.fuzzer-x86_64.a is in

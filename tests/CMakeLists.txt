@@ -89,6 +89,11 @@ endif()
 function(hrad_add_test name)
   cmake_parse_arguments(ARG "GLUE" "" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
+  # One translation unit per program (CMake's unity build): the sources of a program instantiate
+  # the same solvers, which most of the compile goes to (test_hierarchical under the sanitizers:
+  # 117 s of CPU as one unit, 297 s as five). File-local names must therefore differ between the
+  # sources of one program.
+  set_target_properties(${name} PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 0)
   target_link_libraries(${name} PRIVATE hrad_catch_main hrad_warnings ${ARG_LIBS})
   target_compile_definitions(${name} PRIVATE
     HRAD_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data"

@@ -25,17 +25,13 @@ namespace {
 using glm::dvec3;
 using glm::vec3;
 
-hrad::InputFace make_face(std::initializer_list<vec3> corners) {
-  return hrad::make_input_face(corners);
-}
-
 /// The axis-aligned rectangle [x0, x1] × [y0, y1] at depth z, wound so that its normal is −z
 /// (facing a camera at the origin looking along +z), or +z when `away`.
 hrad::InputFace rect_at(double x0, double x1, double y0, double y1, double z, bool away = false) {
   const auto at = [z](double x, double y) { return vec3(float(x), float(y), float(z)); };
   const vec3 a = at(x0, y0), b = at(x1, y0), c = at(x1, y1), d = at(x0, y1);
   // (b − a) × (d − a) = +x × +y = +z: a, b, c, d is counter-clockwise about +z.
-  return away ? make_face({a, b, c, d}) : make_face({a, d, c, b});
+  return away ? hrad::make_input_face({a, b, c, d}) : hrad::make_input_face({a, d, c, b});
 }
 
 /// A camera at the origin looking along +z with +y up, tan(yfov / 2) = `tan_half`.

@@ -32,6 +32,8 @@
 namespace hrad_test {
 
 inline constexpr float kPi = std::numbers::pi_v<float>;
+/// The emitted radiosity of the closed-form cases.
+inline constexpr float kE = 1.0f;
 
 /// A grey, one-sided material of reflectance `rho` emitting the radiosity `e` (L_e = e / π).
 inline hrad::Material grey_material(const std::string& name, float rho, float e = 0.0f) {

@@ -16,8 +16,6 @@ namespace {
 
 using namespace hrad_test;
 
-constexpr float kE = 1.0f;  // the emitted radiosity of the closed-form cases
-
 // The uniform meshes of these tests: depth d of every quadtree of a six-face box.
 UniformOracle uniform_depth(int depth) {
   UniformOracle o;

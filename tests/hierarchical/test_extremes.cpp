@@ -19,8 +19,6 @@ using namespace hrad_test;
 
 namespace {
 
-constexpr float kE = 1.0f;
-
 template <class Solver>
 bool all_finite(const Solver& s) {
   for (const std::uint32_t i : leaves_of(s)) {

@@ -32,7 +32,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-fs::path out_dir() {
+fs::path export_dir() {
   const fs::path d = fs::path(HRAD_TEST_OUTPUT_DIR) / "gltf_export";
   std::error_code ec;
   fs::create_directories(d, ec);
@@ -99,7 +99,7 @@ std::vector<T> read_accessor(const tinygltf::Model& m, int index) {
   return out;
 }
 
-std::string slurp(const fs::path& p) {
+std::string read_text(const fs::path& p) {
   std::ifstream in(p, std::ios::binary);
   std::ostringstream s;
   s << in.rdbuf();
@@ -122,7 +122,7 @@ TEST_CASE("A glTF export round-trips: the leaves, their radiance, lightmap coord
   });
 
   for (const char* name : {"roundtrip.glb", "roundtrip.gltf"}) {
-    const fs::path path = out_dir() / name;
+    const fs::path path = export_dir() / name;
     const float exposure = 0.25f;
     hrad::GltfExportOptions eo;
     eo.exposure = exposure;
@@ -223,7 +223,7 @@ TEST_CASE("A glTF export of merged faces: each face its own part of the merged r
   for (std::uint32_t i = 0; i < forest.nodes().size(); ++i)
     forest.radiosity()[i] = glm::vec3(field(forest.node(i).centre));
   const hrad::VertexRadiosity<> smooth(forest, scene.faces());
-  const fs::path path = out_dir() / "merged.glb";
+  const fs::path path = export_dir() / "merged.glb";
   hrad::GltfExportOptions eo;
   eo.exposure = 0.25f;
   const hrad::GltfExportReport report = hrad::export_gltf(
@@ -274,24 +274,24 @@ TEST_CASE("A failed export leaves an existing file as it was", "[io][export]") {
   const hrad::Scene scene = make_scene();
   hrad::PatchForest<> forest(scene.faces(), scene.materials());
   auto flat = [&](std::uint32_t l, std::uint32_t) { return forest.radiosity()[l]; };
-  const fs::path kept = out_dir() / "kept.obj";
+  const fs::path kept = export_dir() / "kept.obj";
   {
     std::ofstream(kept) << "mine";
   }
   CHECK_THROWS_WITH(hrad::export_gltf(scene, forest, flat, kept),
                     Catch::Contains("kept.obj") && Catch::Contains(".gltf or .glb"));
-  CHECK(slurp(kept) == "mine");
+  CHECK(read_text(kept) == "mine");
   // A directory that does not exist: the error names the file, nothing is created.
-  const fs::path missing = out_dir() / "no_such_dir" / "x.glb";
+  const fs::path missing = export_dir() / "no_such_dir" / "x.glb";
   CHECK_THROWS_WITH(hrad::export_gltf(scene, forest, flat, missing), Catch::Contains("x.glb"));
   CHECK_FALSE(fs::exists(missing.parent_path()));
   // A good export over an existing file replaces it whole, and leaves no temporary behind.
-  const fs::path over = out_dir() / "over.glb";
+  const fs::path over = export_dir() / "over.glb";
   {
     std::ofstream(over) << "old";
   }
   hrad::export_gltf(scene, forest, flat, over);
-  CHECK(slurp(over).substr(0, 4) == "glTF");
-  for (const auto& e : fs::directory_iterator(out_dir()))
+  CHECK(read_text(over).substr(0, 4) == "glTF");
+  for (const auto& e : fs::directory_iterator(export_dir()))
     CHECK(e.path().string().find(".tmp") == std::string::npos);
 }

@@ -35,7 +35,7 @@ fs::path fresh_dir(const char* name) {
   return dir;
 }
 
-std::vector<unsigned char> slurp(const fs::path& p) {
+std::vector<unsigned char> read_bytes(const fs::path& p) {
   std::ifstream in(p, std::ios::binary);
   std::ostringstream s;
   s << in.rdbuf();
@@ -201,9 +201,9 @@ TEST_CASE("EXR: failures name the path and leave nothing behind", "[image][exr]"
   // An existing good file survives a failed write (an empty image) untouched.
   const fs::path good = dir / "good.exr";
   hrad::write_exr(im, good);
-  const auto before = slurp(good);
+  const auto before = read_bytes(good);
   CHECK_THROWS_WITH(hrad::write_exr(hrad::Image(), good), Catch::Contains(good.string()));
-  CHECK(slurp(good) == before);
+  CHECK(read_bytes(good) == before);
   CHECK(files_in(dir) == 2);
 
   // Reading: a missing file and a file that is not EXR are InputErrors naming the path.
@@ -265,7 +265,7 @@ TEST_CASE("PNG: sRGB encoding of known values at exposure 1, decoded by stb_imag
   im(0, 0) = {std::numeric_limits<float>::quiet_NaN(), std::numeric_limits<float>::infinity(),
               0.0f};
   hrad::write_png(im, path, {.exposure = 1.0f});
-  const Decoded d = decode_png(slurp(path));
+  const Decoded d = decode_png(read_bytes(path));
   REQUIRE(d.w == n);
   REQUIRE(d.h == 2);
   CHECK(d.comp == 3);
@@ -345,11 +345,11 @@ TEST_CASE("PNG: atomic write, and failures name the path and leave nothing", "[i
   const hrad::Image im(5, 4, glm::vec3(0.25f));
   const fs::path good = dir / "good.png";
   hrad::write_png(im, good);
-  const auto first = slurp(good);
+  const auto first = read_bytes(good);
   CHECK(decode_png(first).w == 5);
   // Replaced wholly by a new image, no temporary left.
   hrad::write_png(hrad::Image(3, 3, glm::vec3(1.0f)), good);
-  const Decoded d = decode_png(slurp(good));
+  const Decoded d = decode_png(read_bytes(good));
   CHECK(d.w == 3);
   CHECK(int(d.rgb[0]) == 255);
   CHECK(files_in(dir) == 1);
@@ -359,8 +359,8 @@ TEST_CASE("PNG: atomic write, and failures name the path and leave nothing", "[i
   CHECK_THROWS_WITH(hrad::write_png(im, nowhere), Catch::Contains(nowhere.string()));
   CHECK_FALSE(fs::exists(dir / "missing"));
   // An empty image: an Error naming the path, the existing file untouched.
-  const auto before = slurp(good);
+  const auto before = read_bytes(good);
   CHECK_THROWS_WITH(hrad::write_png(hrad::Image(), good), Catch::Contains(good.string()));
-  CHECK(slurp(good) == before);
+  CHECK(read_bytes(good) == before);
   CHECK(files_in(dir) == 1);
 }

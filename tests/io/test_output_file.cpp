@@ -10,14 +10,14 @@
 
 namespace fs = std::filesystem;
 
-static std::string slurp(const fs::path& p) {
+static std::string file_text(const fs::path& p) {
   std::ifstream in(p, std::ios::binary);
   std::ostringstream s;
   s << in.rdbuf();
   return s.str();
 }
 
-static std::size_t files_in(const fs::path& dir) {
+static std::size_t entries_in(const fs::path& dir) {
   return static_cast<std::size_t>(std::distance(fs::directory_iterator(dir), fs::directory_iterator()));
 }
 
@@ -28,9 +28,9 @@ TEST_CASE("atomic writes replace a file only with complete content", "[atomic_fi
   const fs::path target = dir / "stats.json";
 
   hrad::write_output(target, [](std::ostream& o) { o << "first"; });
-  CHECK(slurp(target) == "first");
+  CHECK(file_text(target) == "first");
   hrad::write_output(target, [](std::ostream& o) { o << "second, longer"; });
-  CHECK(slurp(target) == "second, longer");
+  CHECK(file_text(target) == "second, longer");
 
   // A writer that fails half-way leaves the old file and no temporary behind.
   CHECK_THROWS_AS(hrad::write_output(target,
@@ -39,15 +39,15 @@ TEST_CASE("atomic writes replace a file only with complete content", "[atomic_fi
                                                 throw std::runtime_error("interrupted");
                                               }),
                   std::runtime_error);
-  CHECK(slurp(target) == "second, longer");
-  CHECK(files_in(dir) == 1);
+  CHECK(file_text(target) == "second, longer");
+  CHECK(entries_in(dir) == 1);
 
   // A directory that does not exist: an hrad::Error naming the target, nothing written.
   const fs::path nowhere = dir / "no" / "such" / "dir" / "out.json";
   CHECK_THROWS_WITH(hrad::write_output(nowhere, [](std::ostream& o) { o << "x"; }),
                     Catch::Contains(nowhere.string()) && Catch::Contains("cannot write"));
   CHECK_FALSE(fs::exists(nowhere));
-  CHECK(files_in(dir) == 1);
+  CHECK(entries_in(dir) == 1);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -137,23 +137,23 @@ TEST_CASE("a link to a file: the file is replaced, the link kept", "[atomic_file
   hrad::write_output(dir / "relative", [](std::ostream& o) { o << "through a link"; });
   CHECK(kind_of(dir / "relative") == S_IFLNK);
   CHECK(fs::read_symlink(dir / "relative") == fs::path("real/stats.json"));
-  CHECK(slurp(file) == "through a link");
+  CHECK(file_text(file) == "through a link");
   // The file the user had made private stays private.
   CHECK(fs::status(file).permissions() == (fs::perms::owner_read | fs::perms::owner_write));
 
   hrad::write_output(dir / "chain", [](std::ostream& o) { o << "through two"; });
   CHECK(kind_of(dir / "chain") == S_IFLNK);
   CHECK(kind_of(dir / "relative") == S_IFLNK);
-  CHECK(slurp(file) == "through two");
-  CHECK(files_in(dir) == 3);
-  CHECK(files_in(dir / "real") == 1);
+  CHECK(file_text(file) == "through two");
+  CHECK(entries_in(dir) == 3);
+  CHECK(entries_in(dir / "real") == 1);
 
   // A link to nothing yet: the file is made where it points, and the link kept.
   fs::create_symlink("real/new.json", dir / "dangling");
   hrad::check_output_file(dir / "dangling", "statistics");
   hrad::write_output(dir / "dangling", [](std::ostream& o) { o << "new"; });
   CHECK(kind_of(dir / "dangling") == S_IFLNK);
-  CHECK(slurp(dir / "real" / "new.json") == "new");
+  CHECK(file_text(dir / "real" / "new.json") == "new");
 
   // A link to a directory is refused before any work and by the writer, and nothing changes.
   fs::create_symlink("real", dir / "to_dir");
@@ -162,7 +162,7 @@ TEST_CASE("a link to a file: the file is replaced, the link kept", "[atomic_file
   CHECK_THROWS_WITH(hrad::write_output(dir / "to_dir", [](std::ostream& o) { o << "x"; }),
                     Catch::Contains("it is a directory"));
   CHECK(kind_of(dir / "to_dir") == S_IFLNK);
-  CHECK(files_in(dir / "real") == 2);
+  CHECK(entries_in(dir / "real") == 2);
   // ... and is a place for lightmaps.
   hrad::check_output_directory(dir / "to_dir", "lightmaps");
 
@@ -248,7 +248,7 @@ TEST_CASE("a FIFO is written through to its reader", "[atomic_file][targets]") {
   hrad::write_output(fifo, [&](std::ostream& o) { o << content; }, std::ios::binary);
   CHECK(got.get() == content);
   CHECK(kind_of(fifo) == S_IFIFO);
-  CHECK(files_in(dir) == 1);
+  CHECK(entries_in(dir) == 1);
 
   // A reader that goes away early: an error naming the path, and this process lives on (a
   // SIGPIPE would have ended it).
@@ -264,7 +264,7 @@ TEST_CASE("a FIFO is written through to its reader", "[atomic_file][targets]") {
       Catch::Contains("stats.fifo: cannot write to a FIFO: the reader closed it before the end"));
   CHECK(early.get() > 0);
   CHECK(kind_of(fifo) == S_IFIFO);
-  CHECK(files_in(dir) == 1);
+  CHECK(entries_in(dir) == 1);
 }
 
 TEST_CASE("an EXR through a pipe is the same bytes as the file", "[atomic_file][targets][exr]") {
@@ -281,7 +281,7 @@ TEST_CASE("an EXR through a pipe is the same bytes as the file", "[atomic_file][
   auto got = read_all(fds[0]);
   hrad::write_exr(im, "/dev/fd/" + std::to_string(fds[1]));
   ::close(fds[1]);
-  CHECK(got.get() == slurp(dir / "file.exr"));
+  CHECK(got.get() == file_text(dir / "file.exr"));
 }
 
 TEST_CASE("descriptors: /dev/fd/N and /proc/self/fd/N are written, not replaced",
@@ -346,6 +346,6 @@ TEST_CASE("a Unix socket is connected to and written through", "[atomic_file][ta
   hrad::write_output(path, [&](std::ostream& o) { o << content; });
   CHECK(got.get() == content);
   CHECK(kind_of(path) == S_IFSOCK);
-  CHECK(files_in(dir) == 1);
+  CHECK(entries_in(dir) == 1);
   ::close(s);
 }
