@@ -77,6 +77,13 @@ if(TARGET hrad_cli)
   hrad_add_checked_test("hrad solve cornell --method classic --hemisphere-rays 256"
     COMMAND hrad_cli solve cornell --quiet --method classic --elements 300 --hemisphere-rays 256
     EXPECT "cornell \\(classic\\): converged after [0-9]+ iterations")
+  # A memory limit stops refinement short of it, with a status and a warning, and the outputs.
+  hrad_add_checked_test("hrad solve cornell --max-memory stops refining short of it"
+    COMMAND hrad_cli solve cornell --quiet --eps 1e-6 --max-memory 6
+            --stats ${CMAKE_CURRENT_BINARY_DIR}/cornell_memory.json
+    EXPECT "cornell \\(hierarchical\\): memory_limit after [0-9]+ iterations"
+           "warning: refinement stopped short of --max-memory 6 MiB"
+    OUTPUTS ${CMAKE_CURRENT_BINARY_DIR}/cornell_memory.json)
   hrad_add_checked_test("hrad solve cornell --method progressive"
     COMMAND hrad_cli solve cornell --quiet --method progressive --elements 100 --hemicube 32
             --tolerance 1e-3
@@ -96,6 +103,7 @@ if(TARGET hrad_cli)
       "--hemisphere-rays 0|--hemisphere-rays must be at least 1"
       "--max-memory 0|--max-memory must be a positive number"
       "--method classic --elements 30000 --max-memory 100|elements need a form-factor matrix of"
+      "--max-memory 0.001|cornell: hierarchical solver: linking 17 root patches .* MB, more than the limit of 0.001048[0-9]* MB"
       "--method classic --elements 1000000000000|cornell: classic solver: [0-9]+ elements need a form-factor matrix"
       "--method progressive --elements 1000000000000|cornell: progressive solver: [0-9]+ elements need about"
       "--render /no/such/dir/x.png|directory '/no/such/dir' does not exist"

@@ -182,7 +182,8 @@ int main(int argc, char** argv) {
                     "instead of the hemicube");
   solve->add_option("--max-memory", o.max_memory_mib,
                     "classic: largest form-factor matrix allowed, in MiB; progressive: most the "
-                    "elements may take")
+                    "elements may take; hierarchical (only when given): most the solver may "
+                    "hold, refinement stopping short of it (status memory_limit)")
       ->capture_default_str();
   solve->add_option("--min-area", bo.min_area, "smallest element, relative to the scene's area")
       ->capture_default_str();
@@ -300,6 +301,8 @@ int main(int argc, char** argv) {
     bo.classic.hemicube.resolution = bo.progressive.hemicube.resolution = o.hemicube;
     bo.classic.max_matrix_bytes = bo.progressive.max_bytes =
         std::size_t(o.max_memory_mib * double(1 << 20));
+    // The hierarchical solver grows with what the light needs, so it has no limit by default.
+    if (solve->count("--max-memory")) bo.hierarchical.max_memory_bytes = bo.classic.max_matrix_bytes;
     for (const std::string& r : o.render) bo.images.emplace_back(r);
     bo.camera = std::size_t(o.camera);
     if (o.exposure > 0.0f) bo.gltf_options.exposure = o.exposure;
@@ -333,6 +336,9 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "lightmaps: %zu maps (texel %.3g)\n", r.lightmaps->maps.size(),
                    r.lightmaps->texel_size);
     print_summary(r, output_on_stdout(bo) ? stderr : stdout);
+    if (r.solve.status == hrad::SolveStatus::memory_limit)
+      std::fprintf(stderr, "warning: refinement stopped short of --max-memory %g MiB: the "
+                           "solution is coarser than --eps asks\n", o.max_memory_mib);
     return r.solve.status == hrad::SolveStatus::cancelled ? 3 : 0;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "hrad: error: %s\n", e.what());

@@ -321,7 +321,8 @@ TEST_CASE("Progress and cancellation: phases link, refine and solve, and a sound
   REQUIRE(!phases.empty());
   CHECK(phases.front() == "link");
   CHECK(count("link") == 1);
-  CHECK(count("refine") == std::size_t(done.rounds));
+  // After each pass over the links: several a round.
+  CHECK(count("refine") > std::size_t(done.rounds));
   CHECK(count("solve") == std::size_t(done.iterations));
   CHECK(count("link") + count("refine") + count("solve") == phases.size());
   CHECK(std::is_sorted(iterations.begin(), iterations.end()));
@@ -341,6 +342,71 @@ TEST_CASE("Progress and cancellation: phases link, refine and solve, and a sound
     const hrad::SolveResult again = s->solve();
     CHECK(again.status == hrad::SolveStatus::converged);
     check_consistent(*s);
+  }
+}
+
+TEST_CASE("Memory: a limit stops refinement short of it and says so; a linking that cannot fit "
+          "is refused",
+          "[hierarchical][cornell][memory]") {
+  hrad::BFOracle oracle;
+  oracle.eps = 1e-6;  // ten times finer than the default: most of the memory goes to refining
+  using Solver = hrad::EmbreeHierarchicalSolver<hrad::BFOracle>;
+  auto make = [&](std::size_t limit) {
+    hrad::HierarchicalOptions o;
+    o.max_memory_bytes = limit;
+    return std::make_unique<Solver>(cornell().faces(), cornell().materials(),
+                                    cornell_visibility(), oracle, o, hrad::PointPolygonEstimator{},
+                                    hrad::TbbExecutor(2));
+  };
+  auto free = make(0);
+  REQUIRE(free->solve().status == hrad::SolveStatus::converged);
+  const std::size_t used = free->counts().memory_bytes;
+
+  // Room to spare: the same solve. (A pass's estimate counts its per-node sums, so the limit
+  // must leave room for them above what the solve keeps.)
+  auto roomy = make(2 * used);
+  CHECK(roomy->solve().status == hrad::SolveStatus::converged);
+  CHECK(roomy->counts().leaves == free->counts().leaves);
+  CHECK(roomy->counts().links == free->counts().links);
+
+  // A quarter: refinement stops short of the limit, the solve converges on what it has.
+  const std::size_t limit = used / 4;
+  auto tight = make(limit);
+  const hrad::SolveResult r = tight->solve();
+  WARN("eps 1e-6: " << used << " bytes, " << free->counts().leaves << " leaves, "
+                    << free->counts().links << " links; limited to " << limit << ": "
+                    << tight->counts().memory_bytes << " bytes, " << tight->counts().leaves
+                    << " leaves, " << tight->counts().links << " links, " << r.rounds
+                    << " rounds, " << hrad::to_string(r.status));
+  CHECK(r.status == hrad::SolveStatus::memory_limit);
+  CHECK(tight->counts().memory_bytes <= limit);
+  CHECK(tight->counts().memory_bytes > limit / 2);  // it used what it was given
+  CHECK(tight->counts().leaves < free->counts().leaves);
+  check_consistent(*tight);
+  // Coarser, yet the answer: every face's mean B within 15 % of the unlimited solve's (measured:
+  // 10.4 %, a block's side; the first round held to half the limit, as limit_pass says, or the
+  // blocks' sides were 50 % too dark).
+  double worst = 0.0;
+  for (std::uint32_t k = 0; k < tight->forest().roots().size(); ++k) {
+    const double want = free->forest().mean_radiosity(hrad::RootIndex(k)).y;
+    const double got = tight->forest().mean_radiosity(hrad::RootIndex(k)).y;
+    if (want > 0.0) worst = std::max(worst, std::abs(got / want - 1.0));
+  }
+  WARN("worst face mean B off the unlimited solve: " << 100 * worst << " %");
+  CHECK(worst < 0.15);
+  // Solving again within the limit changes nothing.
+  CHECK(tight->solve().status == hrad::SolveStatus::memory_limit);
+  CHECK(tight->counts().memory_bytes <= limit);
+
+  // Too little for the first links: refused before they are made, with what it needed.
+  auto none = make(1000);
+  try {
+    none->solve();
+    FAIL("no OutOfMemoryError");
+  } catch (const hrad::OutOfMemoryError& e) {
+    const std::string what = e.what();
+    CHECK_THAT(what, Catch::Contains("linking") && Catch::Contains("MB, more than the limit of "));
+    CHECK(e.bytes() > 1000);
   }
 }
 

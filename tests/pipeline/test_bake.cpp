@@ -2,6 +2,7 @@
 // (the same solve, the same picture to the bit, the same export), writes every output asked for
 // and nothing else, measures the energy balance, refuses bad options before any work, and stops
 // when cancelled.
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -214,12 +215,15 @@ TEST_CASE("bake: a cancelled solve writes nothing", "[pipeline][bake]") {
   std::vector<std::string> phases;
   o.progress = [&](const hrad::SolveProgress& p) {
     phases.emplace_back(p.phase);
-    return phases.size() < 3;  // link, refine, then cancel at the first iteration
+    return phases.back() != "solve";  // link, refine (each pass), then cancel at an iteration
   };
   const hrad::BakeResult r = hrad::bake(cornell(), o);
   CHECK(r.solve.status == hrad::SolveStatus::cancelled);
   CHECK(r.statistics.status == "cancelled");
-  CHECK(phases == std::vector<std::string>{"link", "refine", "solve"});
+  REQUIRE(phases.size() >= 3);
+  CHECK(phases.front() == "link");
+  CHECK(std::count(phases.begin(), phases.end(), "refine") == std::ptrdiff_t(phases.size() - 2));
+  CHECK(phases.back() == "solve");
   CHECK(r.written.empty());
   CHECK(fs::is_empty(dir));
 

@@ -8,6 +8,7 @@
 // bad array then ends the program. The IO and OpenMesh parts need exceptions.
 #pragma once
 
+#include <cstddef>
 #include <cstdio>
 #include <cstdlib>
 #include <stdexcept>
@@ -43,6 +44,17 @@ class InputError : public Error {
  private:
   std::string source_;
   std::string detail_;
+};
+
+/// Memory ran out (std::bad_alloc) or would pass a limit the user set: what() says what was
+/// being built and how large it was; `bytes()` is what the solver held or asked for.
+class OutOfMemoryError : public Error {
+ public:
+  OutOfMemoryError(const std::string& message, std::size_t bytes) : Error(message), bytes_(bytes) {}
+  std::size_t bytes() const noexcept { return bytes_; }
+
+ private:
+  std::size_t bytes_;
 };
 
 namespace detail {

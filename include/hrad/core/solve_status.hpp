@@ -10,6 +10,9 @@ enum class SolveStatus {
   converged,        ///< the largest change of B fell below the tolerance
   iteration_limit,  ///< the iteration limit came first; the solution is the last iterate
   cancelled,        ///< the progress callback asked to stop; the hierarchy is consistent
+  /// refinement stopped where its next pass would have passed the memory limit
+  /// (HierarchicalOptions::max_memory_bytes); B is converged on the hierarchy it had then
+  memory_limit,
 };
 
 inline const char* to_string(SolveStatus s) {
@@ -17,6 +20,7 @@ inline const char* to_string(SolveStatus s) {
     case SolveStatus::converged: return "converged";
     case SolveStatus::iteration_limit: return "iteration_limit";
     case SolveStatus::cancelled: return "cancelled";
+    case SolveStatus::memory_limit: return "memory_limit";
   }
   return "unknown";
 }
@@ -39,7 +43,8 @@ struct SolveProgress {
   std::size_t leaves = 0;
   std::size_t links = 0;
   /// The share of the phase done, in [0, 1], where it is known (the hierarchical solver's link
-  /// phase, reported in slices on large scenes); negative otherwise.
+  /// phase, reported in slices on large scenes); negative otherwise (its refine phase, reported
+  /// after each pass over the links, whose number is not known ahead).
   double done = -1.0;
 };
 

@@ -48,8 +48,10 @@
 #include <chrono>
 #include <cmath>
 #include <cstdint>
-#include <span>
+#include <new>
 #include <numbers>
+#include <span>
+#include <sstream>
 #include <utility>
 #include <vector>
 
@@ -61,6 +63,7 @@
 #include "hrad/core/cluster_tree.hpp"
 #include "hrad/core/color.hpp"
 #include "hrad/core/coplanar_merge.hpp"
+#include "hrad/core/error.hpp"
 #include "hrad/core/executor.hpp"
 #include "hrad/core/input_face.hpp"
 #include "hrad/core/material.hpp"
@@ -118,6 +121,14 @@ struct HierarchicalOptions {
   /// 2 000 triangles costs what one quad does. Only where exact, so on by default; off keeps one
   /// root per face, for comparison.
   bool merge_coplanar = true;
+  /// The most the solver's own arrays may hold, in bytes, as counts().memory_bytes counts them
+  /// (the forest, the links, the clusters, and while refining the per-node sums); 0: no limit.
+  /// Each refinement pass estimates what it would add before making it; when that would pass
+  /// the limit, only the refinements carrying the most power per byte are made, while they fit
+  /// (the first round up to half the limit), and the solve converges on that hierarchy and
+  /// returns SolveStatus::memory_limit. A first linking that cannot fit throws OutOfMemoryError
+  /// before it allocates.
+  std::size_t max_memory_bytes = 0;
 };
 
 /// Counts and times of the last solve (the statistics JSON of docs/design.md is made from these).
@@ -204,9 +215,36 @@ class HierarchicalSolver {
 
   /// Links, refines and solves; returns how it ended. Calling it again continues from the current
   /// hierarchy and radiosities (after set_emission, say). `progress`, when given, is called after
-  /// each phase and gather iteration; returning false cancels, leaving a consistent hierarchy (B
-  /// from the last finished iteration).
+  /// each slice of the link phase and its end, each refinement pass, and each gather iteration;
+  /// returning false cancels, leaving a consistent hierarchy (B from the last finished
+  /// iteration).
+  ///
+  /// Memory: see HierarchicalOptions::max_memory_bytes. Running out (std::bad_alloc) throws
+  /// OutOfMemoryError, which says what was being built and how large the solver was; the links
+  /// are dropped then (the next solve links again), the hierarchy is kept.
   SolveResult solve(const ProgressCallback& progress = {}) {
+#if HRAD_EXCEPTIONS
+    try {
+      return solve_phases(progress);
+    } catch (const std::bad_alloc&) {
+      const std::size_t held = held_bytes();
+      std::ostringstream m;
+      m << "hierarchical solver: out of memory while " << phase_ << " (" << links_.size()
+        << " links, " << forest_.nodes().size() << " elements, " << clusters_.clusters().size()
+        << " clusters, " << double(held) / 1e6 << " MB held)";
+      links_ = std::vector<Link>();
+      offsets_ = std::vector<std::uint32_t>();
+      cluster_offsets_ = std::vector<std::uint32_t>();
+      linked_ = false;
+      throw OutOfMemoryError(m.str(), held);
+    }
+#else
+    return solve_phases(progress);
+#endif
+  }
+
+ private:
+  SolveResult solve_phases(const ProgressCallback& progress) {
     using clock = std::chrono::steady_clock;
     auto seconds = [](clock::time_point a, clock::time_point b) {
       return std::chrono::duration<double>(b - a).count();
@@ -225,7 +263,9 @@ class HierarchicalSolver {
       return progress(p);
     };
 
+    memory_limited_ = false;
     if (!linked_) {
+      phase_ = "linking";
       const auto t0 = clock::now();
       // Reported as the candidates are evaluated, in slices of a large scene's (the hall of
       // 98 828 faces spends 15 s here); cancelled, the next solve links again from the start.
@@ -240,13 +280,24 @@ class HierarchicalSolver {
     }
     for (;;) {
       const auto t0 = clock::now();
-      const bool changed = refine_all();
+      phase_ = "refining";
+      // Reported after each pass over the links (at least once a round); a cancel there ends
+      // the round with the links as they are (the children of the last pass linked, the rest
+      // not yet judged again).
+      bool cancelled = false;
+      int passes = 0;
+      rounds_done_ = result.rounds;
+      const bool changed = refine_all([&] {
+        ++passes;
+        return cancelled = !report("refine");
+      });
       normalise_cluster_links();
       counts_.time_refine += seconds(t0, clock::now());
       ++result.rounds;
-      if (!report("refine")) return cancel(result);
+      if (cancelled || (passes == 0 && !report("refine"))) return cancel(result);
       if (!changed && result.rounds > 1) break;  // the hierarchy no longer changes
 
+      phase_ = "solving";
       const auto t1 = clock::now();
       bool converged = false;
       while (result.iterations < options_.max_iterations) {
@@ -268,10 +319,13 @@ class HierarchicalSolver {
       }
       if (!Oracle::uses_radiosity || result.rounds >= options_.max_rounds) break;
     }
+    if (memory_limited_ && result.status == SolveStatus::converged)
+      result.status = SolveStatus::memory_limit;
     finish_counts();
     return result;
   }
 
+ public:
   /// Takes the emission of every root from `materials` (indexed like the scene's): a lighting
   /// change reuses the hierarchy and the links, so only the solve runs again (and, with a
   /// radiosity-weighted oracle, refinement where the new light asks for it).
@@ -312,6 +366,14 @@ class HierarchicalSolver {
     return r;
   }
 
+  // What the solver's arrays hold now (capacities), as counts().memory_bytes counts them.
+  std::size_t held_bytes() const {
+    return forest_.memory_bytes() + links_.capacity() * sizeof(Link) +
+           (offsets_.capacity() + cluster_offsets_.capacity()) * sizeof(std::uint32_t) +
+           clusters_.memory_bytes() + cluster_b_.capacity() * sizeof(Color) +
+           cluster_scale_.capacity() * sizeof(float);
+  }
+
   void finish_counts() {
     counts_.roots = forest_.roots().size();
     counts_.merged_faces = merge_.merged_faces;
@@ -324,10 +386,7 @@ class HierarchicalSolver {
     counts_.cluster_links = 0;
     for (const Link& l : links_)
       counts_.cluster_links += is_cluster_id(l.receiver) || is_cluster_id(l.source);
-    counts_.memory_bytes = forest_.memory_bytes() + links_.capacity() * sizeof(Link) +
-                           (offsets_.capacity() + cluster_offsets_.capacity()) *
-                               sizeof(std::uint32_t) +
-                           clusters_.memory_bytes() + cluster_b_.capacity() * sizeof(Color);
+    counts_.memory_bytes = held_bytes();
   }
 
   // ---- Nodes: a patch node's index, or a cluster's (cluster_id) ----
@@ -813,6 +872,17 @@ class HierarchicalSolver {
     }
     links_.clear();
     const std::vector<Candidate> candidates = expand(std::move(pairs));
+    // Every candidate may become a link: without clusters the root pairs can be far more than
+    // the limit allows (92 M of them, 2.6 GB, for a box of 9 600 faces).
+    const std::size_t wanted = held_bytes() + candidates.size() * sizeof(Link);
+    if (options_.max_memory_bytes > 0 && wanted > options_.max_memory_bytes) {
+      std::ostringstream m;
+      m << "hierarchical solver: linking " << forest_.roots().size() << " root patches ("
+        << candidates.size() << " candidate links) needs about " << double(wanted) / 1e6
+        << " MB, more than the limit of " << double(options_.max_memory_bytes) / 1e6
+        << " MB; allow more memory" << (clusters_.empty() ? " or turn clusters on" : "");
+      HRAD_THROW(OutOfMemoryError(m.str(), wanted));
+    }
     // Slices of at least 16 384 candidates (the Cornell box's few hundred are one) and at most
     // 64 of them; links_ comes out in the same order as from one slice.
     const std::size_t slice = std::max<std::size_t>(16384, (candidates.size() + 63) / 64);
@@ -952,13 +1022,74 @@ class HierarchicalSolver {
     }
   };
 
+  // Keeps a pass within options_.max_memory_bytes. What the pass would add is, for each refined
+  // link, its children's links (four, or two for a cluster) and, where it splits a leaf patch,
+  // four nodes with their per-node refinement sums (an upper bound: two links may split the same
+  // leaf; the children's links counted as candidates, before expand opens cluster pairs). When
+  // the whole pass does not fit, the refinements that carry the most power (B_s·F·V·A_r, what
+  // the BF oracle weighs) per byte are made while they fit and the others kept, and
+  // memory_limited_ says so: the light's largest errors are mended first, and a cluster (opened
+  // for two links, no nodes) before a patch.
+  void limit_pass(std::span<Refine> decision, std::span<const Link> pending, std::size_t kept) {
+    const std::size_t per_node =
+        forest_.memory_bytes() / std::max<std::size_t>(1, forest_.nodes().size());
+    const std::size_t refining = sizeof(Group) + sizeof(std::uint32_t) + sizeof(std::uint8_t);
+    auto cost = [&](std::size_t i) {
+      const Link& l = pending[i];
+      const std::uint32_t split = decision[i] == Refine::receiver ? l.receiver : l.source;
+      if (is_cluster_id(split)) return 2 * (sizeof(Link) + sizeof(Candidate));
+      return 4 * (sizeof(Link) + sizeof(Candidate)) +
+             (forest_.node(split).is_leaf() ? 4 * (per_node + refining) : 0);
+    };
+    // What is held: links_ is empty while a round runs (its links are `pending` and the kept).
+    const std::size_t base = held_bytes() + forest_.nodes().size() * refining +
+                             (kept + pending.size()) * sizeof(Link);
+    std::size_t total = 0;
+    std::vector<std::uint32_t> refined;
+    for (std::size_t i = 0; i < decision.size(); ++i)
+      if (decision[i] != Refine::keep) {
+        total += cost(i);
+        refined.push_back(std::uint32_t(i));
+      }
+    // The first round refines by the emitters' light alone (B = E): it may take half, so that
+    // the rounds after it, which refine for the light the surfaces send on, still find room
+    // (without it the Cornell box held to a quarter of its memory at eps 1e-6 left the blocks'
+    // sides 50 % too dark).
+    const std::size_t limit = rounds_done_ == 0 ? options_.max_memory_bytes / 2
+                                                 : options_.max_memory_bytes;
+    if (base + total <= limit) return;
+    memory_limited_ = true;
+    std::vector<double> power(decision.size(), 0.0);
+    for (const std::uint32_t i : refined) {
+      const Link& l = pending[i];
+      power[i] = double(ColorTraits<Color>::max_channel(b_of(l.source))) * factor_of(l) *
+                 double(l.visibility) * area_of(l.receiver) / double(cost(i));
+    }
+    // Ties (a scene lit by E alone gives many equal powers) go by link order, so the choice
+    // does not depend on the sort.
+    std::sort(refined.begin(), refined.end(), [&](std::uint32_t a, std::uint32_t b) {
+      return power[a] != power[b] ? power[a] > power[b] : a < b;
+    });
+    std::size_t budget = limit > base ? limit - base : 0;
+    for (const std::uint32_t i : refined) {
+      const std::size_t c = cost(i);
+      if (c <= budget)
+        budget -= c;
+      else
+        decision[i] = Refine::keep;
+    }
+  }
+
   // One refinement round over all links, in passes: decide (in parallel), make the children the
   // decisions need (serially, in link order), link the children (in parallel). A link is judged
   // with the links its receiver has at the time, and later passes can give the receiver more (the
   // children of a source split), so the round sweeps again over the links of those receivers until
   // a sweep refines none: the result is a fixed point, and refining again without new radiosities
-  // changes nothing. Returns whether any link was refined.
-  bool refine_all() {
+  // changes nothing. Returns whether any link was refined. `cancel()` is called after each pass
+  // (true: stop, keeping every link as it is then). No pass takes the solver past
+  // options_.max_memory_bytes (limit_pass).
+  template <class Cancel>
+  bool refine_all(Cancel&& cancel) {
     // The links as the last round left them: sorted by receiver, offsets_ indexing them.
     bool sorted = !links_.empty() && offsets_.size() == forest_.nodes().size() + 1 &&
                   cluster_offsets_.size() == clusters_.clusters().size() + 1 &&
@@ -1028,6 +1159,7 @@ class HierarchicalSolver {
         const Link& l = pending[i];
         decision[i] = oracle_(state_of(l, uncancelled(l, kept[l.receiver])), context_);
       });
+      if (options_.max_memory_bytes > 0) limit_pass(decision, pending, done.size());
       pairs.clear();
       hidden_parent.clear();
       // The kept links close up at the front of `pending` (a round's first pass holds every
@@ -1082,6 +1214,12 @@ class HierarchicalSolver {
       revisit.resize(forest_.nodes().size(), nc);
       for (const Link& l : pending)
         if (kept_count[l.receiver] > 0) revisit[l.receiver] = 1;
+      if (cancel()) {
+        // The new links join the kept ones unjudged; no receiver is judged again.
+        done.insert(done.end(), pending.begin(), pending.end());
+        pending = std::vector<Link>();
+        break;
+      }
     }
     links_ = std::move(done);
     // Gathering walks links grouped by receiver, in memory order, each receiver's by source (a
@@ -1227,6 +1365,9 @@ class HierarchicalSolver {
   double brightest_ = 0.0;
   double plane_tolerance_ = 0.0;
   bool linked_ = false;
+  bool memory_limited_ = false;  ///< the last refinement stopped at options_.max_memory_bytes
+  int rounds_done_ = 0;          ///< refinement rounds before the current one, this solve
+  const char* phase_ = "constructing";  ///< for OutOfMemoryError's message
   std::vector<Link> links_;
   std::vector<std::uint32_t> offsets_;          ///< per patch node, into links_
   std::vector<std::uint32_t> cluster_offsets_;  ///< per cluster, into links_ (after the patches')

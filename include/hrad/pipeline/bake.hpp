@@ -397,6 +397,7 @@ inline void record_options(const BakeOptions& o, double eps, Statistics& st) {
     m["visibility_samples"] = std::to_string(o.hierarchical.visibility_samples);
     m["clusters"] = o.hierarchical.clusters ? "on" : "off";
     m["merge"] = o.hierarchical.merge_coplanar ? "on" : "off";
+    m["max_memory_bytes"] = std::to_string(o.hierarchical.max_memory_bytes);
   } else if (o.method == Method::classic) {
     m["elements"] = std::to_string(o.classic.elements);
     m["hemicube"] = std::to_string(o.classic.hemicube.resolution);
@@ -454,7 +455,11 @@ inline BakeResult bake_in_arena(const Scene& scene, const BakeOptions& options) 
       EmbreeHierarchicalSolver<decltype(oracle)> solver(
           scene.faces(), scene.materials(), vis, oracle, options.hierarchical, {},
           TbbExecutor(options.threads));
-      out.solve = solver.solve(forward);
+      try {
+        out.solve = solver.solve(forward);
+      } catch (const OutOfMemoryError& e) {
+        throw OutOfMemoryError(scene.source() + ": " + e.what(), e.bytes());
+      }
       finish_bake(scene, options, vis, solver, out, seconds_since(t0), report);
     };
     if (options.oracle == OracleKind::f)
