@@ -394,7 +394,7 @@ TEST_CASE("Memory: a limit stops refinement short of it and says so; a linking t
   }
   WARN("worst face mean B off the unlimited solve: " << 100 * worst << " %");
   CHECK(worst < 0.15);
-  // Solving again within the limit changes nothing.
+  // Solving again stays within the limit.
   CHECK(tight->solve().status == hrad::SolveStatus::memory_limit);
   CHECK(tight->counts().memory_bytes <= limit);
 
