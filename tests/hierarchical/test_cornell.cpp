@@ -305,10 +305,12 @@ TEST_CASE("Progress and cancellation: phases link, refine and solve, and a sound
   // An uncancelled solve: what the callback is told.
   std::vector<std::string> phases;
   std::vector<int> iterations;
+  std::size_t refine_without_links = 0;
   auto full = make();
   const hrad::SolveResult done = full->solve([&](const hrad::SolveProgress& p) {
     phases.emplace_back(p.phase);
     iterations.push_back(p.iteration);
+    refine_without_links += phases.back() == "refine" && p.links == 0;
     return true;
   });
   REQUIRE(done.status == hrad::SolveStatus::converged);
@@ -321,8 +323,9 @@ TEST_CASE("Progress and cancellation: phases link, refine and solve, and a sound
   REQUIRE(!phases.empty());
   CHECK(phases.front() == "link");
   CHECK(count("link") == 1);
-  // After each pass over the links: several a round.
+  // After each pass over the links: several a round, each with the links it has made so far.
   CHECK(count("refine") > std::size_t(done.rounds));
+  CHECK(refine_without_links == 0);
   CHECK(count("solve") == std::size_t(done.iterations));
   CHECK(count("link") + count("refine") + count("solve") == phases.size());
   CHECK(std::is_sorted(iterations.begin(), iterations.end()));

@@ -259,7 +259,7 @@ class HierarchicalSolver {
       p.iteration = result.iterations;
       p.residual = result.residual;
       p.leaves = forest_.leaf_count();
-      p.links = links_.size();
+      p.links = links_.empty() ? refining_links_ : links_.size();
       return progress(p);
     };
 
@@ -1214,6 +1214,7 @@ class HierarchicalSolver {
       revisit.resize(forest_.nodes().size(), nc);
       for (const Link& l : pending)
         if (kept_count[l.receiver] > 0) revisit[l.receiver] = 1;
+      refining_links_ = done.size() + pending.size();  // what progress reports meanwhile
       if (cancel()) {
         // The new links join the kept ones unjudged; no receiver is judged again.
         done.insert(done.end(), pending.begin(), pending.end());
@@ -1367,6 +1368,7 @@ class HierarchicalSolver {
   bool linked_ = false;
   bool memory_limited_ = false;  ///< the last refinement stopped at options_.max_memory_bytes
   int rounds_done_ = 0;          ///< refinement rounds before the current one, this solve
+  std::size_t refining_links_ = 0;  ///< links after the last refinement pass (links_ is empty then)
   const char* phase_ = "constructing";  ///< for OutOfMemoryError's message
   std::vector<Link> links_;
   std::vector<std::uint32_t> offsets_;          ///< per patch node, into links_
