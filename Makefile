@@ -46,8 +46,8 @@ demo: configure
 # (HRAD_BENCHMARKS_CHECK_ONLY, -fsyntax-only; `make bench` builds them). Then the unit tests,
 # built once, with AddressSanitizer and UndefinedBehaviorSanitizer (the asan preset: clang++-14,
 # which compiles them in half the CPU time GCC 12 takes, 855 s against 1 675 s, and whose UBSan
-# found a glTF export bug that GCC's did not; no examples, benchmarks or build checks; -O1) in
-# build/asan.
+# found a glTF export bug that GCC's did not; each test program one translation unit, 530 s in
+# all; no examples, benchmarks or build checks; -O1) in build/asan.
 test: deps-test
 	cmake --preset $(PRESET) -DHRAD_BUILD_UNIT_TESTS=OFF -DHRAD_BENCHMARKS_CHECK_ONLY=ON
 	cmake --build --preset $(PRESET) -j $(JOBS)
