@@ -84,6 +84,13 @@ if(TARGET hrad_cli)
     EXPECT "cornell \\(hierarchical\\): memory_limit after [0-9]+ iterations"
            "warning: refinement stopped short of --max-memory 6 MiB"
     OUTPUTS ${CMAKE_CURRENT_BINARY_DIR}/cornell_memory.json)
+  # Running out of memory is an answer, not a crash: under a 300 MB address space, a solve at
+  # eps 1e-8 (which wants gigabytes) ends with an error that says what was being built and how
+  # large the solver was (measured: while refining, 514 177 links, 18 MB held, after 2.6 s).
+  hrad_add_checked_test("hrad solve reports running out of memory: what and how large" FAILS
+    COMMAND sh -c "ulimit -v 300000 && exec \"$0\" solve cornell --quiet --eps 1e-8 --threads 2"
+            $<TARGET_FILE:hrad_cli>
+    EXPECT "cornell: hierarchical solver: out of memory while (linking|refining|solving) \\([0-9]+ links, [0-9]+ elements, [0-9]+ clusters, [0-9.e+]+ MB held\\)")
   hrad_add_checked_test("hrad solve cornell --method progressive"
     COMMAND hrad_cli solve cornell --quiet --method progressive --elements 100 --hemicube 32
             --tolerance 1e-3

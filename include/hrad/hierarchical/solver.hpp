@@ -227,9 +227,11 @@ class HierarchicalSolver {
     try {
       return solve_phases(progress);
     } catch (const std::bad_alloc&) {
-      const std::size_t held = held_bytes();
+      // While a round runs, its links are outside links_ (refining_links_ counts them).
+      const std::size_t held =
+          held_bytes() + (links_.empty() ? refining_links_ * sizeof(Link) : 0);
       std::ostringstream m;
-      m << "hierarchical solver: out of memory while " << phase_ << " (" << links_.size()
+      m << "hierarchical solver: out of memory while " << phase_ << " (" << link_count()
         << " links, " << forest_.nodes().size() << " elements, " << clusters_.clusters().size()
         << " clusters, " << double(held) / 1e6 << " MB held)";
       links_ = std::vector<Link>();
@@ -259,7 +261,7 @@ class HierarchicalSolver {
       p.iteration = result.iterations;
       p.residual = result.residual;
       p.leaves = forest_.leaf_count();
-      p.links = links_.empty() ? refining_links_ : links_.size();
+      p.links = link_count();
       return progress(p);
     };
 
@@ -365,6 +367,10 @@ class HierarchicalSolver {
     finish_counts();
     return r;
   }
+
+  // The links now: links_, or while a refinement round runs (links_ empty), those of its last
+  // pass.
+  std::size_t link_count() const { return links_.empty() ? refining_links_ : links_.size(); }
 
   // What the solver's arrays hold now (capacities), as counts().memory_bytes counts them.
   std::size_t held_bytes() const {
@@ -1046,9 +1052,11 @@ class HierarchicalSolver {
                              (kept + pending.size()) * sizeof(Link);
     std::size_t total = 0;
     std::vector<std::uint32_t> refined;
+    std::vector<std::size_t> bytes(decision.size(), 0);
     for (std::size_t i = 0; i < decision.size(); ++i)
       if (decision[i] != Refine::keep) {
-        total += cost(i);
+        bytes[i] = cost(i);
+        total += bytes[i];
         refined.push_back(std::uint32_t(i));
       }
     // The first round refines by the emitters' light alone (B = E): it may take half, so that
@@ -1063,7 +1071,7 @@ class HierarchicalSolver {
     for (const std::uint32_t i : refined) {
       const Link& l = pending[i];
       power[i] = double(ColorTraits<Color>::max_channel(b_of(l.source))) * factor_of(l) *
-                 double(l.visibility) * area_of(l.receiver) / double(cost(i));
+                 double(l.visibility) * area_of(l.receiver) / double(bytes[i]);
     }
     // Ties (a scene lit by E alone gives many equal powers) go by link order, so the choice
     // does not depend on the sort.
@@ -1072,9 +1080,8 @@ class HierarchicalSolver {
     });
     std::size_t budget = limit > base ? limit - base : 0;
     for (const std::uint32_t i : refined) {
-      const std::size_t c = cost(i);
-      if (c <= budget)
-        budget -= c;
+      if (bytes[i] <= budget)
+        budget -= bytes[i];
       else
         decision[i] = Refine::keep;
     }
@@ -1086,7 +1093,7 @@ class HierarchicalSolver {
   // children of a source split), so the round sweeps again over the links of those receivers until
   // a sweep refines none: the result is a fixed point, and refining again without new radiosities
   // changes nothing. Returns whether any link was refined. `cancel()` is called after each pass
-  // (true: stop, keeping every link as it is then). No pass takes the solver past
+  // (true: stop, keeping every link as it is then). No pass is made that its estimate puts past
   // options_.max_memory_bytes (limit_pass).
   template <class Cancel>
   bool refine_all(Cancel&& cancel) {
@@ -1096,6 +1103,7 @@ class HierarchicalSolver {
                   cluster_offsets_.back() == links_.size();
     std::vector<Link> pending = std::move(links_), done;
     links_.clear();
+    refining_links_ = pending.size();
     bool changed = false;
     std::vector<Candidate> pairs;
     std::vector<std::uint8_t> hidden_parent;  // per refined link: see evaluate
