@@ -3,9 +3,13 @@
 // full-matrix gathering on about as many uniform elements as the hierarchy has leaves, then
 // prints for each the elements, the stored links or form factors, time, memory and the mean
 // radiosity of the floor, and the difference between the two.
+//
+// Usage: 05_classic_vs_hierarchical [EPS]   the BF-oracle's eps (default 1e-5); a larger one gives
+// fewer leaves, so fewer classic elements, and the classic solve's O(N²) cost falls as its square.
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 
 #include <hrad/core.hpp>
 #include <hrad/embree.hpp>
@@ -31,14 +35,27 @@ double seconds(std::chrono::steady_clock::time_point t) {
 
 }  // namespace
 
-int main() {
+int main(int argc, char** argv) {
+  hrad::BFOracle oracle;
+  if (argc > 2) {
+    std::fprintf(stderr, "usage: %s [EPS]\n", argv[0]);
+    return 2;
+  }
+  if (argc == 2) {
+    char* end = nullptr;
+    oracle.eps = std::strtod(argv[1], &end);
+    if (end == argv[1] || *end != '\0' || !(oracle.eps > 0.0) || !std::isfinite(oracle.eps)) {
+      std::fprintf(stderr, "%s: EPS must be a positive number, not '%s'\n", argv[0], argv[1]);
+      return 2;
+    }
+  }
   const hrad::Scene scene = hrad::cornell_box();
   const hrad::EmbreeVisibility vis(scene.faces());
 
   auto t0 = std::chrono::steady_clock::now();
   hrad::HierarchicalSolver<hrad::DefaultTraits, hrad::BFOracle, hrad::PointPolygonEstimator,
                            hrad::EmbreeVisibility, hrad::TbbExecutor>
-      hierarchical(scene.faces(), scene.materials(), vis);
+      hierarchical(scene.faces(), scene.materials(), vis, oracle);
   const hrad::SolveResult rh = hierarchical.solve();
   const double th = seconds(t0);
 

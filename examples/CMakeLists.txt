@@ -33,8 +33,13 @@ if(HRAD_WITH_OPENMESH AND HRAD_WITH_EMBREE)
   hrad_add_example(04_custom_oracle LIBS hrad::embree hrad::openmesh)
   add_test(NAME "example: 04_custom_oracle" COMMAND 04_custom_oracle)
   hrad_add_example(05_classic_vs_hierarchical LIBS hrad::embree hrad::openmesh)
-  hrad_add_checked_test("example: 05_classic_vs_hierarchical" COMMAND 05_classic_vs_hierarchical
+  # At eps 1e-4 (1 700 leaves) in 2 s; at the default, 5 300 leaves, the classic solve takes 13 s.
+  hrad_add_checked_test("example: 05_classic_vs_hierarchical" COMMAND 05_classic_vs_hierarchical 1e-4
     EXPECT "floor mean B differs by [0-9.]+ %")
+  add_test(NAME "example: 05_classic_vs_hierarchical refuses a bad eps"
+           COMMAND ${CMAKE_COMMAND} "-DCOMMAND=$<TARGET_FILE:05_classic_vs_hierarchical>;-1e-5"
+                   "-DEXPECT=EPS must be a positive number, not '-1e-5'"
+                   -P ${PROJECT_SOURCE_DIR}/tests/expect_failure.cmake)
 endif()
 
 if(HRAD_WITH_IO AND HRAD_WITH_EMBREE)

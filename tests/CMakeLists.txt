@@ -108,6 +108,14 @@ function(hrad_add_test name)
   # A test that hangs (a FIFO nobody opens) fails after 15 minutes instead of holding CI.
   catch_discover_tests(${name} TEST_PREFIX "${name}: " DISCOVERY_TIMEOUT 60
                        PROPERTIES TIMEOUT 900)
+  # The slowest start first (tests/test_costs.cmake), read after every program's discovered
+  # tests of the directory (TEST_INCLUDE_FILES are read in order): deferred to its end, once.
+  get_property(_costs_deferred DIRECTORY PROPERTY HRAD_TEST_COSTS_DEFERRED)
+  if(NOT _costs_deferred)
+    set_property(DIRECTORY PROPERTY HRAD_TEST_COSTS_DEFERRED ON)
+    cmake_language(DEFER CALL set_property DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES
+                   "${PROJECT_SOURCE_DIR}/tests/test_costs.cmake")
+  endif()
 endfunction()
 
 add_subdirectory(core)

@@ -1,5 +1,6 @@
 # Every public header compiles on its own (one translation unit each, nothing included before it),
-# against only the target of its own folder: a core header that needed OpenMesh would fail here.
+# against only the target of its own folder: a core header that needed OpenMesh would fail here;
+# the umbrella headers are checked by a script instead (check_umbrellas.cmake).
 # And tests/headers/check_core_includes.cmake proves the core includes nothing but GLM and std.
 set(_hrad_inc "${PROJECT_SOURCE_DIR}/include")
 file(GLOB_RECURSE _headers RELATIVE "${_hrad_inc}" CONFIGURE_DEPENDS "${_hrad_inc}/hrad/*.hpp")
@@ -37,6 +38,11 @@ foreach(header IN LISTS _headers)
   if(NOT part IN_LIST _parts_on)
     continue()
   endif()
+  # The umbrella headers (hrad/X.hpp) hold only includes of headers compiled here, which
+  # check_umbrellas.cmake proves: compiling them again would check nothing more.
+  if(header MATCHES "^hrad/[^/]+\\.hpp$")
+    continue()
+  endif()
   string(MAKE_C_IDENTIFIER "${header}" id)
   set(src "${CMAKE_CURRENT_BINARY_DIR}/${id}.cpp")
   file(CONFIGURE OUTPUT "${src}" CONTENT "#include \"${header}\"\n#include \"${header}\"  // and twice: include guards\n")
@@ -55,6 +61,10 @@ foreach(part IN LISTS _parts_on)
     target_link_libraries(${target} PRIVATE hrad::${part} hrad_warnings)
   endif()
 endforeach()
+
+add_test(NAME "headers: the umbrella headers hold only includes, and reach their whole folders"
+         COMMAND ${CMAKE_COMMAND} -DINCLUDE_DIR=${_hrad_inc}
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/check_umbrellas.cmake)
 
 add_test(NAME "headers: core includes only GLM and the standard library"
          COMMAND ${CMAKE_COMMAND} -DINCLUDE_DIR=${_hrad_inc}

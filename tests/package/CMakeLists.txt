@@ -23,5 +23,8 @@ foreach(mode find_package add_subdirectory)
     if(mode STREQUAL "find_package")
       set_tests_properties("${name}" PROPERTIES FIXTURES_REQUIRED hrad_installed)
     endif()
+    if(parts STREQUAL "all")  # 20 s each, the release build's slowest tests: started first
+      set_tests_properties("${name}" PROPERTIES COST 20)
+    endif()
   endforeach()
 endforeach()

@@ -18,9 +18,12 @@ if(PARTS STREQUAL "core")
   endforeach()
 endif()
 
+# No build type, so no optimisation: what is tested is that the targets carry the include paths,
+# definitions and libraries a consumer needs, which the compiler's -O level does not change; the
+# whole library through hrad/hrad.hpp: 40 s a test at -O3, 20 s so (configure, build and run).
 file(REMOVE_RECURSE "${BINARY}")
 step("configure (${MODE}, ${PARTS})" ${CMAKE_COMMAND} -S "${SOURCE}" -B "${BINARY}" -G "${GENERATOR}"
-     -DCMAKE_BUILD_TYPE=Release -DHRAD_CONSUMER_MODE=${MODE} -DHRAD_CONSUMER_PARTS=${PARTS}
+     -DCMAKE_BUILD_TYPE= -DHRAD_CONSUMER_MODE=${MODE} -DHRAD_CONSUMER_PARTS=${PARTS}
      -DCMAKE_PREFIX_PATH=${PREFIX} -DHRAD_SOURCE_DIR=${HRAD_SOURCE_DIR} ${forbid})
 step("build" ${CMAKE_COMMAND} --build "${BINARY}")
 step("run" "${BINARY}/consumer")
