@@ -13,8 +13,11 @@
 // distance it transfers over, which the median keeps balanced.)
 //
 // What the solver needs of a cluster, kept here: its box and bounding sphere, its members' total
-// area A and vector area a = Σ A_i n_i (for the projected-area estimate of projected_area), and
-// the largest reflectance among its members (the oracle's ρ).
+// area A and vector area a = Σ A_i n_i (for the projected-area estimate of projected_area), a cone
+// about a/|a| that holds every member's normal (cone_side: when all members face a direction, or
+// all face away, the cluster's projected area towards it is w·a or 0, exactly, without visiting
+// them: the cone of normals of Shirman and Abi-Ezzi, Eurographics 1993), and the largest
+// reflectance among its members (the oracle's ρ).
 #pragma once
 
 #include <algorithm>
@@ -50,6 +53,12 @@ struct ClusterNode {
   float radius = 0.0f;     ///< of the box's bounding sphere about `centre`
   float area = 0.0f;       ///< Σ A of its root patches
   glm::vec3 vector_area{0.0f};  ///< Σ A·n of its root patches
+  /// Every root patch's normal n has n·cone_axis ≥ cone_cos (cone_axis = vector_area/|…|); the
+  /// cone's half-angle θ has cosine cone_cos and sine cone_sin. cone_cos ≤ 0 when the members'
+  /// normals span a half-space or more (a closed cluster, a = 0): no bound then.
+  glm::vec3 cone_axis{0.0f};
+  float cone_cos = -1.0f;
+  float cone_sin = 0.0f;
   float reflectance = 0.0f;     ///< the largest channel of the largest ρ among them
   std::array<std::uint32_t, 2> child{};
   std::uint32_t parent = PatchNode::none;  ///< a cluster index, none for the root cluster
@@ -136,6 +145,19 @@ class ClusterTree {
       }
       k.centre = 0.5f * (k.bounds.lo + k.bounds.hi);
       k.radius = 0.5f * k.bounds.diagonal();
+      // The normal cone, over the members themselves (not the children's cones, whose union
+      // cone would be wider): O(n log n) dot products in all, the tree being balanced.
+      const float len = glm::length(k.vector_area);
+      if (len > 1e-6f * k.area) {
+        k.cone_axis = k.vector_area / len;
+        float lo = 1.0f;
+        for (std::uint32_t m = k.first; m < k.first + k.count; ++m)
+          lo = std::min(lo, glm::dot(k.cone_axis, forest.roots()[members_[m]].normal));
+        // Less a few roundings of the dot products, so that the bound holds for the normals'
+        // float products in cone_side's callers too.
+        k.cone_cos = std::min(1.0f, lo - 4.0f * std::numeric_limits<float>::epsilon());
+        k.cone_sin = std::sqrt(std::max(0.0f, 1.0f - k.cone_cos * k.cone_cos));
+      }
     }
   }
 
@@ -170,6 +192,27 @@ class ClusterTree {
 inline float estimated_projected_area(const ClusterNode& c, const glm::vec3& w) {
   const float a = glm::length(c.vector_area);
   return std::max(0.0f, 0.25f * (c.area - a)) + std::max(0.0f, glm::dot(w, c.vector_area));
+}
+
+/// Where a cluster's members face, seen along unit direction w.
+enum class ConeSide {
+  front,  ///< every member has n·w > 0: its projected area towards w is w·vector_area
+  back,   ///< every member has n·w < 0: its projected area towards w is 0
+  mixed   ///< some may face w and some not (or the cone bounds nothing)
+};
+
+/// From the cluster's normal cone: with φ the angle between w and the cone's axis and θ the
+/// cone's half-angle, every normal is within θ of the axis, so every n·w is at least cos(φ + θ)
+/// (front when that is positive, φ + θ < π/2) and at most cos(φ − θ) (back when that is negative,
+/// φ − θ > π/2). A margin of 1e-5 keeps rounding from deciding.
+inline ConeSide cone_side(const ClusterNode& c, const glm::vec3& w) {
+  if (!(c.cone_cos > 0.0f)) return ConeSide::mixed;
+  const float cw = glm::dot(c.cone_axis, w);
+  const float sw = std::sqrt(std::max(0.0f, 1.0f - cw * cw));
+  constexpr float margin = 1e-5f;
+  if (cw > 0.0f && cw * c.cone_cos - sw * c.cone_sin > margin) return ConeSide::front;
+  if (cw < 0.0f && cw * c.cone_cos + sw * c.cone_sin < -margin) return ConeSide::back;
+  return ConeSide::mixed;
 }
 
 }  // namespace hrad

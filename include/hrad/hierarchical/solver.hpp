@@ -26,7 +26,9 @@
 // from its centre to the source's, and at the push each member takes B_s·V·G·max(0, n_m·u)
 // (normalised so that the members take exactly the link's transfer), so a cluster lit from one
 // side does not light its faces turned away. Projected areas are summed over a cluster's members
-// down to five levels and estimated below that (estimated_projected_area). The error of a cluster
+// down to five levels and estimated below that (estimated_projected_area); a cluster whose normal
+// cone lies wholly on one side of the direction ends the walk there, exactly (projected_sum,
+// cone_side in core/cluster_tree.hpp). The error of a cluster
 // link is the variation of the point kernel over the two ends' bounding spheres, sampled at four
 // pairs of points (deviations the oracle adds up per receiver, as for patches), and the point
 // model's bias. A source cluster sends the radiosity its members send towards the receiver,
@@ -164,6 +166,11 @@ class HierarchicalSolver {
  public:
   using Color = typename Traits::Color;
   using Accum = typename ColorTraits<Color>::Accum;
+  static constexpr int kChannels = ColorTraits<Color>::channels;
+  /// A cluster's Σ B_m·A_m·n_m, one vector per channel (projected_sum).
+  using PowerScalar = typename Color::value_type;
+  using PowerVector = glm::vec<3, PowerScalar>;
+  using Power = std::array<PowerVector, kChannels>;
   /// Links store their factors in Traits::Real (hierarchical/link.hpp).
   using Link = BasicLink<typename Traits::Real>;
   static_assert(RefinementOracle<Oracle>,
@@ -208,6 +215,8 @@ class HierarchicalSolver {
     if (options_.clusters && forest_.roots().size() >= 2) {
       clusters_ = ClusterTree(forest_);
       cluster_b_.assign(clusters_.clusters().size(), Color{});
+      if (options_.cluster_transfer != ClusterTransfer::isotropic)
+        cluster_power_.assign(clusters_.clusters().size(), Power{});
       pull_clusters();
     }
     update_context();
@@ -377,7 +386,7 @@ class HierarchicalSolver {
     return forest_.memory_bytes() + links_.capacity() * sizeof(Link) +
            (offsets_.capacity() + cluster_offsets_.capacity()) * sizeof(std::uint32_t) +
            clusters_.memory_bytes() + cluster_b_.capacity() * sizeof(Color) +
-           cluster_scale_.capacity() * sizeof(float);
+           cluster_power_.capacity() * sizeof(Power) + cluster_scale_.capacity() * sizeof(float);
   }
 
   void finish_counts() {
@@ -449,17 +458,27 @@ class HierarchicalSolver {
     return c;
   }
 
-  // Calls part(x, a) for each part x of cluster `id` `levels` deep, with its projected area a
-  // towards unit direction w: member patches above that depth exactly, A·max(0, n·w), and the
-  // clusters at it estimated from area and vector area (estimated_projected_area). Depth first,
-  // so the order (and the rounding of any sum) is fixed.
+  // Σ A_m·max(0, n_m·w) over the members m of node `id` (its projected area towards unit
+  // direction w), and with kPower Σ B_m·A_m·max(0, n_m·w) too, walked depth first so that the
+  // order, and the rounding of the sums, is fixed: a patch exactly; a cluster whose members all
+  // face w (cone_side) as w·a and w·P (a its vector area, P = Σ B_m·A_m·n_m from pull_clusters),
+  // one whose members all face away as nothing, both exact without visiting them; a cluster of
+  // mixed members opened, down to `levels` below `id` (kAllLevels: to the patches), and at that
+  // depth estimated from its area and vector area with its mean B (estimated_projected_area).
+  // The cones spare most of the walk: a cluster on one wall, or on a gently curved surface, is
+  // one step. (A walk of every member five levels down took about 40 % of a clustered solve.)
   static constexpr int kExactLevels = 5;
-  template <class Part>
-  void for_each_projected_part(std::uint32_t id, const glm::vec3& w, int levels,
-                               Part&& part) const {
-    HRAD_CHECK_LE(levels, kExactLevels);  // the stack holds a depth-first walk that deep
-    std::array<std::uint32_t, 2 * kExactLevels + 2> stack;
-    std::array<int, 2 * kExactLevels + 2> level;
+  static constexpr int kAllLevels = 62;  // a median-split tree of 2^31 roots is 31 deep
+  struct Projected {
+    double area = 0.0;
+    Accum power{};
+  };
+  template <bool kPower>
+  Projected projected_sum(std::uint32_t id, const glm::vec3& w, int levels) const {
+    Projected out;
+    // Depth first, a binary tree: the stack holds at most one node per level, plus one.
+    std::array<std::uint32_t, kAllLevels + 2> stack;
+    std::array<int, kAllLevels + 2> level;
     int top = 0;
     stack[top] = id;
     level[top++] = 0;
@@ -468,46 +487,57 @@ class HierarchicalSolver {
       const std::uint32_t x = stack[top];
       const int lv = level[top];
       if (!is_cluster_id(x)) {
-        part(x, double(forest_.node(x).area) * std::max(0.0f, glm::dot(normal_of(x), w)));
+        const double a = double(forest_.node(x).area) * std::max(0.0f, glm::dot(normal_of(x), w));
+        out.area += a;
+        if constexpr (kPower) out.power += a * Accum(b_of(x));
+        continue;
+      }
+      const ClusterNode& c = cluster_of(x);
+      const ConeSide side = cone_side(c, w);
+      if (side == ConeSide::back) continue;
+      if (side == ConeSide::front) {
+        out.area += double(glm::dot(w, c.vector_area));
+        if constexpr (kPower) {
+          const Power& p = cluster_power_[cluster_of_id(x)];
+          for (int ch = 0; ch < kChannels; ++ch)
+            out.power[ch] += double(glm::dot(PowerVector(w), p[ch]));
+        }
       } else if (lv == levels) {
-        part(x, estimated_projected_area(cluster_of(x), w));
+        const double a = estimated_projected_area(c, w);
+        out.area += a;
+        if constexpr (kPower) out.power += a * Accum(b_of(x));
       } else {
-        for (std::uint32_t c : cluster_of(x).child) {
-          stack[top] = c;
+        HRAD_CHECK_LE(top + 2, int(stack.size()));
+        for (std::uint32_t k : c.child) {
+          stack[top] = k;
           level[top++] = lv + 1;
         }
       }
     }
+    return out;
   }
 
   // The projected area of node `id` towards unit direction w: Σ A_i·max(0, n_i·w) over its
-  // members, summed exactly down to `levels` below it and estimated beneath
-  // (for_each_projected_part). Isotropic clusters: A/4.
+  // members, opened exactly down to `levels` below it and estimated beneath (projected_sum).
+  // Isotropic clusters: A/4.
   double projected_area(std::uint32_t id, const glm::vec3& w, int levels = kExactLevels) const {
     if (!is_cluster_id(id))
       return double(forest_.node(id).area) * std::max(0.0f, glm::dot(normal_of(id), w));
     if (options_.cluster_transfer == ClusterTransfer::isotropic) return 0.25 * area_of(id);
-    double sum = 0.0;
-    for_each_projected_part(id, w, levels, [&](std::uint32_t, double a) { sum += a; });
-    return sum;
+    return projected_sum<false>(id, w, levels).area;
   }
 
   // The radiosity source `id` sends towards unit direction w: a patch's B; for a cluster its
   // members' B weighted by their projected areas towards w, Σ B_m·A_m(w) / Σ A_m(w), over the
-  // parts projected_area sums (each cluster at the depth limit with its mean B), so that it and
-  // the projected area in the link's G agree. Its mean B when nothing faces w, and for isotropic
-  // clusters. Moving from the mean to this took the Cornell box cut 16 × 16 per face from 2.99 %
-  // to 2.01 % of its power lost (docs/decisions.md, "Clusters").
+  // parts projected_area sums (each mixed cluster at the depth limit with its mean B), so that it
+  // and the projected area in the link's G agree. Its mean B when nothing faces w, and for
+  // isotropic clusters. Moving from the mean to this took the Cornell box cut 16 × 16 per face
+  // from 2.99 % to 2.01 % of its power lost (docs/decisions.md, "Clusters").
   Accum emitted_towards(std::uint32_t id, const glm::vec3& w) const {
     if (!is_cluster_id(id) || options_.cluster_transfer == ClusterTransfer::isotropic)
       return Accum(b_of(id));
-    Accum sum{};
-    double projected = 0.0;
-    for_each_projected_part(id, w, kExactLevels, [&](std::uint32_t x, double a) {
-      sum += a * Accum(b_of(x));
-      projected += a;
-    });
-    return projected > 0.0 ? sum / projected : Accum(b_of(id));
+    const Projected p = projected_sum<true>(id, w, kExactLevels);
+    return p.area > 0.0 ? p.power / p.area : Accum(b_of(id));
   }
 
   // What source `src` sends to receiver `r` along their link, per unit transport.
@@ -520,12 +550,28 @@ class HierarchicalSolver {
 
   // Pulls B up the clusters: each the area-weighted mean of its children's (children come after
   // their parent, so a pass from the last cluster visits children first).
+  // With oriented transfers, each cluster's P = Σ B_m·A_m·n_m (per channel) too, for
+  // projected_sum.
   void pull_clusters() {
+    const bool oriented = options_.cluster_transfer != ClusterTransfer::isotropic;
     for (std::size_t c = cluster_b_.size(); c-- > 0;) {
       const ClusterNode& k = clusters_.cluster(std::uint32_t(c));
       Accum sum{};
-      for (std::uint32_t id : k.child) sum += area_of(id) * Accum(b_of(id));
+      Power power{};
+      for (std::uint32_t id : k.child) {
+        sum += area_of(id) * Accum(b_of(id));
+        if (!oriented) continue;
+        if (is_cluster_id(id)) {
+          const Power& p = cluster_power_[cluster_of_id(id)];
+          for (int ch = 0; ch < kChannels; ++ch) power[ch] += p[ch];
+        } else {
+          const PowerVector n(normal_of(id));
+          for (int ch = 0; ch < kChannels; ++ch)
+            power[ch] += PowerScalar(forest_.node(id).area * b_of(id)[ch]) * n;
+        }
+      }
       cluster_b_[c] = k.area > 0.0f ? Color(sum / double(k.area)) : Color{};
+      if (oriented) cluster_power_[c] = power;
     }
   }
 
@@ -1273,12 +1319,7 @@ class HierarchicalSolver {
       const float len = glm::length(d);
       if (!(len > 0.0f)) return;
       const glm::vec3 u = d / len;
-      double exact = 0.0;
-      for (std::uint32_t m = c.first; m < c.first + c.count; ++m) {
-        const std::uint32_t r = clusters_.members()[m];
-        exact += double(forest_.node(r).area) *
-                 std::max(0.0f, glm::dot(forest_.roots()[r].normal, u));
-      }
+      const double exact = projected_sum<false>(l.receiver, u, kAllLevels).area;
       cluster_scale_[k] = exact > 0.0 ? float(projected_area(l.receiver, u) / exact) : 0.0f;
     });
   }
@@ -1383,6 +1424,7 @@ class HierarchicalSolver {
   std::vector<std::uint32_t> cluster_offsets_;  ///< per cluster, into links_ (after the patches')
   ClusterTree clusters_;
   std::vector<Color> cluster_b_;
+  std::vector<Power> cluster_power_;  ///< per cluster, Σ B_m·A_m·n_m per channel (pull_clusters)
   std::vector<float> cluster_scale_;  ///< per link of a cluster receiver (normalise_cluster_links)
   HierarchicalCounts counts_;
 };
