@@ -114,6 +114,64 @@ TEST_CASE("Cluster tree: every root once, boxes that hold their members, areas t
   CHECK(hrad::estimated_projected_area(closed, vec3(1, 0, 0)) == Approx(1.5));
 }
 
+TEST_CASE("Cluster tree: each normal cone holds its members' normals, and cone_side never "
+          "misjudges a member", "[clusters]") {
+  // Three groups far apart, so that clusters form over each: triangles facing every way (the
+  // top clusters' cones bound nothing), 64 facing within 30° of +z (a dome's), and 32 of one
+  // flat wall facing −x. For every cluster and 300 directions, against the members themselves.
+  const std::vector<hrad::Material> mats = {grey_material("m", 0.5f)};
+  auto faces = random_cluster(vec3(0.0f), 1.0f, 64, 0, 5);
+  hrad::Pcg32 rng(17);
+  auto uniform = [&] { return 2.0f * rng.uniform_float() - 1.0f; };
+  while (faces.size() < 128) {
+    const vec3 d(0.5f * uniform(), 0.5f * uniform(), 1.0f);
+    if (std::acos(glm::normalize(d).z) > 0.5236f) continue;
+    faces.push_back(triangle_facing(vec3(10.0f + uniform(), uniform(), 0.1f * uniform()), d, 0.1f, 0));
+  }
+  for (int i = 0; i < 32; ++i)
+    faces.push_back(triangle_facing(vec3(-10.0f, 0.2f * float(i % 8), 0.2f * float(i / 8)),
+                                    vec3(-1, 0, 0), 0.08f, 0));
+  const hrad::PatchForest<> forest(faces, mats);
+  const hrad::ClusterTree tree(forest);
+  std::size_t outside = 0, wrong = 0, front = 0, back = 0, bounded = 0;
+  for (std::uint32_t c = 0; c < tree.clusters().size(); ++c) {
+    const hrad::ClusterNode& k = tree.cluster(c);
+    bounded += k.cone_cos > 0.0f;
+    for (std::uint32_t i = k.first; i < k.first + k.count; ++i)
+      outside += k.cone_cos > 0.0f &&
+                 glm::dot(k.cone_axis, forest.roots()[tree.members()[i]].normal) < k.cone_cos;
+    for (int j = 0; j < 300; ++j) {
+      vec3 w(uniform(), uniform(), uniform());
+      if (glm::length(w) < 0.1f) continue;
+      w = glm::normalize(w);
+      const hrad::ConeSide side = hrad::cone_side(k, w);
+      if (side == hrad::ConeSide::mixed) continue;
+      (side == hrad::ConeSide::front ? front : back) += 1;
+      for (std::uint32_t i = k.first; i < k.first + k.count; ++i) {
+        const float d = glm::dot(forest.roots()[tree.members()[i]].normal, w);
+        wrong += side == hrad::ConeSide::front ? !(d > 0.0f) : !(d < 0.0f);
+      }
+    }
+  }
+  INFO(bounded << " of " << tree.clusters().size() << " clusters bounded; " << front
+               << " front and " << back << " back decisions");
+  CHECK(outside == 0);
+  CHECK(wrong == 0);
+  // Not vacuous: the dome's and the wall's clusters are bounded and decided both ways, and the
+  // root (facing every way) is not bounded.
+  CHECK(tree.cluster(0).cone_cos <= 0.0f);
+  CHECK(bounded >= 90);  // the dome's 63 and the wall's 31 clusters, at least
+  CHECK(front > 10000);
+  CHECK(back > 10000);
+  // The wall's cone is its normal: seen from a direction 1° off its plane, every cluster of it is
+  // in front.
+  for (std::uint32_t c = 0; c < tree.clusters().size(); ++c) {
+    const hrad::ClusterNode& k = tree.cluster(c);
+    if (k.bounds.hi.x > -9.0f) continue;
+    CHECK(hrad::cone_side(k, glm::normalize(vec3(-0.0175f, 1.0f, 0.0f))) == hrad::ConeSide::front);
+  }
+}
+
 TEST_CASE("A cluster's transfer agrees with the brute-force sum over its members", "[clusters]") {
   // 24 small emitting triangles facing every way, 2 m above a small receiving square.
   const std::vector<hrad::Material> mats = {grey_material("receiver", 0.0f),
