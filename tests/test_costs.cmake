@@ -7,7 +7,6 @@
 # check: a renamed test only loses its place in the queue.
 set_tests_properties("test_hierarchical:A closed box of 9 600 faces: the furnace's analytic B and the energy balance" PROPERTIES COST 71)
 set_tests_properties("test_classic_cornell:Cornell box: classic gathering at a fine mesh agrees with hierarchical at a small eps" PROPERTIES COST 62)
-set_tests_properties("test_far_from_origin:Far from the origin: the Cornell box 1e3, 1e5 and 1e7 sizes out solves, renders and exports as it does at the origin" PROPERTIES COST 58)
 set_tests_properties("test_bake_scene:Lightmaps on a wall standing on a floor: no light or shadow leaks, padded borders" PROPERTIES COST 41)
 set_tests_properties("test_hierarchical:Energy balance on the Cornell box: emitted = absorbed + escaped (Monte Carlo)" PROPERTIES COST 40)
 set_tests_properties("test_hierarchical:Extremes: the Cornell box scaled by 1e-4 and 1e4 and moved far from the origin gives the same hierarchy and radiosities" PROPERTIES COST 32)

@@ -137,10 +137,16 @@ struct Result {
   glm::dvec3 exported_eye{0.0};      // the export's camera node's translation
 };
 
+// At eps 1e-4 (about 1 700 leaves, against 5 300 at the default 1e-5): the coordinates, not the
+// depth, are what this tests, and far out a float coordinate rounds to half the box, so any
+// rounding before the origin is subtracted shows at every depth. This program is compiled at -O0
+// under the sanitizers (GLUE), where each file took about 14 s at the default and takes 2 s so.
 Result solve(const fs::path& file) {
   const hrad::Scene scene = hrad::load_gltf(file);
   const hrad::EmbreeVisibility vis(scene.faces());
-  Solver solver(scene.faces(), scene.materials(), vis);
+  hrad::BFOracle oracle;
+  oracle.eps = 1e-4;
+  Solver solver(scene.faces(), scene.materials(), vis, oracle);
   const hrad::SolveResult r = solver.solve();
   CHECK(r.status == hrad::SolveStatus::converged);
   Result out;
