@@ -111,19 +111,31 @@ class Hemicube {
     HRAD_CHECK_LT(elements.size(), std::size_t(behind));
     std::fill(out.begin(), out.end(), 0.0);
     const Frame f = frame(n);
-    // Five faces; each a z-buffer of element ids.
-    std::vector<float> depth;
-    std::vector<std::uint32_t> id;
+    // Five faces, each a z-buffer of element ids, drawn element by element (each element's
+    // corners relative to the point and its plane made once for all five faces), in element
+    // order on every face.
+    std::array<Face, 5> faces;
+    std::array<std::size_t, 6> start{};
     for (int face = 0; face < 5; ++face) {
-      const Face fc = face_axes(f, face);
-      const int rows = face == 0 ? n_ : side_rows_;
-      depth.assign(std::size_t(rows) * n_, std::numeric_limits<float>::infinity());
-      id.assign(depth.size(), none);
-      for (std::uint32_t e = 0; e < elements.size(); ++e)
-        if (e != skip) rasterise(x, fc, rows, elements[e], e, depth, id);
+      faces[face] = face_axes(f, face);
+      start[face + 1] = start[face] + std::size_t(face == 0 ? n_ : side_rows_) * n_;
+    }
+    std::vector<float> depth(start[5], std::numeric_limits<float>::infinity());
+    std::vector<std::uint32_t> id(start[5], none);
+    for (std::uint32_t e = 0; e < elements.size(); ++e) {
+      if (e == skip) continue;
+      Prepared pe;
+      if (!prepare(x, elements[e], e, pe)) continue;
+      for (int face = 0; face < 5; ++face)
+        rasterise(pe, faces[face], face == 0 ? n_ : side_rows_, depth.data() + start[face],
+                  id.data() + start[face]);
+    }
+    for (int face = 0; face < 5; ++face) {
       const std::vector<double>& delta = face == 0 ? top_ : side_;
-      for (std::size_t p = 0; p < id.size(); ++p)
-        if (id[p] < behind) out[id[p]] += delta[p];
+      for (std::size_t p = 0; p < delta.size(); ++p) {
+        const std::uint32_t k = id[start[face] + p];
+        if (k < behind) out[k] += delta[p];
+      }
     }
   }
 
@@ -172,37 +184,71 @@ class Hemicube {
     return m;
   }
 
-  void rasterise(const glm::dvec3& x, const Face& fc, int rows, const HemicubeElement& el,
-                 std::uint32_t e, std::vector<float>& depth, std::vector<std::uint32_t>& id) const {
-    // Up to 4 + 5 clip planes add a vertex each.
-    std::array<glm::dvec3, 12> a{}, b{};
-    int m = int(el.count);
+  // An element as every face of one point's hemicube sees it: its corners relative to the point,
+  // its plane (pn·p = pc), and how it is drawn (its id, flagged when seen from behind, and the
+  // depth bias that makes it lose a tie then).
+  struct Prepared {
+    std::array<glm::dvec3, 4> a;
+    int count = 0;
+    double margin = 0.0;
+    glm::dvec3 pn{0.0};
+    double pc = 0.0;
+    std::uint32_t tag = 0;
+    float bias = 1.0f;
+  };
+  static bool prepare(const glm::dvec3& x, const HemicubeElement& el, std::uint32_t e,
+                      Prepared& pe) {
+    pe.count = int(el.count);
     double scale = 0.0;
-    for (int k = 0; k < m; ++k) {
-      a[k] = glm::dvec3(el.corner[k]) - x;
-      scale = std::max(scale, glm::length(a[k]));
+    for (int k = 0; k < pe.count; ++k) {
+      pe.a[k] = glm::dvec3(el.corner[k]) - x;
+      scale = std::max(scale, glm::length(pe.a[k]));
     }
     // The element's plane, for the depth of each pixel.
-    const glm::dvec3 pn = glm::cross(a[1] - a[0], a[2] - a[0]);
-    const double pc = glm::dot(pn, a[0]);
-    if (!(std::abs(pc) > 0.0)) return;  // edge-on through the point
+    pe.pn = glm::cross(pe.a[1] - pe.a[0], pe.a[2] - pe.a[0]);
+    pe.pc = glm::dot(pe.pn, pe.a[0]);
+    if (!(std::abs(pe.pc) > 0.0)) return false;  // edge-on through the point
     // Seen from behind (the point on the side its normal points away from): pc > 0.
-    const bool back = el.one_sided && pc > 0.0;
-    const std::uint32_t tag = back ? (e | behind) : e;
-    const float bias = back ? 1.0f + 1e-5f : 1.0f;
+    const bool back = el.one_sided && pe.pc > 0.0;
+    pe.tag = back ? (e | behind) : e;
+    pe.bias = back ? 1.0f + 1e-5f : 1.0f;
+    pe.margin = 1e-6 * scale;
+    return true;
+  }
+
+  void rasterise(const Prepared& pe, const Face& fc, int rows, float* depth,
+                 std::uint32_t* id) const {
     // The base plane, with a margin (elements in the point's own plane see nothing of it), then
     // the face's frustum: d·(p·e1) ≤ s·(p·w) for s = ±1, and t0·(p·w) ≤ d·(p·e2) ≤ t_max·(p·w).
-    const double margin = 1e-6 * scale;
-    m = clip(a.data(), m, b.data(), fc.w, margin);
+    const std::array<glm::dvec3, 5> plane = {fc.w, fc.w - fc.d * fc.e1, fc.w + fc.d * fc.e1,
+                                             fc.d * fc.e2 - fc.t0 * fc.w,
+                                             fc.t_max * fc.w - fc.d * fc.e2};
+    const std::array<double, 5> offset = {pe.margin, 0.0, 0.0, 0.0, 0.0};
+    // Most elements lie wholly outside one of the planes (behind the point, or beside this
+    // face): rejected before any clipping, as clipping would reject them.
+    for (int q = 0; q < 5; ++q) {
+      bool out = true;
+      for (int k = 0; k < pe.count && out; ++k) out = glm::dot(plane[q], pe.a[k]) - offset[q] < 0.0;
+      if (out) return;
+    }
+    // Up to 4 + 5 clip planes add a vertex each.
+    std::array<glm::dvec3, 12> a, b;
+    std::copy(pe.a.begin(), pe.a.begin() + pe.count, a.begin());
+    int m = pe.count;
+    m = clip(a.data(), m, b.data(), plane[0], offset[0]);
     if (m < 3) return;
-    m = clip(b.data(), m, a.data(), fc.w - fc.d * fc.e1, 0.0);
+    m = clip(b.data(), m, a.data(), plane[1], 0.0);
     if (m < 3) return;
-    m = clip(a.data(), m, b.data(), fc.w + fc.d * fc.e1, 0.0);
+    m = clip(a.data(), m, b.data(), plane[2], 0.0);
     if (m < 3) return;
-    m = clip(b.data(), m, a.data(), fc.d * fc.e2 - fc.t0 * fc.w, 0.0);
+    m = clip(b.data(), m, a.data(), plane[3], 0.0);
     if (m < 3) return;
-    m = clip(a.data(), m, b.data(), fc.t_max * fc.w - fc.d * fc.e2, 0.0);
+    m = clip(a.data(), m, b.data(), plane[4], 0.0);
     if (m < 3) return;
+    const glm::dvec3& pn = pe.pn;
+    const double pc = pe.pc;
+    const std::uint32_t tag = pe.tag;
+    const float bias = pe.bias;
     // Project to pixel coordinates.
     std::array<double, 12> px{}, py{};
     double x0 = 1e30, x1 = -1e30, y0 = 1e30, y1 = -1e30;
@@ -227,24 +273,51 @@ class Hemicube {
     }
     if (area2 == 0.0) return;
     const double sign = area2 > 0.0 ? 1.0 : -1.0;
+    // A pixel centre is inside when it is on the inner side of every edge (either winding).
+    auto inside = [&](double cx, double cy) {
+      for (int k = 0; k < m; ++k) {
+        const int k1 = (k + 1) % m;
+        const double edge = (px[k1] - px[k]) * (cy - py[k]) - (py[k1] - py[k]) * (cx - px[k]);
+        if (!(sign * edge >= 0.0)) return false;
+      }
+      return true;
+    };
+    // The ray through a pixel centre, r = s e1 + t e2 + d w, meets the element's plane at λ r,
+    // with pn·r linear in s and t. Along one pixel's ray the nearest element has the smallest λ
+    // (|r| is the same for all), so λ is the depth.
+    const double ds = glm::dot(pn, fc.e1), dt = glm::dot(pn, fc.e2), dw = fc.d * glm::dot(pn, fc.w);
     for (int j = j0; j <= j1; ++j) {
       const double cy = j + 0.5;
-      for (int i = i0; i <= i1; ++i) {
-        const double cx = i + 0.5;
-        bool inside = true;
-        for (int k = 0; k < m && inside; ++k) {
-          const int k1 = (k + 1) % m;
-          const double edge = (px[k1] - px[k]) * (cy - py[k]) - (py[k1] - py[k]) * (cx - px[k]);
-          inside = sign * edge >= 0.0;
-        }
-        if (!inside) continue;
-        // The ray through the pixel centre, r = s e1 + t e2 + d w, meets the plane at λ r.
-        const double s = cx * pixel_ - 1.0, t = cy * fc.row + fc.t0;
-        const glm::dvec3 r = s * fc.e1 + t * fc.e2 + fc.d * fc.w;
-        const double lambda = pc / glm::dot(pn, r);
+      // The row's span, each edge bounding the centre's cx on one side (the polygon is convex);
+      // its ends settled by the per-pixel test, so rounding in the span does not decide a pixel.
+      double lo = i0 + 0.5, hi = i1 + 0.5;
+      bool empty = false;
+      for (int k = 0; k < m && !empty; ++k) {
+        const int k1 = (k + 1) % m;
+        const double alpha = sign * (px[k1] - px[k]) * (cy - py[k]), beta = sign * (py[k1] - py[k]);
+        // inside this edge: beta·(cx − px[k]) ≤ alpha
+        if (beta > 0.0)
+          hi = std::min(hi, px[k] + alpha / beta);
+        else if (beta < 0.0)
+          lo = std::max(lo, px[k] + alpha / beta);
+        else
+          empty = alpha < 0.0;
+      }
+      if (empty || !(lo <= hi + 1.0)) continue;
+      int first = std::clamp(int(std::ceil(lo - 0.5)), i0, i1);
+      int last = std::max(first, std::clamp(int(std::floor(hi - 0.5)), i0, i1));
+      while (first > i0 && inside(first - 0.5, cy)) --first;
+      while (first <= last && !inside(first + 0.5, cy)) ++first;
+      while (last < i1 && inside(last + 1.5, cy)) ++last;
+      while (last >= first && !inside(last + 0.5, cy)) --last;
+      const double t = cy * fc.row + fc.t0;
+      const std::size_t row = std::size_t(j) * n_;
+      for (int i = first; i <= last; ++i) {
+        const double s = (i + 0.5) * pixel_ - 1.0;
+        const double lambda = pc / (s * ds + t * dt + dw);
         if (!(lambda > 0.0)) continue;
-        const std::size_t p = std::size_t(j) * n_ + i;
-        const float z = float(lambda * glm::length(r)) * bias;
+        const std::size_t p = row + std::size_t(i);
+        const float z = float(lambda) * bias;
         if (z < depth[p]) {
           depth[p] = z;
           id[p] = tag;
