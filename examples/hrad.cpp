@@ -62,10 +62,11 @@ class Progress {
     const double t = seconds_since(start_);
     const std::string phase = p.phase;
     const bool iterating = phase == "solve" || phase == "shoot";
-    const bool partial = p.done >= 0.0 && p.done < 1.0;  // a slice of the link phase
+    // A slice of the link phase (candidate links) or of the enclosure test (leaves).
+    const bool partial = p.done >= 0.0 && p.done < 1.0;
     if (mode_ == Mode::redraw && partial) {
-      std::fprintf(stderr, "\r%-9s %3.0f %% of the candidate links evaluated  links %zu  %.2fs   ",
-                   p.phase, 100.0 * p.done, p.links, t);
+      std::fprintf(stderr, "\r%-9s %3.0f %% of the %s done  links %zu  %.2fs   ", p.phase,
+                   100.0 * p.done, phase == "link" ? "candidate links" : "leaves", p.links, t);
       std::fflush(stderr);
       redrawn_ = true;
     } else if (mode_ == Mode::redraw) {

@@ -3,7 +3,8 @@
 // enclosed; beside them, on the top of a box, in the corners of a closed room whose walls face
 // inwards, under a table top and under a wide double-sided plank: not. The same answers with the scene scaled by 1e-4 and 1e4 and moved 1e4 sizes away
 // (the rays start at the EmbreeVisibility's relative offset). And leaf_enclosure measures the open
-// fraction of a leaf that a box's edge crosses.
+// fraction of a leaf that a box's edge crosses, reporting its progress in slices.
+#include <algorithm>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -124,4 +125,61 @@ TEST_CASE("Enclosure: leaf_enclosure measures what a box's edge leaves open", "[
   CHECK(e[open].open_fraction == 1.0f);
   // [1, 2] × [2, 3]: x in [1, 1.5] is under the box, the rest open: also half.
   CHECK(e[covered].open_fraction == 0.5f);
+}
+
+TEST_CASE("Enclosure: leaf_enclosure reports its progress in slices and can be cancelled",
+          "[enclosure]") {
+  const Scene sc = make_scene(1.0f, glm::vec3(0.0f));
+  const hrad::EmbreeVisibility vis(sc.faces);
+  hrad::PatchForest<> forest(sc.faces, sc.materials);
+  // Every root cut twice: 16 leaves a root.
+  for (std::uint32_t r = 0; r < forest.roots().size(); ++r) {
+    const std::uint32_t c = forest.subdivide(forest.root_node(hrad::RootIndex(r)));
+    for (std::uint32_t k = 0; k < 4; ++k) forest.subdivide(c + k);
+  }
+  const std::size_t leaves = forest.leaf_count();
+  REQUIRE(leaves >= 200);
+  const hrad::Enclosure enclosure(vis, sc.faces, sc.materials);
+  const std::vector<hrad::LeafEnclosure> whole = enclosure.leaf_enclosure(forest);
+  // Slices of 32 leaves: ceil(leaves / 32) calls, the share rising to exactly 1, and the same
+  // result to the bit as in one go.
+  std::vector<double> shares;
+  const std::vector<hrad::LeafEnclosure> sliced = enclosure.leaf_enclosure(
+      forest, hrad::SerialExecutor{},
+      [&](double done) {
+        shares.push_back(done);
+        return true;
+      },
+      32);
+  CHECK(shares.size() == (leaves + 31) / 32);
+  CHECK(std::is_sorted(shares.begin(), shares.end()));
+  CHECK(shares.front() == Approx(32.0 / double(leaves)));
+  CHECK(shares.back() == 1.0);
+  REQUIRE(sliced.size() == whole.size());
+  std::size_t differ = 0, enclosed = 0;
+  for (std::size_t i = 0; i < whole.size(); ++i) {
+    differ += sliced[i].open_fraction != whole[i].open_fraction ||
+              sliced[i].mixed != whole[i].mixed || sliced[i].open_centre != whole[i].open_centre;
+    enclosed += whole[i].open_fraction < 1.0f;
+  }
+  CHECK(differ == 0);
+  CHECK(enclosed > 0);  // the floor under the box: the comparison sees enclosed leaves
+  // Cancelled after the third slice: nothing is returned, and no slice runs after it.
+  shares.clear();
+  const std::vector<hrad::LeafEnclosure> cancelled = enclosure.leaf_enclosure(
+      forest, hrad::SerialExecutor{},
+      [&](double done) {
+        shares.push_back(done);
+        return shares.size() < 3;
+      },
+      32);
+  CHECK(cancelled.empty());
+  CHECK(shares.size() == 3);
+  // Without a callback or with the default slice, a scene this small is one slice.
+  shares.clear();
+  (void)enclosure.leaf_enclosure(forest, hrad::SerialExecutor{}, [&](double done) {
+    shares.push_back(done);
+    return true;
+  });
+  CHECK(shares == std::vector<double>{1.0});
 }

@@ -240,4 +240,30 @@ TEST_CASE("bake: a cancelled solve writes nothing", "[pipeline][bake]") {
   CHECK(fs::exists(dir / "x.png"));
   CHECK_FALSE(fs::exists(dir / "x.glb"));
   CHECK_FALSE(fs::exists(dir / "s.json"));
+  // After the solve: the escape count, the enclosure test (its share done rising to 1), the
+  // reconstruction, then the outputs.
+  auto at = [&](const char* name) {
+    return std::find(phases.begin(), phases.end(), std::string(name)) - phases.begin();
+  };
+  CHECK(at("escape") < at("enclosure"));
+  CHECK(at("enclosure") < at("reconstruction"));
+  CHECK(at("reconstruction") + 1 == at("render"));
+  CHECK(at("render") + 1 == std::ptrdiff_t(phases.size()));
+
+  // Cancelled in the enclosure test: nothing more is written.
+  const fs::path again = fresh_dir("bake_cancelled_enclosure");
+  o.images = {again / "x.png"};
+  o.gltf = again / "x.glb";
+  o.statistics = again / "s.json";
+  std::vector<double> shares;
+  o.progress = [&](const hrad::SolveProgress& p) {
+    if (std::string(p.phase) != "enclosure") return true;
+    shares.push_back(p.done);
+    return false;
+  };
+  const hrad::BakeResult e = hrad::bake(cornell(), o);
+  CHECK(e.solve.status == hrad::SolveStatus::cancelled);
+  CHECK(shares == std::vector<double>{1.0});  // the Cornell box's leaves are one slice
+  CHECK(e.written.empty());
+  CHECK(fs::is_empty(again));
 }

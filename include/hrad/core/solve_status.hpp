@@ -43,8 +43,9 @@ struct SolveProgress {
   std::size_t leaves = 0;
   std::size_t links = 0;
   /// The share of the phase done, in [0, 1], where it is known (the hierarchical solver's link
-  /// phase, reported in slices on large scenes); negative otherwise (its refine phase, reported
-  /// after each pass over the links, whose number is not known ahead).
+  /// phase and bake's enclosure test, reported in slices on large scenes); negative otherwise
+  /// (the refine phase, reported after each pass over the links, whose number is not known
+  /// ahead).
   double done = -1.0;
 };
 

@@ -5,9 +5,11 @@
 // Wallace 1993, ch. 8; Baum, Mann, Smith, Winget, "Making radiosity usable", SIGGRAPH 1991).
 #pragma once
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <functional>
 #include <span>
 #include <vector>
 
@@ -86,40 +88,55 @@ class Enclosure {
   /// nodes keep the default, open): the open fraction and its centroid from the enclosure test at
   /// the centres of a 4 × 4 grid of equal-area strata of the leaf (RegionSampler), and `mixed`
   /// when those 16 points and the leaf's corners do not all agree. 21 points of up to nine rays
-  /// per leaf; `exec` runs the leaves in parallel.
+  /// per leaf; `exec` runs the leaves in parallel. `progress`, when given, is called with the
+  /// share of the leaves done after each slice of them (a 64th, at least `min_slice` leaves: at
+  /// 10⁶ leaves the test takes seconds); returning false stops there and returns an empty vector.
   template <class Traits, class Exec = SerialExecutor>
   std::vector<LeafEnclosure> leaf_enclosure(const PatchForest<Traits>& forest,
-                                            const Exec& exec = {}) const {
+                                            const Exec& exec = {},
+                                            const std::function<bool(double)>& progress = {},
+                                            std::size_t min_slice = 16384) const {
+    HRAD_CHECK_GE(min_slice, std::size_t(1));
     std::vector<std::uint32_t> leaves;
     forest.for_each_leaf([&](std::uint32_t i) { leaves.push_back(i); });
     std::vector<LeafEnclosure> out(forest.nodes().size());
-    exec.for_each(leaves.size(), [&](std::size_t k) {
-      const std::uint32_t i = leaves[k];
-      const PatchNode& node = forest.node(i);
-      const glm::vec3 n = forest.root_of(i).normal;
-      const RegionSampler region(node.polygon());
-      constexpr std::uint32_t grid = 16;
-      glm::dvec3 open_sum(0.0);
-      std::uint32_t open = 0;
-      for (std::uint32_t s = 0; s < grid; ++s) {
-        const glm::vec3 p = region.map(RegionSampler::stratum(s, grid, glm::vec2(0.5f)));
-        if (!enclosed(p, n)) {
-          open_sum += glm::dvec3(p);
-          ++open;
-        }
-      }
-      bool mixed = open != 0 && open != grid;
-      for (std::uint32_t c = 0; c < node.count && !mixed; ++c)
-        mixed = enclosed(node.corner[c], n) != (open == 0);
-      LeafEnclosure& e = out[i];
-      e.open_fraction = float(open) / float(grid);
-      e.open_centre = open > 0 ? glm::vec3(open_sum / double(open)) : node.centre;
-      e.mixed = mixed;
-    });
+    const std::size_t slice = std::max(min_slice, leaves.size() / 64);
+    for (std::size_t first = 0; first < leaves.size(); first += slice) {
+      const std::size_t count = std::min(slice, leaves.size() - first);
+      exec.for_each(count, [&](std::size_t k) { enclose_leaf(forest, leaves[first + k], out); });
+      if (progress && !progress(double(first + count) / double(leaves.size())))
+        return {};
+    }
     return out;
   }
 
  private:
+  // leaf_enclosure for leaf i.
+  template <class Traits>
+  void enclose_leaf(const PatchForest<Traits>& forest, std::uint32_t i,
+                    std::vector<LeafEnclosure>& out) const {
+    const PatchNode& node = forest.node(i);
+    const glm::vec3 n = forest.root_of(i).normal;
+    const RegionSampler region(node.polygon());
+    constexpr std::uint32_t grid = 16;
+    glm::dvec3 open_sum(0.0);
+    std::uint32_t open = 0;
+    for (std::uint32_t s = 0; s < grid; ++s) {
+      const glm::vec3 p = region.map(RegionSampler::stratum(s, grid, glm::vec2(0.5f)));
+      if (!enclosed(p, n)) {
+        open_sum += glm::dvec3(p);
+        ++open;
+      }
+    }
+    bool mixed = open != 0 && open != grid;
+    for (std::uint32_t c = 0; c < node.count && !mixed; ++c)
+      mixed = enclosed(node.corner[c], n) != (open == 0);
+    LeafEnclosure& e = out[i];
+    e.open_fraction = float(open) / float(grid);
+    e.open_centre = open > 0 ? glm::vec3(open_sum / double(open)) : node.centre;
+    e.mixed = mixed;
+  }
+
   const EmbreeVisibility* vis_;
   std::span<const InputFace> faces_;
   std::vector<std::uint32_t> face_of_triangle_;

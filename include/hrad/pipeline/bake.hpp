@@ -284,7 +284,7 @@ template <class Forest, class Rec>
 bool write_bake_outputs(const Scene& scene, const BakeOptions& o, const EmbreeVisibility& vis,
                         const Forest& forest, const Enclosure& enclosure,
                         std::span<const LeafEnclosure> enclosed, const Rec& rec,
-                        const std::function<bool(const char*)>& report, BakeResult& out) {
+                        const std::function<bool(const char*, double)>& report, BakeResult& out) {
   auto t = bake_clock::now();
   if (!o.images.empty()) {
     out.image = render(vis, scene.faces(), scene.cameras()[o.camera],
@@ -298,7 +298,7 @@ bool write_bake_outputs(const Scene& scene, const BakeOptions& o, const EmbreeVi
       out.written.push_back(p);
     }
     out.statistics.time_s.render = seconds_since(t);
-    if (!report("render")) return false;
+    if (!report("render", -1.0)) return false;
   }
   if (!o.gltf.empty()) {
     t = bake_clock::now();
@@ -307,7 +307,7 @@ bool write_bake_outputs(const Scene& scene, const BakeOptions& o, const EmbreeVi
         o.gltf, o.gltf_options);
     out.written.push_back(o.gltf);
     out.statistics.time_s.export_gltf = seconds_since(t);
-    if (!report("export")) return false;
+    if (!report("export", -1.0)) return false;
   }
   if (!o.lightmaps.empty()) {
     t = bake_clock::now();
@@ -317,7 +317,7 @@ bool write_bake_outputs(const Scene& scene, const BakeOptions& o, const EmbreeVi
     out.lightmaps = write_lightmaps(scene, o.lightmaps, sample, o.lightmap_options);
     out.written.push_back(o.lightmaps);
     out.statistics.time_s.lightmaps = seconds_since(t);
-    if (!report("lightmaps")) return false;
+    if (!report("lightmaps", -1.0)) return false;
   }
   return true;
 }
@@ -326,7 +326,7 @@ bool write_bake_outputs(const Scene& scene, const BakeOptions& o, const EmbreeVi
 template <class Solver>
 void finish_bake(const Scene& scene, const BakeOptions& o, const EmbreeVisibility& vis,
                  const Solver& solver, BakeResult& out, double solve_seconds,
-                 const std::function<bool(const char*)>& report) {
+                 const std::function<bool(const char*, double)>& report) {
   const auto& forest = solver.forest();
   const TbbExecutor exec(o.threads);
   Statistics& st = out.statistics;
@@ -347,22 +347,28 @@ void finish_bake(const Scene& scene, const BakeOptions& o, const EmbreeVisibilit
         measure_escape(vis, scene.faces(), scene.materials(), forest, o.escape, exec);
     set_escape(st, e.escaped(), e.standard_error, e.rays);
     st.time_s.escape = seconds_since(t);
-    if (!report("escape")) return cancelled();
+    if (!report("escape", -1.0)) return cancelled();
   }
 
   if (!o.images.empty() || !o.gltf.empty() || !o.lightmaps.empty()) {
     // What of each leaf lies inside a solid (the floor under a box): smoothing and baking keep
     // it apart, so that neither light nor shadow leaks across a contact.
     const auto t = bake_clock::now();
+    // Reported in slices (at 10⁶ leaves it takes seconds), then the reconstruction's end.
     const Enclosure enclosure(vis, scene.faces(), scene.materials());
-    const std::vector<LeafEnclosure> enclosed = enclosure.leaf_enclosure(forest, exec);
+    bool go_on = true;
+    const std::vector<LeafEnclosure> enclosed = enclosure.leaf_enclosure(
+        forest, exec, [&](double done) { return go_on = report("enclosure", done); });
+    if (!go_on) return cancelled();
     bool done = false;
     if (o.reconstruction == ReconstructionKind::smooth) {
       const VertexRadiosity<> smooth(forest, scene.faces(), o.smoothing, enclosed);
       st.time_s.reconstruction = seconds_since(t);
+      if (!report("reconstruction", -1.0)) return cancelled();
       done = write_bake_outputs(scene, o, vis, forest, enclosure, enclosed, smooth, report, out);
     } else {
       st.time_s.reconstruction = seconds_since(t);
+      if (!report("reconstruction", -1.0)) return cancelled();
       done = write_bake_outputs(scene, o, vis, forest, enclosure, enclosed,
                                 ConstantRadiosity<>(forest, enclosed), report, out);
     }
@@ -433,11 +439,11 @@ inline BakeResult bake_in_arena(const Scene& scene, const BakeOptions& options) 
   BakeResult out;
   // The last solve progress, so that output phases report the same counts.
   SolveProgress last;
-  auto report = [&](const char* phase) {
+  auto report = [&](const char* phase, double done) {
     if (!options.progress) return true;
     SolveProgress p = last;
     p.phase = phase;
-    p.done = -1.0;
+    p.done = done;
     return options.progress(p);
   };
   auto forward = [&](const SolveProgress& p) {
