@@ -1,14 +1,19 @@
 // coplanar_overlaps: faces in one plane, facing the same way, that share area. Against areas
 // worked by hand, on a tessellated floor (the grid must find the one duplicate among 20 000
 // faces), and the near misses that are not overlaps: neighbours sharing an edge, faces back to
-// back, planes 1e-3 apart, normals turned by 0.01 rad.
+// back, planes 1e-3 apart, normals turned by 0.01 rad; and against a test of every pair, with
+// faces of sizes over six orders of magnitude.
+#include <cfloat>
 #include <cmath>
+#include <cstdint>
 #include <vector>
 
 #include <catch2/catch.hpp>
 #include <glm/geometric.hpp>
 
+#include "hrad/core/bounds.hpp"
 #include "hrad/core/coplanar_overlap.hpp"
+#include "hrad/core/random.hpp"
 
 namespace {
 
@@ -90,4 +95,58 @@ TEST_CASE("coplanar_overlaps: near misses are not overlaps", "[coplanar]") {
     INFO(name);
     CHECK(hrad::coplanar_overlaps(faces).empty());
   }
+}
+
+TEST_CASE("coplanar_overlaps: the grids find exactly the pairs a test of every pair finds",
+          "[coplanar]") {
+  // Faces of sizes over six orders of magnitude (each in the grid of its size) in three planes,
+  // two tilted, and a few facing the other way, with overlaps at random: the pairs found must be
+  // those of the same predicate tried on all n(n − 1)/2 pairs.
+  hrad::Pcg32 rng(2024);
+  auto u = [&] { return rng.uniform_float(); };
+  std::vector<hrad::InputFace> faces;
+  const float tilts[3] = {0.0f, 0.3f, -1.1f};
+  for (int k = 0; k < 600; ++k) {
+    const float w = std::pow(10.0f, -4.0f + 5.0f * u());  // 1e-4 to 10
+    const float x = 20.0f * u() - 10.0f, y = 20.0f * u() - 10.0f;
+    const float aspect = 0.2f + 2.0f * u();
+    faces.push_back(rect(x, x + w, y, y + aspect * w, 0.0f, u() > 0.1f, tilts[k % 3]));
+  }
+  // Copies of some, moved by a fraction of their size (overlapping) or more (not).
+  for (int k = 0; k < 200; ++k) {
+    const hrad::InputFace& f = faces[std::size_t(rng.next_u32() % 600)];
+    const vec3 d = (u() * 1.5f) * (f.vertex[2] - f.vertex[0]);
+    hrad::InputFace g = f;
+    for (std::uint32_t c = 0; c < g.vertex_count; ++c) g.vertex[c] += d;
+    faces.push_back(g);
+  }
+  const auto found = hrad::coplanar_overlaps(faces);
+
+  hrad::Bounds all;
+  for (const hrad::InputFace& f : faces)
+    for (const vec3& p : f.vertices()) all.extend(p);
+  const double tol = 1e-6 * all.diagonal() + 4.0 * double(FLT_EPSILON) * all.max_abs_coordinate();
+  std::vector<hrad::CoplanarOverlap> expected;
+  for (std::uint32_t i = 0; i < faces.size(); ++i)
+    for (std::uint32_t j = i + 1; j < faces.size(); ++j) {
+      const hrad::InputFace &a = faces[i], &b = faces[j];
+      if (glm::dot(glm::dvec3(a.normal), glm::dvec3(b.normal)) < std::cos(1e-3)) continue;
+      bool in_plane = true;
+      for (const vec3& p : b.vertices())
+        in_plane = in_plane && std::abs(glm::dot(glm::dvec3(a.normal),
+                                                 glm::dvec3(p) - glm::dvec3(a.vertex[0]))) <= tol;
+      if (!in_plane) continue;
+      const double shared =
+          hrad::detail::convex_overlap_area(a.vertices(), b.vertices(), glm::dvec3(a.normal));
+      if (shared > 1e-4 * std::min(double(a.area), double(b.area))) expected.push_back({i, j, shared});
+    }
+  INFO(faces.size() << " faces: " << expected.size() << " overlapping pairs by brute force, "
+                    << found.size() << " found");
+  CHECK(expected.size() > 150);  // the copies overlap their originals, and some squares each other
+  REQUIRE(found.size() == expected.size());
+  std::size_t differ = 0;
+  for (std::size_t k = 0; k < found.size(); ++k)
+    differ += found[k].a != expected[k].a || found[k].b != expected[k].b ||
+              found[k].area != expected[k].area;
+  CHECK(differ == 0);
 }
