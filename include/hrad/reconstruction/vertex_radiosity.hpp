@@ -139,6 +139,14 @@ class VertexRadiosity {
       const PatchNode& n = f.node(i);
       for (std::uint32_t k = 0; k < n.count; ++k) star[key(n.corner[k])].push_back(i);
     }
+    // Each leaf corner's entry, looked up once: the rings below visit every corner of every leaf
+    // around a corner, about 25 lookups a corner (10⁸ at 10⁶ leaves) if each were hashed again.
+    std::vector<const std::vector<std::uint32_t>*> corner_star(leaves_.size() * 4, nullptr);
+    for (std::size_t x = 0; x < leaves_.size(); ++x) {
+      const PatchNode& n = f.node(leaves_[x]);
+      for (std::uint32_t k = 0; k < n.count; ++k)
+        corner_star[x * 4 + k] = &star.find(key(n.corner[k]))->second;
+    }
     values_.assign(leaves_.size() * 4, Color{});
     std::vector<std::uint32_t> ring;
     for (const std::uint32_t i : leaves_) {
@@ -146,13 +154,13 @@ class VertexRadiosity {
       for (std::uint32_t k = 0; k < n.count; ++k) {
         // Two rings of compatible leaves around the corner.
         ring.clear();
-        for (const std::uint32_t j : star[key(n.corner[k])])
+        for (const std::uint32_t j : *corner_star[std::size_t(index_[i]) * 4 + k])
           if (compatible(i, j)) ring.push_back(j);
         const std::size_t first = ring.size();
         for (std::size_t r = 0; r < first; ++r) {
           const PatchNode& m = f.node(ring[r]);
           for (std::uint32_t c = 0; c < m.count; ++c)
-            for (const std::uint32_t j : star[key(m.corner[c])])
+            for (const std::uint32_t j : *corner_star[std::size_t(index_[ring[r]]) * 4 + c])
               if (compatible(i, j)) ring.push_back(j);
         }
         std::sort(ring.begin(), ring.end());
