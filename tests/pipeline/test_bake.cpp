@@ -55,7 +55,8 @@ TEST_CASE("bake: the one call equals the parts composed by hand", "[pipeline][ba
   const hrad::BakeResult r = hrad::bake(cornell(), o);
   REQUIRE(r.solve.status == hrad::SolveStatus::converged);
 
-  // By hand: the same solver, the enclosure-aware smooth reconstruction, the render.
+  // By hand: the same solver, the enclosure-aware smooth reconstruction (serial, where bake fits
+  // the corners on its TbbExecutor: the picture must not differ by a bit), the render.
   const hrad::EmbreeVisibility vis(cornell().faces());
   hrad::BFOracle oracle;
   oracle.eps = 1e-4;

@@ -362,7 +362,7 @@ void finish_bake(const Scene& scene, const BakeOptions& o, const EmbreeVisibilit
     if (!go_on) return cancelled();
     bool done = false;
     if (o.reconstruction == ReconstructionKind::smooth) {
-      const VertexRadiosity<> smooth(forest, scene.faces(), o.smoothing, enclosed);
+      const VertexRadiosity<> smooth(forest, scene.faces(), o.smoothing, enclosed, exec);
       st.time_s.reconstruction = seconds_since(t);
       if (!report("reconstruction", -1.0)) return cancelled();
       done = write_bake_outputs(scene, o, vis, forest, enclosure, enclosed, smooth, report, out);

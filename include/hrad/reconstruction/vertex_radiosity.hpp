@@ -36,6 +36,7 @@
 
 #include "hrad/core/check.hpp"
 #include "hrad/core/color.hpp"
+#include "hrad/core/executor.hpp"
 #include "hrad/core/hemisphere.hpp"
 #include "hrad/core/input_face.hpp"
 #include "hrad/core/patch_forest.hpp"
@@ -64,9 +65,12 @@ class VertexRadiosity {
   ///   its open part, (B − (1 − a)·E) / a for open fraction a, placed at that part's centroid
   ///   and weighted by its area: its light lands on the open part only (open_part_radiosity);
   ///   the enclosed leaves' fits take their E (no light reaches inside a solid).
+  /// `exec` fits the leaves' corners in parallel (each leaf writes only its own corners, so the
+  /// values are the same for any executor).
+  template <class Exec = SerialExecutor>
   VertexRadiosity(const PatchForest<Traits>& forest, std::span<const InputFace> faces,
                   ReconstructionOptions options = {},
-                  std::span<const LeafEnclosure> enclosure = {})
+                  std::span<const LeafEnclosure> enclosure = {}, const Exec& exec = {})
       : forest_(&forest),
         faces_(faces),
         options_(options),
@@ -74,7 +78,7 @@ class VertexRadiosity {
     HRAD_CHECK_MSG(enclosure.empty() || enclosure.size() == forest.nodes().size(),
                    "VertexRadiosity: " << enclosure.size() << " enclosure entries for "
                                        << forest.nodes().size() << " nodes");
-    build();
+    build(exec);
     enclosure_ = {};  // read only while the corners are computed: the caller's may now go
   }
 
@@ -125,7 +129,8 @@ class VertexRadiosity {
     return double(glm::dot(ra.normal, rb.normal)) >= cos_crease_;
   }
 
-  void build() {
+  template <class Exec>
+  void build(const Exec& exec) {
     cos_crease_ = std::cos(options_.crease_degrees * std::numbers::pi / 180.0);
     const auto& f = *forest_;
     index_.assign(f.nodes().size(), PatchNode::none);
@@ -148,9 +153,10 @@ class VertexRadiosity {
         corner_star[x * 4 + k] = &star.find(key(n.corner[k]))->second;
     }
     values_.assign(leaves_.size() * 4, Color{});
-    std::vector<std::uint32_t> ring;
-    for (const std::uint32_t i : leaves_) {
+    exec.for_each(leaves_.size(), [&](std::size_t x) {
+      const std::uint32_t i = leaves_[x];
       const PatchNode& n = f.node(i);
+      std::vector<std::uint32_t> ring;
       for (std::uint32_t k = 0; k < n.count; ++k) {
         // Two rings of compatible leaves around the corner.
         ring.clear();
@@ -165,9 +171,9 @@ class VertexRadiosity {
         }
         std::sort(ring.begin(), ring.end());
         ring.erase(std::unique(ring.begin(), ring.end()), ring.end());
-        values_[std::size_t(index_[i]) * 4 + k] = fit(i, n.corner[k], ring);
+        values_[x * 4 + k] = fit(i, n.corner[k], ring);
       }
-    }
+    });
     fix_t_vertices(star);
   }
 
