@@ -175,7 +175,7 @@ TEST_CASE("Enclosure: leaf_enclosure reports its progress in slices and can be c
       32);
   CHECK(cancelled.empty());
   CHECK(shares.size() == 3);
-  // Without a callback or with the default slice, a scene this small is one slice.
+  // With the default slice (16 384 leaves at least), a scene this small is one slice.
   shares.clear();
   (void)enclosure.leaf_enclosure(forest, hrad::SerialExecutor{}, [&](double done) {
     shares.push_back(done);

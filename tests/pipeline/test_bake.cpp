@@ -246,6 +246,9 @@ TEST_CASE("bake: a cancelled solve writes nothing", "[pipeline][bake]") {
   auto at = [&](const char* name) {
     return std::find(phases.begin(), phases.end(), std::string(name)) - phases.begin();
   };
+  std::string order;
+  for (const std::string& ph : phases) order += ph + " ";
+  INFO("phases reported: " << order);
   CHECK(at("escape") < at("enclosure"));
   CHECK(at("enclosure") < at("reconstruction"));
   CHECK(at("reconstruction") + 1 == at("render"));

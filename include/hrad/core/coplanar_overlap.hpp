@@ -118,7 +118,7 @@ inline std::vector<CoplanarOverlap> coplanar_overlaps(std::span<const InputFace>
     while (level[i] < kLevels - 1 && side[std::size_t(level[i])] < extent) ++level[i];
     used[std::size_t(level[i])] = true;
   }
-  // The cells of level L that bounds [l, h] touch, per axis, first and last.
+  // The cells of level L that face i's grown bounds touch, per axis, first and last.
   struct Cells {
     std::array<std::uint32_t, 3> first, last;
   };
