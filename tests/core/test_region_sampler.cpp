@@ -44,16 +44,21 @@ TEST_CASE("RegionSampler: equal-area strata, uniform maps", "[sampler]") {
     }
   }
 
-  SECTION("points are uniform by area on a triangle and a trapezoid") {
+  SECTION("points are uniform by area on a triangle, a trapezoid and a pentagon") {
     // Exact: a unit right triangle has 3/4 of its area at x < 1/2 and its centroid at (1/3, 1/3);
     // the trapezoid (0,0) (1,0) (1,1/2) (0,1), of area 3/4, has ∫₀^½ (1 − x/2) dx / (3/4) = 7/12
-    // of it at x < 1/2 and its centroid at x̄ = ∫₀¹ x (1 − x/2) dx / (3/4) = 4/9.
+    // of it at x < 1/2 and its centroid at x̄ = ∫₀¹ x (1 − x/2) dx / (3/4) = 4/9; the unit square
+    // with its corner (1, 1) cut off at x + y = 3/2 (a quad clipped by a plane, as the part of a
+    // patch in front of another), of area 7/8, has (1/2) / (7/8) = 4/7 of it at x < 1/2 and
+    // x̄ = (1/8 + ∫_½^1 x (3/2 − x) dx) / (7/8) = (19/48) / (7/8) = 19/42.
     struct Case {
       std::vector<vec3> poly;
       double frac_left, cx;
     };
     const Case cases[] = {{{{0, 0, 0}, {1, 0, 0}, {0, 1, 0}}, 0.75, 1.0 / 3.0},
-                          {{{0, 0, 0}, {1, 0, 0}, {1, 0.5f, 0}, {0, 1, 0}}, 7.0 / 12.0, 4.0 / 9.0}};
+                          {{{0, 0, 0}, {1, 0, 0}, {1, 0.5f, 0}, {0, 1, 0}}, 7.0 / 12.0, 4.0 / 9.0},
+                          {{{0, 0, 0}, {1, 0, 0}, {1, 0.5f, 0}, {0.5f, 1, 0}, {0, 1, 0}},
+                           4.0 / 7.0, 19.0 / 42.0}};
     for (const Case& c : cases) {
       const hrad::RegionSampler s(c.poly);
       hrad::Pcg32 rng(5);
@@ -66,11 +71,12 @@ TEST_CASE("RegionSampler: equal-area strata, uniform maps", "[sampler]") {
         for (const vec3& p : pts) {
           left += p.x < 0.5f;
           sx += p.x;
-          const float tol = 1e-6f;
-          const bool in_triangle = p.x + p.y <= 1.0f + tol;
-          const bool in_trapezoid = p.x <= 1.0f + tol && p.y <= 1.0f - 0.5f * p.x + tol;
-          const bool in = p.x >= -tol && p.y >= -tol &&
-                          (c.poly.size() == 3 ? in_triangle : in_trapezoid);
+          // Inside: on the left of every edge (each polygon is counter-clockwise in z = 0).
+          bool in = true;
+          for (std::size_t k = 0; k < c.poly.size(); ++k) {
+            const vec3 a = c.poly[k], b = c.poly[(k + 1) % c.poly.size()];
+            in = in && (b.x - a.x) * (p.y - a.y) - (b.y - a.y) * (p.x - a.x) >= -1e-6f;
+          }
           outside += !in;
         }
       }
@@ -89,10 +95,11 @@ TEST_CASE("RegionSampler: equal-area strata, uniform maps", "[sampler]") {
 TEST_CASE("RegionSampler::stratified gives the points of map(stratum(i, n, jitter))",
           "[core][sampling]") {
   // stratified walks the rows once; stratum finds each point's row on its own. They must agree
-  // point for point, for square and non-square counts, on triangles and trapezoids alike.
+  // point for point, for square and non-square counts, on triangles, trapezoids and pentagons.
   const std::vector<glm::vec3> trapezoid = {{0, 0, 0}, {1, 0, 0}, {1, 0.5f, 0}, {0, 1, 0}};
   const std::vector<glm::vec3> triangle = {{0, 0, 0}, {2, 0, 0}, {0, 1, 1}};
-  for (const auto* poly : {&trapezoid, &triangle}) {
+  const std::vector<glm::vec3> pentagon = {{0, 0, 0}, {1, 0, 0}, {1, 0.5f, 0}, {0.5f, 1, 0}, {0, 1, 0}};
+  for (const auto* poly : {&trapezoid, &triangle, &pentagon}) {
     const hrad::RegionSampler s(*poly);
     for (const std::uint32_t n : {1u, 2u, 3u, 7u, 16u, 17u, 63u, 64u, 1000u}) {
       hrad::Pcg32 a(n), b(n);

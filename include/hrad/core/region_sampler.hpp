@@ -1,11 +1,12 @@
-// Stratified, jittered points on a triangle or a convex planar quad, uniform by area: the sample
-// points of EmbreeVisibility::fraction. Depends on GLM and hrad/core/random.hpp only (no Embree); it
+// Stratified, jittered points on a convex planar polygon (a triangle, a quad, or a patch clipped
+// to another's front half-space), uniform by area: the sample points of EmbreeVisibility::fraction. Depends on GLM and hrad/core/random.hpp only (no Embree); it
 // lives beside its one user for now.
 #pragma once
 
 #include <algorithm>
 #include <cfloat>
 #include <cmath>
+#include <cstddef>
 #include <cstdint>
 #include <span>
 
@@ -18,8 +19,8 @@
 
 namespace hrad {
 
-/// Maps the unit square onto a triangle or a convex planar quad so that a uniform point of the
-/// square lands uniformly (by area) on the polygon, and lays out `n` equal-area strata of the
+/// Maps the unit square onto a convex planar polygon of 3 to 8 corners so that a uniform point of
+/// the square lands uniformly (by area) on the polygon, and lays out `n` equal-area strata of the
 /// square for stratified sampling.
 ///
 /// The maps, each measure-preserving up to a constant (so strata of the square stay equal-area on
@@ -32,7 +33,10 @@ namespace hrad {
 /// - any other convex quad (a trapezoid, the Cornell box's floor): the square is cut at u = A0/A
 ///   into the two triangles (v0, v1, v2) and (v0, v2, v3) of the 0-2 diagonal (the split of
 ///   hrad::triangulate, so points lie on the very triangles the ray tracer holds), each stretched
-///   back to a square and mapped as a triangle. A bilinear map would not be uniform by area.
+///   back to a square and mapped as a triangle. A bilinear map would not be uniform by area;
+/// - a polygon of five corners or more (a quad clipped by a plane, as the part of one patch in front
+///   of another): the same cut, into the fan (v0, v_k, v_k+1) of triangles, each taking the share
+///   of u that its area has.
 ///
 /// A quad counts as a parallelogram when |v0 + v2 − v1 − v3| is within 1e-5 of its longer diagonal
 /// plus 8 float ulps of its largest coordinate (so a rectangle stays one far from the origin, where
@@ -41,11 +45,27 @@ namespace hrad {
 /// A value type holding a copy of the corners; const methods are thread-safe.
 class RegionSampler {
  public:
-  /// `polygon`: 3 or 4 corners, a planar convex quad wound like an InputFace.
+  /// The most corners a region may have: a convex polygon clipped by one plane gains one, and
+  /// SmallPolygon's default capacity is 8.
+  static constexpr std::size_t kMaxCorners = 8;
+
+  /// `polygon`: 3 to kMaxCorners corners of a planar convex polygon, in order.
   explicit RegionSampler(std::span<const glm::vec3> polygon) : count_(polygon.size()) {
-    HRAD_CHECK_MSG(count_ == 3 || count_ == 4,
-                   "a sampled region is a triangle or a quad, not " << count_ << " corners");
+    HRAD_CHECK_MSG(count_ >= 3 && count_ <= kMaxCorners,
+                   "a sampled region is a convex polygon of 3 to " << kMaxCorners << " corners, not "
+                                                                    << count_);
     std::copy(polygon.begin(), polygon.end(), v_);
+    if (count_ >= 5) {
+      // The fan's cumulative area shares; equal shares for a polygon of no area.
+      double total = 0.0;
+      for (std::size_t k = 0; k + 2 < count_; ++k) total += triangle_area(v_[0], v_[k + 1], v_[k + 2]);
+      double sum = 0.0;
+      for (std::size_t k = 0; k + 2 < count_; ++k) {
+        sum += total > 0.0 ? triangle_area(v_[0], v_[k + 1], v_[k + 2]) : 1.0;
+        fan_[k] = float(sum / (total > 0.0 ? total : double(count_ - 2)));
+      }
+      fan_[count_ - 3] = 1.0f;
+    }
     if (count_ == 4) {
       const float diag = std::max(glm::distance(v_[0], v_[2]), glm::distance(v_[1], v_[3]));
       float max_abs = 0.0f;
@@ -64,6 +84,14 @@ class RegionSampler {
   /// The point of the polygon that the point `u` of [0, 1)² maps to.
   glm::vec3 map(glm::vec2 u) const {
     if (count_ == 3) return triangle(v_[0], v_[1], v_[2], u);
+    if (count_ >= 5) {
+      // The first fan triangle whose cumulative share passes u.x. One of no area has
+      // fan_[k] == fan_[k - 1], so no u.x stops there.
+      std::size_t k = 0;
+      while (k + 3 < count_ && !(u.x < fan_[k])) ++k;
+      const float lo = k == 0 ? 0.0f : fan_[k - 1];
+      return triangle(v_[0], v_[k + 1], v_[k + 2], {below_one((u.x - lo) / (fan_[k] - lo)), u.y});
+    }
     if (parallelogram_) return v_[0] + u.x * (v_[1] - v_[0]) + u.y * (v_[3] - v_[0]);
     if (u.x < split_) return triangle(v_[0], v_[1], v_[2], {below_one(u.x / split_), u.y});
     return triangle(v_[0], v_[2], v_[3], {below_one((u.x - split_) / (1.0f - split_)), u.y});
@@ -136,7 +164,8 @@ class RegionSampler {
     return c + b0 * (a - c) + b1 * (b - c);
   }
 
-  glm::vec3 v_[4]{};
+  glm::vec3 v_[kMaxCorners]{};
+  float fan_[kMaxCorners - 2]{};  ///< five corners or more: the fan's cumulative area shares
   std::size_t count_ = 0;
   bool parallelogram_ = false;
   float split_ = 0.5f;
