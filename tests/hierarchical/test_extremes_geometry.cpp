@@ -485,3 +485,72 @@ TEST_CASE("Energy: in every test scene emitted = absorbed + escaped, and every B
     CHECK(worst < 2.5e-2 + 5.0 * noise);
   }
 }
+
+TEST_CASE("Link visibility between the parts of two patches that face each other: a floor reaching "
+          "under a leg", "[hierarchical][extremes][visibility]") {
+  // A floor [-1, 1]² and a leg [-0.05, 0.05]² × [0, 1] standing on its middle (no bottom face).
+  // Half the floor lies behind the plane of each side of the leg; rays from there to that side
+  // pass through the leg. The factor leaves that half out already (the estimators' front part),
+  // so its pairs must not count as hidden too: sampling the whole floor gave the links about half
+  // their visibility, and a hall of tables and chairs lost 2.6 % of its light
+  // (benchmarks/CLUSTERS.md).
+  QuadScene q;
+  const auto lamp = q.material(grey_material("lamp", 0.5f, 1.0f));
+  const auto solid = q.material(grey_material("solid", 0.5f));
+  q.add("floor", {{{-1, -1, 0}, {1, -1, 0}, {1, 1, 0}, {-1, 1, 0}}}, lamp);
+  q.box("leg", {-0.05f, -0.05f, 0.0f}, {0.05f, 0.05f, 1.0f}, solid, false);
+  const hrad::Scene scene = q.build();
+  const hrad::EmbreeVisibility vis(scene.faces());
+  hrad::HierarchicalOptions options;
+  options.clusters = false;
+  // The exchange between side f of the leg and the floor in front of it, A_side·F(side → front
+  // part), by a 16 × 16 Gauss-Legendre rule over the side (area_form_factor).
+  auto exact = [&](const hrad::PatchForest<>& forest, std::uint32_t side) {
+    const std::uint32_t floor = forest.root_of_face(hrad::FaceIndex(0), false).value();
+    const auto front = hrad::clip_polygon_to_halfspace<double>(
+        forest.node(floor).polygon(), glm::dvec3(forest.node(side).centre),
+        glm::dvec3(forest.roots()[side].normal));
+    std::vector<glm::vec3> part;
+    for (const glm::dvec3& p : front) part.push_back(glm::vec3(p));
+    return double(forest.node(side).area) *
+           hrad::area_form_factor<double>(forest.node(side).polygon(), part, 16);
+  };
+  SECTION("root to root, unrefined: nothing hides the floor in front of a side from it") {
+    hrad::HierarchicalSolver<hrad::DefaultTraits, hrad::NoRefinementOracle,
+                             hrad::PointPolygonEstimator, hrad::EmbreeVisibility>
+        solver(scene.faces(), scene.materials(), vis, {}, options);
+    REQUIRE(solver.solve().status == hrad::SolveStatus::converged);
+    const auto& forest = solver.forest();
+    const std::uint32_t floor = forest.root_of_face(hrad::FaceIndex(0), false).value();
+    int links = 0;
+    for (std::uint32_t f = 2; f < 6; ++f) {  // the leg's -x, +x, -y and +y faces (after its top)
+      const std::uint32_t side = forest.root_of_face(hrad::FaceIndex(f), false).value();
+      for (const auto& l : solver.links()) {
+        if (!(l.receiver == floor && l.source == side) && !(l.receiver == side && l.source == floor))
+          continue;
+        ++links;
+        CAPTURE(f, l.receiver == floor, l.visibility);
+        CHECK(l.visibility == 1.0f);
+      }
+    }
+    CHECK(links == 8);  // each side receives from the floor and sends to it
+  }
+  SECTION("refined: what each side sends the floor is the exchange with the floor's front part") {
+    hrad::BFOracle fine;
+    fine.eps = 1e-6;
+    hrad::EmbreeHierarchicalSolver<> solver(scene.faces(), scene.materials(), vis, fine, options);
+    REQUIRE(solver.solve().status == hrad::SolveStatus::converged);
+    const auto& forest = solver.forest();
+    const std::uint32_t floor = forest.root_of_face(hrad::FaceIndex(0), false).value();
+    for (std::uint32_t f = 2; f < 6; ++f) {
+      const std::uint32_t side = forest.root_of_face(hrad::FaceIndex(f), false).value();
+      double sent = 0.0;
+      for (const auto& l : solver.links())
+        if (forest.node(l.receiver).root == floor && forest.node(l.source).root == side)
+          sent += double(forest.node(l.receiver).area) * double(l.form_factor) * double(l.visibility);
+      const double want = exact(forest, side);
+      CAPTURE(f, sent, want);
+      CHECK(sent == Approx(want).epsilon(0.05));
+    }
+  }
+}

@@ -5,7 +5,9 @@
 //   VisibilityEstimate v.fraction(std::span<const glm::vec3> a, std::span<const glm::vec3> b,
 //                                 int samples, std::uint64_t seed) const;
 // the fraction of region b visible from region a (symmetric), from `samples` ray pairs seeded by
-// `seed`, thread-safe and deterministic.
+// `seed`, thread-safe and deterministic. The regions are planar convex polygons of 3 to 8 corners:
+// two patches, or what of each lies in front of the other's plane (a quad clipped to a pentagon),
+// which is what the hierarchical solver passes for a pair that straddles.
 #pragma once
 
 #include <concepts>

@@ -192,12 +192,12 @@ class EmbreeVisibility {
     return segment_visible(p, q) != Segment::occluded;
   }
 
-  /// The fraction of visibility between two regions (triangles or convex planar quads, e.g. two
-  /// patches, or any two polygons on the faces), estimated from `samples` stratified, jittered
-  /// point pairs (one shadow ray each):
+  /// The fraction of visibility between two regions (planar convex polygons of 3 to 8 corners on
+  /// the faces: two patches, or the parts of two patches in front of each other), estimated from
+  /// `samples` stratified, jittered point pairs (one shadow ray each):
   /// - each region's unit-square parameter domain is cut into `samples` equal-area strata
-  ///   (RegionSampler: a √n × √n grid for a square n; strata of a triangle or trapezoid through an
-  ///   area-preserving map), one point jittered uniformly in each;
+  ///   (RegionSampler: a √n × √n grid for a square n; strata of a triangle, trapezoid or
+  ///   pentagon through an area-preserving map), one point jittered uniformly in each;
   /// - the strata of the two regions are paired by a random permutation (a Fisher-Yates shuffle):
   ///   Latin-hypercube sampling (McKay, Beckman, Conover 1979) with each region's 2-D strata in
   ///   place of intervals. Each region's points stay stratified, so the part of the variance that

@@ -62,6 +62,7 @@
 
 #include "hrad/core/bounds.hpp"
 #include "hrad/core/check.hpp"
+#include "hrad/core/clip_polygon_to_halfspace.hpp"
 #include "hrad/core/cluster_tree.hpp"
 #include "hrad/core/color.hpp"
 #include "hrad/core/coplanar_merge.hpp"
@@ -589,6 +590,34 @@ class HierarchicalSolver {
     return any_in_front(b, a, na) && any_in_front(a, b, nb);
   }
 
+  // The part of node x in front of the plane of node `plane` (normal n): x itself unless a corner
+  // is behind it by more than the plane tolerance, else x clipped to the plane (a quad may become
+  // a pentagon). A link's visibility is sampled between the two front parts. The factor already
+  // leaves out what lies behind (the estimators' front part; the contour integral clips the source
+  // to the receiver's horizon), and a ray to the back of a one-sided face is hidden, so sampling
+  // the whole patches counted the part behind twice: a floor reaching under table and chair legs
+  // exchanged 57 to 70 % of the light it should with their sides, and a closed hall of 6 188
+  // faces lost 2.6 % of its power (0.5 % so).
+  using FrontPolygon = SmallPolygon<glm::vec3, 8>;
+  FrontPolygon front_of(const PatchNode& x, const PatchNode& plane, const glm::vec3& n) const {
+    FrontPolygon out;
+    const glm::dvec3 o(plane.centre), dn(n);
+    bool behind = false;
+    for (std::uint32_t k = 0; k < x.count; ++k)
+      behind = behind || glm::dot(dn, glm::dvec3(x.corner[k]) - o) < -plane_tolerance_;
+    if (!behind) {
+      for (const glm::vec3& c : x.polygon()) out.push_back(c);
+      return out;
+    }
+    const auto clip = clip_polygon_to_halfspace<double>(x.polygon(), o, dn);
+    if (clip.size() < 3) {  // only touches the plane: facing() let it through on the tolerance
+      for (const glm::vec3& c : x.polygon()) out.push_back(c);
+      return out;
+    }
+    for (const glm::dvec3& c : clip) out.push_back(glm::vec3(c));
+    return out;
+  }
+
   // The link receiver ← source with its form factor and visibility, or false when it carries
   // nothing (not facing, zero factor, wholly hidden). `rays` receives the shadow rays traced.
   bool make_link(std::uint32_t r, std::uint32_t s, Link& out, std::uint32_t& rays) const {
@@ -601,7 +630,8 @@ class HierarchicalSolver {
     if (nr.root == ns.root || !facing(nr, normal_r, ns, normal_s)) return false;
     const FormFactorEstimate f = estimator_(nr, normal_r, ns, normal_s);
     if (!(f.value > 0.0)) return false;
-    const VisibilityEstimate v = vis_.fraction(nr.polygon(), ns.polygon(),
+    const FrontPolygon front_r = front_of(nr, ns, normal_s), front_s = front_of(ns, nr, normal_r);
+    const VisibilityEstimate v = vis_.fraction(front_r.vertices(), front_s.vertices(),
                                                options_.visibility_samples,
                                                pair_seed(nr.key, ns.key));
     rays = v.shadow_rays;
