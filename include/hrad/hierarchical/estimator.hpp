@@ -116,16 +116,48 @@ FormFactorEstimate point_estimate(const PatchNode& r, const PatchNode& s, const 
 
 /// The exact unoccluded factor from the receiver's centre to the source polygon, by Lambert's
 /// contour integral with the polygon clipped to the receiver's horizon (form_factor/point_polygon.hpp;
-/// Baum, Rushmeier, Winget 1989). The default: exact for the centre, so its only error is that of
+/// Baum, Rushmeier, Winget 1989): the default. Exact for the centre, so its only error is that of
 /// taking one point for the whole receiver, which its variation measures and refinement shrinks.
 /// A receiver that straddles the source's plane gets the factor at the centre of its part in
 /// front, times that part's share.
+///
+/// Where that one point is grossly wrong, the source's side is used. From the centre of a large
+/// receiver, a small source near it (a table's underside above a 120 m² floor) is a narrow peak
+/// of the kernel that neither the centre nor the sample points see: the floor's link carried 1 %
+/// to 2 % of the light the underside sends it, and the oracle, seeing no variation, kept it. So
+/// where the receiver's samples vary by more than a tenth of its value, the factor is also taken
+/// from the source (the same estimate from its side, made a factor of the receiver by
+/// reciprocity, F_rs = F_sr·A_s/A_r), and used when the two differ by more than four times and
+/// the source's samples vary less, relative to its value, than half the receiver's. Otherwise the
+/// receiver's stays: factors from a receiver's centre over a partition of a closed box sum to 1
+/// exactly, which makes B = E/(1 − ρ) exact on any mesh under even light, and taking the source's
+/// wherever it was the flatter put that off by 0.13 % to 0.75 % (docs/decisions.md, "The point on
+/// the source's side"). The departures stay those of the receiver's samples from the value used,
+/// so a link whose receiver-side samples disagree with it shows that as variation.
+/// Cost: five contour integrals a link, ten where the receiver's kernel varies.
 struct PointPolygonEstimator {
   FormFactorEstimate operator()(const PatchNode& r, const glm::vec3& nr, const PatchNode& s,
                                 const glm::vec3& ns) const {
-    return detail::point_estimate(r, s, ns, [&](const glm::dvec3& x) {
+    FormFactorEstimate e = detail::point_estimate(r, s, ns, [&](const glm::dvec3& x) {
       return point_polygon_form_factor<double>(x, glm::dvec3(nr), s.polygon());
     });
+    if (!(e.value > 0.0) || e.variation <= 0.1 * e.value) return e;
+    const FormFactorEstimate back = detail::point_estimate(s, r, nr, [&](const glm::dvec3& x) {
+      return point_polygon_form_factor<double>(x, glm::dvec3(ns), r.polygon());
+    });
+    const double other = back.value * double(s.area) / double(r.area);
+    const bool gross = other > 4.0 * e.value || 4.0 * other < e.value;
+    const bool flatter = back.variation * e.value < 0.5 * e.variation * back.value;
+    if (!gross || !flatter) return e;
+    const double value = std::min(1.0, other);
+    e.variation = 0.0;
+    for (std::uint32_t k = 0; k < r.count; ++k) {
+      e.deviation[k] += e.value - value;
+      e.variation += e.deviation[k] * e.deviation[k];
+    }
+    e.variation = std::sqrt(e.variation);
+    e.value = value;
+    return e;
   }
 };
 
