@@ -1,6 +1,6 @@
 // Stratified, jittered points on a convex planar polygon (a triangle, a quad, or a patch clipped
-// to another's front half-space), uniform by area: the sample points of EmbreeVisibility::fraction. Depends on GLM and hrad/core/random.hpp only (no Embree); it
-// lives beside its one user for now.
+// to another's front half-space), uniform by area: the sample points of
+// EmbreeVisibility::fraction. Depends on GLM and hrad/core/random.hpp only (no Embree).
 #pragma once
 
 #include <algorithm>
@@ -58,7 +58,8 @@ class RegionSampler {
     if (count_ >= 5) {
       // The fan's cumulative area shares; equal shares for a polygon of no area.
       double total = 0.0;
-      for (std::size_t k = 0; k + 2 < count_; ++k) total += triangle_area(v_[0], v_[k + 1], v_[k + 2]);
+      for (std::size_t k = 0; k + 2 < count_; ++k)
+        total += triangle_area(v_[0], v_[k + 1], v_[k + 2]);
       double sum = 0.0;
       for (std::size_t k = 0; k + 2 < count_; ++k) {
         sum += total > 0.0 ? triangle_area(v_[0], v_[k + 1], v_[k + 2]) : 1.0;

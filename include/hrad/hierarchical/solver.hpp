@@ -597,7 +597,7 @@ class HierarchicalSolver {
   // to the receiver's horizon), and a ray to the back of a one-sided face is hidden, so sampling
   // the whole patches counted the part behind twice: a floor reaching under table and chair legs
   // exchanged 57 to 70 % of the light it should with their sides, and a closed hall of 6 188
-  // faces lost 2.6 % of its power (0.5 % so).
+  // faces lost 2.6 % of its power (0.5 % with the front parts).
   using FrontPolygon = SmallPolygon<glm::vec3, 8>;
   FrontPolygon front_of(const PatchNode& x, const PatchNode& plane, const glm::vec3& n) const {
     FrontPolygon out;
