@@ -139,9 +139,12 @@ TEST_CASE("Energy balance on the Cornell box: emitted = absorbed + escaped (Mont
           "[hierarchical][cornell][energy]") {
   // Issue 3: to 1e-3 of the emitted power. The balance measures the links' transport against
   // the Monte Carlo count of where the solver's own radiosities go, so it is the error of the
-  // factors, visibilities and source means the links carry; it falls as eps does (measured,
-  // red channel: 0.45 % at the default 1e-5, 0.18 % at 2e-6, 0.12 % at 1e-6) and is within 1e-3
-  // from eps 5e-7 (15 000 leaves, 1.1 M links, about 4.5 s on 2 cores).
+  // factors, visibilities and source means the links carry; it fell as eps did (measured, red
+  // channel: 0.45 % at the default 1e-5, 0.18 % at 2e-6, 0.12 % at 1e-6) and was within 1e-3
+  // from eps 5e-7 (15 000 leaves, 1.1 M links, about 4.5 s on 2 cores). Since link visibility is
+  // sampled between the parts of the patches that face each other, and the factor taken from the
+  // source's side where the receiver's centre is grossly wrong, it is 0.058 % here (red) and
+  // 0.046 % at the default.
   hrad::BFOracle fine;
   fine.eps = 5e-7;
   const BalanceMeasurement m = measure_balance(fine);
@@ -162,12 +165,14 @@ TEST_CASE("Energy balance on the Cornell box: the Monte Carlo count and the defa
   for (int c = 0; c < 3; ++c) CHECK(m.escape.standard_error[c] < 2e-4 * m.emitted[c]);
   CHECK(m.light_fraction < m.light_unoccluded);
   CHECK(m.light_fraction > 0.98 * m.light_unoccluded);
-  // The default settings' balance, measured at 0.45 % (red), 0.23 %, 0.20 %. Before the BF-oracle
-  // counted how B varies over a link's source it was 1.1 %; links lost outright fail here too
-  // (receivers that straddled their source's plane once lost 7.3 %).
+  // The default settings' balance, measured at 0.046 % (red), 0.020 % and 0.0002 %: 0.45 %,
+  // 0.23 % and 0.20 % while a straddling link's visibility was sampled over both whole patches
+  // (docs/decisions.md, "Visibility between the front parts"). Before the BF-oracle counted how B
+  // varies over a link's source it was 1.1 %; links lost outright fail here too (receivers that
+  // straddled their source's plane once lost 7.3 %).
   for (int c = 0; c < 3; ++c) {
     CAPTURE(c, m.error[c]);
-    CHECK(m.error[c] < 6e-3);
+    CHECK(m.error[c] < 2e-3);
   }
 }
 

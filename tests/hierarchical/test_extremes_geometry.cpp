@@ -420,9 +420,11 @@ TEST_CASE("Energy: in every test scene emitted = absorbed + escaped, and every B
   // Escaped is counted independently of the links (hrad::measure_escape: cosine rays from every
   // leaf, weighted by its power, that reach no front of a face), so the balance measures the
   // transport the links carry. At the defaults it is the oracle's error, which falls with eps
-  // (Cornell box: 0.45 %, to 1e-3 at eps 5e-7, test_cornell.cpp; measured here at the defaults
-  // and at eps 1e-6: the closed white box lit from its ceiling 2.1 % and 0.42 %, the furnished
-  // room 1.7 % and 0.44 %); each scene must be within 2.5 % and 5 standard errors.
+  // (Cornell box: 0.046 % at the defaults, test_cornell.cpp; measured here at the defaults: the
+  // closed white box lit from its ceiling 1.8 %, the furnished room 0.78 %; they were 2.1 % and
+  // 1.7 %, and 0.42 % and 0.44 % at eps 1e-6, before the two changes of docs/decisions.md,
+  // "Visibility between the front parts" and "The point on the source's side"); each scene must
+  // be within 2.5 % and 5 standard errors.
   // Every lamp here reflects: the BF-oracle weighs a link's error by its receiver's reflectance,
   // so it never refines the links into a black face (nothing of it is reflected, and no B
   // depends on them), and the power a black face absorbs is only counted to their accuracy: a
