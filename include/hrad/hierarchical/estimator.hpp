@@ -134,7 +134,8 @@ FormFactorEstimate point_estimate(const PatchNode& r, const PatchNode& s, const 
 /// wherever it was the flatter put that off by 0.13 % to 0.75 % (docs/decisions.md, "The point on
 /// the source's side"). The departures stay those of the receiver's samples from the value used,
 /// so a link whose receiver-side samples disagree with it shows that as variation.
-/// Cost: five contour integrals a link, ten where the receiver's kernel varies.
+/// Cost: five contour integrals a link; one more where the receiver's kernel varies (the source's
+/// centre), and five more where the two also differ grossly (the source's samples).
 struct PointPolygonEstimator {
   FormFactorEstimate operator()(const PatchNode& r, const glm::vec3& nr, const PatchNode& s,
                                 const glm::vec3& ns) const {
@@ -142,13 +143,18 @@ struct PointPolygonEstimator {
       return point_polygon_form_factor<double>(x, glm::dvec3(nr), s.polygon());
     });
     if (!(e.value > 0.0) || e.variation <= 0.1 * e.value) return e;
-    const FormFactorEstimate back = detail::point_estimate(s, r, nr, [&](const glm::dvec3& x) {
+    auto from_source = [&](const glm::dvec3& x) {
       return point_polygon_form_factor<double>(x, glm::dvec3(ns), r.polygon());
-    });
-    const double other = back.value * double(s.area) / double(r.area);
-    const bool gross = other > 4.0 * e.value || 4.0 * other < e.value;
-    const bool flatter = back.variation * e.value < 0.5 * e.variation * back.value;
-    if (!gross || !flatter) return e;
+    };
+    // The source's value first (point_estimate's, from the centre of its front part): its
+    // samples are needed only where the two differ grossly.
+    const detail::FrontPart front = detail::front_part(s, r, nr);
+    if (!(front.fraction > 0.0)) return e;
+    const double other =
+        front.fraction * from_source(front.centre) * double(s.area) / double(r.area);
+    if (!(other > 4.0 * e.value || 4.0 * other < e.value)) return e;
+    const FormFactorEstimate back = detail::point_estimate(s, r, nr, from_source);
+    if (!(back.variation * e.value < 0.5 * e.variation * back.value)) return e;
     const double value = std::min(1.0, other);
     e.variation = 0.0;
     for (std::uint32_t k = 0; k < r.count; ++k) {
