@@ -14,6 +14,7 @@
 
 #include "hrad/core/polygon.hpp"
 #include "hrad/embree.hpp"
+#include "hrad/form_factor/area_quadrature.hpp"
 #include "hrad/openmesh/cornell_box.hpp"
 
 namespace {
@@ -241,6 +242,52 @@ TEST_CASE("fraction: triangles and trapezoids match their closed forms", "[fract
   }
 }
 
+TEST_CASE("fraction: weighted by the kernel, a small patch over a long, half-hidden strip",
+          "[fraction]") {
+  // A 4 cm square 40 cm above the near end of a floor strip 2 m long, facing it, and a wall
+  // across the strip at its middle (x = 1): every ray to the far half is blocked, none to the
+  // near half. The area average is the near half's area share, 1/2; what the square gets is the
+  // kernel-weighted visibility F(square → near half) / F(square → strip), which the near half
+  // dominates (the factors by a 16-point Gauss-Legendre rule over the square, exact point
+  // factors over the strip: area_form_factor). A chair leg's side over the floor of a hall is the
+  // case (benchmarks/CLUSTERS.md).
+  const hrad::InputFace square =
+      make_face(Rect{{0.08, 0.4, -0.02}, {0.04, 0, 0}, {0, 0, 0.04}});  // normal -y
+  const hrad::InputFace strip = make_face(Rect{{0, 0, -0.1}, {0, 0, 0.2}, {2, 0, 0}});  // +y
+  const hrad::InputFace near_half = make_face(Rect{{0, 0, -0.1}, {0, 0, 0.2}, {1, 0, 0}});
+  REQUIRE(square.normal.y < -0.99f);
+  REQUIRE(strip.normal.y > 0.99f);
+  const std::vector<hrad::InputFace> faces = {
+      square, strip, make_face(Rect{{1, -0.01, -1}, {0, 0, 2}, {0, 1, 0}})};
+  const hrad::EmbreeVisibility vis(faces);
+  const double want = hrad::area_form_factor<double>(square, near_half, 16) /
+                      hrad::area_form_factor<double>(square, strip, 16);
+  CHECK(want > 0.95);  // the near half is nearly all of it (0.979)
+  for (int n : {16, 256}) {
+    const int seeds = 64;
+    double mean_area = 0.0, mean_weighted = 0.0, worst = 0.0;
+    for (int k = 0; k < seeds; ++k) {
+      const auto e = vis.fraction(square, strip, n, hrad::pair_seed(0, 1, std::uint64_t(k)));
+      const auto swapped = vis.fraction(strip, square, n, hrad::pair_seed(0, 1, std::uint64_t(k)));
+      CHECK(swapped.weighted == e.weighted);  // symmetric, as the area average is
+      CHECK(e.transfer_fraction() == e.weighted);
+      REQUIRE(e.weighted > 0.0f);
+      REQUIRE(e.weighted < 1.0f);  // partial: some pairs are blocked
+      mean_area += e.fraction / seeds;
+      mean_weighted += e.weighted / seeds;
+      worst = std::max(worst, std::abs(e.weighted - want));
+    }
+    CAPTURE(n, want, mean_area, mean_weighted, worst);
+    // Stratified halves: the area average is 1/2 within a few of its standard errors.
+    CHECK(std::abs(mean_area - 0.5) < 4.0 * 0.5 / std::sqrt(double(n) * seeds));
+    // The ratio estimator (the pairs' kernels differ 500-fold along the strip): within 0.5 % of
+    // the weighted visibility on average, even at the solver's 16 pairs; one estimate within 5 %
+    // at 16 pairs (0.027 measured) and 0.5 % at 256 (0.0008).
+    CHECK(std::abs(mean_weighted - want) < 0.005);
+    CHECK(worst < (n == 16 ? 0.05 : 0.005));
+  }
+}
+
 TEST_CASE("fraction: no blocker gives exactly 1, a full blocker exactly 0", "[fraction]") {
   const auto open = squares_scene(Blocker::none);
   const auto closed = squares_scene(Blocker::full);
@@ -252,6 +299,8 @@ TEST_CASE("fraction: no blocker gives exactly 1, a full blocker exactly 0", "[fr
       CAPTURE(n, seed, eo.fraction, eo.shadow_rays, ec.fraction, ec.shadow_rays);
       CHECK(eo.fraction == 1.0f);
       CHECK(ec.fraction == 0.0f);
+      CHECK(eo.weighted == 1.0f);  // exactly, as a link wholly seen or wholly hidden must be
+      CHECK(ec.weighted == 0.0f);
       CHECK(eo.shadow_rays == std::uint32_t(n));
       CHECK(ec.shadow_rays == std::uint32_t(n));
     }

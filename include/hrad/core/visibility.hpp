@@ -21,10 +21,19 @@ namespace hrad {
 /// The result of a visibility estimate: the fraction of the sample pairs that see each other, and
 /// the counts behind it (shadow_rays sums into the statistics).
 struct VisibilityEstimate {
-  float fraction = 0.0f;  ///< visible_pairs / samples, in [0, 1]
+  float fraction = 0.0f;  ///< visible_pairs / samples, in [0, 1]: the area-averaged visibility
   std::uint32_t visible_pairs = 0;
   /// Rays traced (a pair closer than the ray offset needs none and counts as visible).
   std::uint32_t shadow_rays = 0;
+  /// The visibility weighted by the form factor's kernel, Σ K_i·v_i / Σ K_i over the pairs, with
+  /// K = |cos θ_a|·|cos θ_b| / d² (EmbreeVisibility::fraction); negative when the policy does not
+  /// estimate it. Exactly 0 when no pair sees the other and 1 when every pair does, strictly
+  /// between otherwise.
+  float weighted = -1.0f;
+
+  /// What a link carries: F_unoccluded · V is the occluded factor when V is the kernel-weighted
+  /// visibility, ∫∫K·v / ∫∫K; the area average is that only where K varies little across the pair.
+  float transfer_fraction() const { return weighted >= 0.0f ? weighted : fraction; }
 };
 
 /// Nothing occludes anything: for scenes that are convex enclosures or have no occluders (two

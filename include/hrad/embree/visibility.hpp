@@ -25,6 +25,7 @@
 #include "hrad/core/check.hpp"
 #include "hrad/core/error.hpp"
 #include "hrad/core/input_face.hpp"
+#include "hrad/core/polygon.hpp"
 #include "hrad/core/random.hpp"
 #include "hrad/core/visibility.hpp"
 #include "hrad/embree/device.hpp"
@@ -209,6 +210,20 @@ class EmbreeVisibility {
   /// kernel varies slowly across the pair (Cohen & Wallace 1993, ch. 4; Hanrahan, Salzman,
   /// Aupperle 1991).
   ///
+  /// `weighted` is the same pairs' visibility weighted by the kernel, Σ K_i·v_i / Σ K_i with
+  /// K = |cos θ_a|·|cos θ_b| / d² (the regions' normals, either side): a ratio estimator, consistent
+  /// for ∫∫K·v / ∫∫K, which times the unoccluded factor is the occluded one wherever the kernel
+  /// varies. That is what a link between a small patch and a large one near it carries: a chair
+  /// leg's side sees the clear floor around its foot at a large kernel and the floor far off,
+  /// behind other tables, at a small one, and the area average (2 of 16 pairs) took 0.125 where
+  /// the leg's light is mostly seen; a hall of 98 828 faces lost 5.3 % of its power so, 1.7 % with
+  /// the weights (benchmarks/CLUSTERS.md). Exactly `fraction` when no pair or every pair sees the
+  /// other, and strictly between 0 and 1 otherwise, in steps of 1/1024: the weights come from
+  /// float points, which round differently when the scene is scaled, and the step keeps the
+  /// oracle's decisions (and so the hierarchy) the same at every scale, as the area average's
+  /// steps of 1/samples did. A pair's distance counts as at least a tenth of the smaller region's
+  /// radius, so that no single pair near a shared edge takes all the weight.
+  ///
   /// Every random number comes from one Pcg32 seeded with `seed` (pair_seed(i, j) for elements i
   /// and j), so the result depends only on (a, b, samples, seed): the same on any thread, any
   /// thread count. Symmetric: the regions are first put in a canonical order (lexicographic on
@@ -240,12 +255,38 @@ class EmbreeVisibility {
     sb.stratified(rng, pb);
     for (std::uint32_t i = n - 1; i > 0; --i) std::swap(pb[i], pb[rng.uniform_below(i + 1)]);
     VisibilityEstimate e;
+    auto unit = [](const glm::dvec3& v) {
+      const double l = glm::length(v);
+      return l > 0.0 ? v / l : v;
+    };
+    const glm::dvec3 na = unit(newell_normal(a)), nb = unit(newell_normal(b));
+    auto radius = [](std::span<const glm::vec3> p) {
+      glm::dvec3 c(0.0);
+      for (const glm::vec3& v : p) c += glm::dvec3(v);
+      c /= double(p.size());
+      double r = 0.0;
+      for (const glm::vec3& v : p) r = std::max(r, glm::length(glm::dvec3(v) - c));
+      return r;
+    };
+    const double near = 0.1 * std::min(radius(a), radius(b)), near2 = near * near;
+    double kernel = 0.0, kernel_visible = 0.0;  // Σ K_i and Σ K_i·v_i
     for (std::uint32_t i = 0; i < n; ++i) {
       const Segment s = segment_visible(pa[i], pb[i]);
       e.shadow_rays += s != Segment::too_short;
       e.visible_pairs += s != Segment::occluded;
+      const glm::dvec3 d = glm::dvec3(pb[i]) - glm::dvec3(pa[i]);
+      const double d2 = std::max(glm::dot(d, d), near2);
+      if (!(d2 > 0.0)) continue;
+      const double k = std::abs(glm::dot(na, d)) * std::abs(glm::dot(nb, d)) / (d2 * d2);
+      kernel += k;
+      if (s != Segment::occluded) kernel_visible += k;
     }
     e.fraction = float(double(e.visible_pairs) / double(n));
+    if (e.visible_pairs == 0 || e.visible_pairs == n || !(kernel > 0.0))
+      e.weighted = e.fraction;
+    else  // strictly inside (0, 1), as the pairs say the visibility is partial
+      e.weighted =
+          float(std::clamp(std::round(1024.0 * kernel_visible / kernel), 1.0, 1023.0) / 1024.0);
     return e;
   }
 

@@ -637,8 +637,10 @@ class HierarchicalSolver {
     rays = v.shadow_rays;
     // A link none of whose sample rays got through is kept while refining: it may be mostly, not
     // wholly, hidden, and its children can see what its samples missed. Refinement drops it if
-    // the oracle keeps it as it is (refine_all).
-    out = {r, s, typename Traits::Real(f.value), typename Traits::Real(v.fraction)};
+    // the oracle keeps it as it is (refine_all). The link carries the kernel-weighted
+    // visibility (VisibilityEstimate::transfer_fraction): a small patch beside a large one sees
+    // most of its light from the large one's near part, and the area average misses that.
+    out = {r, s, typename Traits::Real(f.value), typename Traits::Real(v.transfer_fraction())};
     out.set_deviation(f);
     return true;
   }
