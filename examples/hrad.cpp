@@ -62,13 +62,22 @@ class Progress {
     const double t = seconds_since(start_);
     const std::string phase = p.phase;
     const bool iterating = phase == "solve" || phase == "shoot";
-    // A slice of the link phase (candidate links) or of the enclosure test (leaves).
+    // The load's phases (hrad::load_scene): no leaves or links yet.
+    const bool loading = phase == "read" || phase == "faces" || phase == "overlaps";
+    // A slice of a phase that knows its share done: the link phase (candidate links), the
+    // enclosure test (leaves), the reconstruction, the load's faces.
     const bool partial = p.done >= 0.0 && p.done < 1.0;
     if (mode_ == Mode::redraw && partial) {
-      std::fprintf(stderr, "\r%-9s %3.0f %% of the %s done  links %zu  %.2fs   ", p.phase,
-                   100.0 * p.done, phase == "link" ? "candidate links" : "leaves", p.links, t);
+      std::fprintf(stderr, "\r%-14s %3.0f %% of the %s done  links %zu  %.2fs   ", p.phase,
+                   100.0 * p.done, noun(phase), p.links, t);
       std::fflush(stderr);
       redrawn_ = true;
+    } else if (mode_ == Mode::redraw && loading) {
+      std::fprintf(stderr, "\r%-14s done  %.2fs   ", p.phase, t);
+      std::fflush(stderr);
+      redrawn_ = true;
+    } else if (mode_ == Mode::lines && loading && !partial) {
+      std::fprintf(stderr, "%s: %.2fs\n", p.phase, t);
     } else if (mode_ == Mode::redraw) {
       std::fprintf(stderr,
                    "\r%-9s round %d  iteration %4d  residual %.2e  leaves %zu  links %zu  %.2fs   ",
@@ -87,6 +96,16 @@ class Progress {
   }
 
  private:
+  static const char* noun(const std::string& phase) {
+    if (phase == "link") return "candidate links";
+    if (phase == "enclosure") return "leaves";
+    if (phase == "reconstruction") return "corners";
+    if (phase == "faces") return "input faces";
+    if (phase == "read") return "file";
+    if (phase == "overlaps") return "overlap search";
+    return "phase";
+  }
+
   enum class Mode { silent, redraw, lines } mode_;
   bool redrawn_ = false;
   clock_type::time_point start_ = clock_type::now();
@@ -312,12 +331,14 @@ int main(int argc, char** argv) {
     // The outputs' paths, before the scene is even loaded; then, with the scene, everything.
     hrad::check_bake_outputs(bo);
     const auto t0 = clock_type::now();
-    const hrad::Scene scene = hrad::load_scene(o.scene);
+    Progress bar(o.quiet);
+    const hrad::Scene scene =
+        *hrad::load_scene(o.scene, [&](const hrad::SolveProgress& p) { return bar(p); });
+    bar.done();
     bo.load_seconds = seconds_since(t0);
     for (const std::string& w : scene.report().warnings)
       std::fprintf(stderr, "warning: %s\n", w.c_str());
 
-    Progress bar(o.quiet);
     bo.progress = [&](const hrad::SolveProgress& p) { return bar(p); };
     if (!o.quiet && bo.method == hrad::Method::classic)
       std::fprintf(stderr, "classic: about %zu elements, at most %.0f MiB of form factors\n",

@@ -10,7 +10,9 @@
 #include <filesystem>
 #include <limits>
 #include <numbers>
+#include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <glm/geometric.hpp>
@@ -53,6 +55,37 @@ TEST_CASE("a stored file, written by hand: a floor and a lamp", "[gltf]") {
   CHECK(s.cameras()[0].position == glm::vec3(0, 1, 4));
   CHECK(s.cameras()[0].direction == glm::vec3(0, 0, -1));
   CHECK(s.cameras()[0].aspect == 1.5f);
+}
+
+TEST_CASE("load_gltf with progress: read, faces, overlaps; a cancel returns nothing",
+          "[gltf][progress]") {
+  const fs::path p = fs::path(HRAD_TEST_DATA_DIR) / "gltf" / "floor_and_lamp.gltf";
+  std::vector<std::pair<std::string, double>> reports;
+  const std::optional<hrad::Scene> s = hrad::load_gltf(p, [&](const hrad::SolveProgress& r) {
+    reports.emplace_back(r.phase, r.done);
+    return true;
+  });
+  REQUIRE(s.has_value());
+  const std::vector<std::pair<std::string, double>> want = {
+      {"read", 0.0}, {"read", 1.0}, {"faces", 1.0}, {"overlaps", 0.0}, {"overlaps", 1.0}};
+  CHECK(reports == want);
+  const hrad::Scene plain = hrad::load_gltf(p);
+  REQUIRE(s->faces().size() == plain.faces().size());
+  for (std::size_t f = 0; f < plain.faces().size(); ++f)
+    CHECK(s->faces()[f].vertex[0] == plain.faces()[f].vertex[0]);
+  CHECK(s->cameras().size() == plain.cameras().size());
+  for (std::size_t stop = 0; stop < want.size(); ++stop) {
+    std::size_t calls = 0;
+    const auto none =
+        hrad::load_gltf(p, [&](const hrad::SolveProgress&) { return calls++ < stop; });
+    CAPTURE(stop);
+    CHECK_FALSE(none.has_value());
+    CHECK(calls == stop + 1);
+  }
+  // Errors are as without progress.
+  CHECK_THROWS_AS(hrad::load_gltf(fs::path(HRAD_TEST_DATA_DIR) / "gltf" / "no_such.gltf",
+                                  [](const hrad::SolveProgress&) { return true; }),
+                  hrad::InputError);
 }
 
 TEST_CASE("a quad under a TRS node: positions, area and normal are transformed", "[gltf]") {

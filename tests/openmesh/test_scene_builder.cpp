@@ -4,7 +4,9 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <glm/geometric.hpp>
@@ -387,4 +389,54 @@ TEST_CASE("warnings stay in the order of the calls that gave them", "[scene_buil
   CHECK_THAT(w[1], Contains("mesh 'a'") && Contains("dropped 1 degenerate face"));
   CHECK_THAT(w[2], Contains("second"));
   CHECK_THAT(w[3], Contains("mesh 'b'") && Contains("dropped 1 degenerate face"));
+}
+
+TEST_CASE("build with progress: the faces in slices, then the overlaps; a cancel returns nothing",
+          "[scene_builder][progress]") {
+  // A 182 × 182 grid of triangle pairs (66 248 faces): the faces are reported after 65 536 and
+  // at the end, then the coplanar-overlap search before and after.
+  Arrays a;
+  const int n = 182;
+  for (int j = 0; j <= n; ++j)
+    for (int i = 0; i <= n; ++i) a.pos.push_back({float(i), 0.0f, float(-j)});
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) {
+      const std::uint32_t v = std::uint32_t(j * (n + 1) + i), w = v + std::uint32_t(n + 1);
+      a.idx.insert(a.idx.end(), {v, v + 1, w + 1, v, w + 1, w});  // about +y
+    }
+  auto builder = [&] {
+    SceneBuilder b("grid");
+    b.add_material(lamp());
+    b.add_mesh(a.input());
+    return b;
+  };
+  std::vector<std::pair<std::string, double>> reports;
+  const std::optional<hrad::Scene> s =
+      builder().build("grid", [&](const hrad::SolveProgress& p) {
+        reports.emplace_back(p.phase, p.done);
+        return true;
+      });
+  REQUIRE(s.has_value());
+  CHECK(s->faces().size() == 66248);
+  const std::vector<std::pair<std::string, double>> want = {
+      {"faces", 65536.0 / 66248.0}, {"faces", 1.0}, {"overlaps", 0.0}, {"overlaps", 1.0}};
+  CHECK(reports == want);
+  // The same scene as without progress.
+  const hrad::Scene plain = builder().build("grid");
+  REQUIRE(plain.faces().size() == s->faces().size());
+  std::size_t differ = 0;
+  for (std::size_t f = 0; f < plain.faces().size(); ++f)
+    differ += plain.faces()[f].vertex[0] != s->faces()[f].vertex[0] ||
+              plain.faces()[f].area != s->faces()[f].area;
+  CHECK(differ == 0);
+  // Cancelled at each report in turn.
+  for (std::size_t stop = 0; stop < want.size(); ++stop) {
+    std::size_t calls = 0;
+    const auto none = builder().build("grid", [&](const hrad::SolveProgress&) {
+      return calls++ < stop;
+    });
+    CAPTURE(stop);
+    CHECK_FALSE(none.has_value());
+    CHECK(calls == stop + 1);
+  }
 }

@@ -246,12 +246,17 @@ TEST_CASE("bake: a cancelled solve writes nothing", "[pipeline][bake]") {
   auto at = [&](const char* name) {
     return std::find(phases.begin(), phases.end(), std::string(name)) - phases.begin();
   };
+  auto last = [&](const char* name) {
+    return phases.rend() - std::find(phases.rbegin(), phases.rend(), std::string(name)) - 1;
+  };
   std::string order;
   for (const std::string& ph : phases) order += ph + " ";
   INFO("phases reported: " << order);
   CHECK(at("escape") < at("enclosure"));
-  CHECK(at("enclosure") < at("reconstruction"));
-  CHECK(at("reconstruction") + 1 == at("render"));
+  CHECK(last("enclosure") < at("reconstruction"));
+  // The reconstruction's shares (its corners' index, fits and T-vertex walk), then its end.
+  CHECK(last("reconstruction") - at("reconstruction") == 3);
+  CHECK(last("reconstruction") + 1 == at("render"));
   CHECK(at("render") + 1 == std::ptrdiff_t(phases.size()));
 
   // Cancelled in the enclosure test: nothing more is written.
@@ -269,5 +274,18 @@ TEST_CASE("bake: a cancelled solve writes nothing", "[pipeline][bake]") {
   CHECK(e.solve.status == hrad::SolveStatus::cancelled);
   CHECK(shares == std::vector<double>{1.0});  // the Cornell box's leaves are one slice
   CHECK(e.written.empty());
+  CHECK(fs::is_empty(again));
+
+  // Cancelled in the reconstruction, after its fits: nothing is written either.
+  shares.clear();
+  o.progress = [&](const hrad::SolveProgress& p) {
+    if (std::string(p.phase) != "reconstruction") return true;
+    shares.push_back(p.done);
+    return p.done < 0.5;
+  };
+  const hrad::BakeResult rec = hrad::bake(cornell(), o);
+  CHECK(rec.solve.status == hrad::SolveStatus::cancelled);
+  CHECK(shares == std::vector<double>{0.1, 0.8});  // the index, then the one slice of fits
+  CHECK(rec.written.empty());
   CHECK(fs::is_empty(again));
 }

@@ -202,3 +202,54 @@ TEST_CASE("Reconstruction with enclosure: inside and outside apart, open parts a
   CHECK(worst_without > 0.01);
   CHECK(worst_inside < 1e-6);
 }
+
+TEST_CASE("Reconstruction with progress: the same corners, shares rising to 1, a cancel stops it",
+          "[reconstruction][progress]") {
+  // The floor's four quads, two cut uniformly to depth 7 and two to depth 6 beside them (T-vertices
+  // along their shared edges): 40 960 leaves, so the fits come in three slices of 16 384 and the
+  // T-vertex walk in three steps, and a random field.
+  const auto faces = scene(1);
+  Forest f(faces, materials);
+  auto split_all = [&](std::uint32_t node, int depth, auto&& self) -> void {
+    if (depth == 0) return;
+    const std::uint32_t c = f.subdivide(node);
+    for (std::uint32_t k = 0; k < 4; ++k) self(c + k, depth - 1, self);
+  };
+  for (std::uint32_t root = 0; root < 4; ++root) split_all(root, root < 2 ? 7 : 6, split_all);
+  hrad::Pcg32 rng(11);
+  std::size_t leaves = 0;
+  f.for_each_leaf([&](std::uint32_t i) {
+    f.radiosity()[i] = glm::vec3(rng.uniform_float(), rng.uniform_float(), rng.uniform_float());
+    ++leaves;
+  });
+  REQUIRE(leaves == 2 * 16384 + 2 * 4096 + 1);  // and the wall
+
+  const hrad::VertexRadiosity<> plain(f, faces);
+  std::vector<double> shares;
+  const auto made = hrad::VertexRadiosity<>::make(f, faces, {}, {}, hrad::SerialExecutor{},
+                                                  [&](double s) {
+                                                    shares.push_back(s);
+                                                    return true;
+                                                  });
+  REQUIRE(made.has_value());
+  std::size_t differ = 0;
+  f.for_each_leaf([&](std::uint32_t i) {
+    for (std::uint32_t k = 0; k < f.node(i).count; ++k)
+      differ += made->corner(i, k) != plain.corner(i, k);
+  });
+  CHECK(differ == 0);  // to the bit
+  // The index, three slices of fits, two steps of the walk and its end.
+  CHECK(shares.size() == 1 + 3 + 2 + 1);
+  CHECK(std::is_sorted(shares.begin(), shares.end()));
+  CHECK(shares.front() > 0.0);
+  CHECK(shares.back() == 1.0);
+
+  for (const std::size_t stop_at : {std::size_t(0), std::size_t(2), std::size_t(5)}) {
+    std::size_t calls = 0;
+    const auto stopped = hrad::VertexRadiosity<>::make(f, faces, {}, {}, hrad::SerialExecutor{},
+                                                       [&](double) { return calls++ < stop_at; });
+    CAPTURE(stop_at);
+    CHECK_FALSE(stopped.has_value());
+    CHECK(calls == stop_at + 1);  // asked no more after it said to stop
+  }
+}

@@ -26,6 +26,7 @@
 #include "hrad/core/error.hpp"
 #include "hrad/core/floating_origin.hpp"
 #include "hrad/core/polygon.hpp"
+#include "hrad/core/solve_status.hpp"
 #include "hrad/openmesh/scene.hpp"
 
 namespace hrad {
@@ -147,7 +148,14 @@ class SceneBuilder {
   /// Finishes the scene: chooses its origin, makes the faces of every mesh, checks the scene is
   /// not empty, reports a scene without emitters, and collects the faces and bounds. The builder
   /// is spent afterwards.
-  Scene build(std::string name) && {
+  Scene build(std::string name) && { return *std::move(*this).build(std::move(name), {}); }
+
+  /// As build(name), telling `progress` the share done: phase "faces" while the faces are made
+  /// (after each slice of at least 65 536 input faces, at most 64, and at the end; 10⁶ take
+  /// 0.7 s), then "overlaps" around the coplanar-overlap search (SolveProgress::done 0, then 1;
+  /// 0.6 s at 10⁶). Returns nothing when progress returns false (the builder is spent either
+  /// way).
+  std::optional<Scene> build(std::string name, const ProgressCallback& progress) && {
     Scene& sc = scene_;
     sc.name_ = std::move(name);
     sc.source_ = source_;
@@ -158,15 +166,21 @@ class SceneBuilder {
     sc.report_.warnings.clear();
     std::size_t next = 0;
     std::vector<glm::vec3> local;
+    FaceProgress tick{progress};
+    for (const PendingMesh& m : meshes_)
+      tick.total += m.face_sizes.empty() ? m.indices.size() / 3 : m.face_sizes.size();
+    tick.next = std::max<std::size_t>(65536, tick.total / 64);
     for (PendingMesh& m : meshes_) {
       for (; next < m.warnings_before; ++next)
         sc.report_.warnings.push_back(std::move(earlier[next]));
       local.resize(m.positions.size());
       for (std::size_t v = 0; v < local.size(); ++v)
         local[v] = glm::vec3(m.positions[v] - sc.origin_);
-      make_surface({m.name, local, m.indices, m.face_sizes, m.materials, m.uv1});
+      if (!make_surface({m.name, local, m.indices, m.face_sizes, m.materials, m.uv1}, tick))
+        return std::nullopt;
       m = PendingMesh();  // its memory is not needed any more
     }
+    if (tick.total > 0 && !tick.report("faces", 1.0)) return std::nullopt;
     for (; next < earlier.size(); ++next) sc.report_.warnings.push_back(std::move(earlier[next]));
     for (auto& [camera, position] : cameras_) {
       camera.position = glm::vec3(position - sc.origin_);
@@ -200,7 +214,9 @@ class SceneBuilder {
                                           " were degenerate");
     if (sc.report_.emitting_faces == 0)
       add_warning("the scene has no emitter (every radiosity will be zero)");
+    if (!tick.report("overlaps", 0.0)) return std::nullopt;
     const std::vector<CoplanarOverlap> overlaps = coplanar_overlaps(sc.faces_);
+    if (!tick.report("overlaps", 1.0)) return std::nullopt;
     sc.report_.coplanar_overlaps = overlaps.size();
     if (!overlaps.empty()) {
       const InputFace &a = sc.faces_[overlaps[0].a], &b = sc.faces_[overlaps[0].b];
@@ -281,8 +297,28 @@ class SceneBuilder {
     return static_cast<std::uint32_t>(meshes_.size() - 1);
   }
 
-  // Makes mesh `in`'s faces (positions now float, from the origin) as its Surface.
-  void make_surface(const MeshInput& in) {
+  // build()'s progress: the input faces made so far, of `total`; reported when `done` passes
+  // `next`, then every `next` more.
+  struct FaceProgress {
+    const ProgressCallback& callback;
+    std::size_t total = 0, done = 0, next = 0, reported = 0;
+    bool report(const char* phase, double share) const {
+      if (!callback) return true;
+      SolveProgress p;
+      p.phase = phase;
+      p.done = share;
+      return callback(p);
+    }
+    bool add_one() {
+      if (++done - reported < next) return true;
+      reported = done;
+      return report("faces", double(done) / double(total));
+    }
+  };
+
+  // Makes mesh `in`'s faces (positions now float, from the origin) as its Surface; false when
+  // the progress callback said to stop.
+  bool make_surface(const MeshInput& in, FaceProgress& tick) {
     const std::string where = "mesh '" + in.name + "'";
     const std::size_t nv = in.positions.size();
     const std::size_t nf = in.face_sizes.empty() ? in.indices.size() / 3 : in.face_sizes.size();
@@ -303,6 +339,7 @@ class SceneBuilder {
     std::vector<glm::vec3> pts;
     const std::size_t dropped_before = scene_.report_.degenerate_dropped;
     for (std::size_t f = 0; f < nf; ++f) {
+      if (!tick.add_one()) return false;
       const std::size_t k = in.face_sizes.empty() ? 3 : in.face_sizes[f];
       const std::uint32_t material = in.materials.size() == 1 ? in.materials[0] : in.materials[f];
       ++scene_.report_.input_polygons;
@@ -361,6 +398,7 @@ class SceneBuilder {
       add_warning(where + ": dropped " + std::to_string(dropped) + " degenerate face" +
                   (dropped == 1 ? "" : "s") + " (zero area, or no net area)");
     scene_.surfaces_.push_back(std::move(s));
+    return true;
   }
 
   // Degenerate: fewer than three corners, an area below the relative tolerance, or one too small

@@ -362,10 +362,14 @@ void finish_bake(const Scene& scene, const BakeOptions& o, const EmbreeVisibilit
     if (!go_on) return cancelled();
     bool done = false;
     if (o.reconstruction == ReconstructionKind::smooth) {
-      const VertexRadiosity<> smooth(forest, scene.faces(), o.smoothing, enclosed, exec);
+      // Its share done reported too (the corners' fits and T-vertex walk take seconds at 10⁶).
+      const std::optional<VertexRadiosity<>> smooth = VertexRadiosity<>::make(
+          forest, scene.faces(), o.smoothing, enclosed, exec,
+          [&](double share) { return report("reconstruction", share); });
+      if (!smooth) return cancelled();
       st.time_s.reconstruction = seconds_since(t);
       if (!report("reconstruction", -1.0)) return cancelled();
-      done = write_bake_outputs(scene, o, vis, forest, enclosure, enclosed, smooth, report, out);
+      done = write_bake_outputs(scene, o, vis, forest, enclosure, enclosed, *smooth, report, out);
     } else {
       st.time_s.reconstruction = seconds_since(t);
       if (!report("reconstruction", -1.0)) return cancelled();

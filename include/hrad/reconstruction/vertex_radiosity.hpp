@@ -25,7 +25,9 @@
 #include <bit>
 #include <cmath>
 #include <cstdint>
+#include <functional>
 #include <numbers>
+#include <optional>
 #include <span>
 #include <unordered_map>
 #include <vector>
@@ -71,15 +73,27 @@ class VertexRadiosity {
   VertexRadiosity(const PatchForest<Traits>& forest, std::span<const InputFace> faces,
                   ReconstructionOptions options = {},
                   std::span<const LeafEnclosure> enclosure = {}, const Exec& exec = {})
-      : forest_(&forest),
-        faces_(faces),
-        options_(options),
-        enclosure_(enclosure) {
-    HRAD_CHECK_MSG(enclosure.empty() || enclosure.size() == forest.nodes().size(),
-                   "VertexRadiosity: " << enclosure.size() << " enclosure entries for "
-                                       << forest.nodes().size() << " nodes");
-    build(exec);
+      : VertexRadiosity(Unbuilt{}, forest, faces, options, enclosure) {
+    build(exec, {});
     enclosure_ = {};  // read only while the corners are computed: the caller's may now go
+  }
+
+  /// As the constructor, telling `progress` the share done (in [0, 1]: the corners' index, the
+  /// fits in slices of at least 16 384 leaves, the T-vertex walk in sixteenths; at 10⁶ leaves
+  /// the whole takes seconds); nothing when progress returned false. The values do not depend
+  /// on the slicing.
+  template <class Exec = SerialExecutor, class Progress>
+  static std::optional<VertexRadiosity> make(const PatchForest<Traits>& forest,
+                                             std::span<const InputFace> faces,
+                                             ReconstructionOptions options,
+                                             std::span<const LeafEnclosure> enclosure,
+                                             const Exec& exec, Progress&& progress) {
+    std::optional<VertexRadiosity> out(
+        VertexRadiosity(Unbuilt{}, forest, faces, options, enclosure));
+    if (!out->build(exec, std::function<bool(double)>(std::forward<Progress>(progress))))
+      return std::nullopt;
+    out->enclosure_ = {};
+    return out;
   }
 
   /// The value at corner k of leaf `node`.
@@ -102,6 +116,16 @@ class VertexRadiosity {
   }
 
  private:
+  // The members, without the corners yet (build makes them).
+  struct Unbuilt {};
+  VertexRadiosity(Unbuilt, const PatchForest<Traits>& forest, std::span<const InputFace> faces,
+                  ReconstructionOptions options, std::span<const LeafEnclosure> enclosure)
+      : forest_(&forest), faces_(faces), options_(options), enclosure_(enclosure) {
+    HRAD_CHECK_MSG(enclosure.empty() || enclosure.size() == forest.nodes().size(),
+                   "VertexRadiosity: " << enclosure.size() << " enclosure entries for "
+                                       << forest.nodes().size() << " nodes");
+  }
+
   struct Key {
     std::uint32_t x, y, z;
     bool operator==(const Key&) const = default;
@@ -129,8 +153,10 @@ class VertexRadiosity {
     return double(glm::dot(ra.normal, rb.normal)) >= cos_crease_;
   }
 
+  // Computes the corners; false when `progress` (if any) returned false.
   template <class Exec>
-  void build(const Exec& exec) {
+  bool build(const Exec& exec, const std::function<bool(double)>& progress) {
+    auto go_on = [&](double done) { return !progress || progress(done); };
     cos_crease_ = std::cos(options_.crease_degrees * std::numbers::pi / 180.0);
     const auto& f = *forest_;
     index_.assign(f.nodes().size(), PatchNode::none);
@@ -152,29 +178,43 @@ class VertexRadiosity {
       for (std::uint32_t k = 0; k < n.count; ++k)
         corner_star[x * 4 + k] = &star.find(key(n.corner[k]))->second;
     }
+    if (!go_on(0.1)) return false;
     values_.assign(leaves_.size() * 4, Color{});
-    exec.for_each(leaves_.size(), [&](std::size_t x) {
-      const std::uint32_t i = leaves_[x];
-      const PatchNode& n = f.node(i);
-      std::vector<std::uint32_t> ring;
-      for (std::uint32_t k = 0; k < n.count; ++k) {
-        // Two rings of compatible leaves around the corner.
-        ring.clear();
-        for (const std::uint32_t j : *corner_star[std::size_t(index_[i]) * 4 + k])
-          if (compatible(i, j)) ring.push_back(j);
-        const std::size_t first = ring.size();
-        for (std::size_t r = 0; r < first; ++r) {
-          const PatchNode& m = f.node(ring[r]);
-          for (std::uint32_t c = 0; c < m.count; ++c)
-            for (const std::uint32_t j : *corner_star[std::size_t(index_[ring[r]]) * 4 + c])
-              if (compatible(i, j)) ring.push_back(j);
-        }
-        std::sort(ring.begin(), ring.end());
-        ring.erase(std::unique(ring.begin(), ring.end()), ring.end());
-        values_[x * 4 + k] = fit(i, n.corner[k], ring);
+    // The fits (about 70 % of the time), in slices: each leaf writes only its own corners.
+    const std::size_t slice = std::max<std::size_t>(16384, (leaves_.size() + 63) / 64);
+    for (std::size_t begin = 0; begin < leaves_.size(); begin += slice) {
+      const std::size_t end = std::min(leaves_.size(), begin + slice);
+      exec.for_each(end - begin,
+                    [&](std::size_t offset) { fit_corners(begin + offset, corner_star); });
+      if (!go_on((1.0 + 7.0 * double(end) / double(leaves_.size())) / 10.0)) return false;
+    }
+    return fix_t_vertices(star, [&](double done) { return go_on((8.0 + 2.0 * done) / 10.0); });
+  }
+
+  // The corner values of leaf leaves_[x], each a fit over the compatible leaves of two rings
+  // around the corner.
+  void fit_corners(std::size_t x,
+                   const std::vector<const std::vector<std::uint32_t>*>& corner_star) {
+    const auto& f = *forest_;
+    const std::uint32_t i = leaves_[x];
+    const PatchNode& n = f.node(i);
+    std::vector<std::uint32_t> ring;
+    for (std::uint32_t k = 0; k < n.count; ++k) {
+      // Two rings of compatible leaves around the corner.
+      ring.clear();
+      for (const std::uint32_t j : *corner_star[std::size_t(index_[i]) * 4 + k])
+        if (compatible(i, j)) ring.push_back(j);
+      const std::size_t first = ring.size();
+      for (std::size_t r = 0; r < first; ++r) {
+        const PatchNode& m = f.node(ring[r]);
+        for (std::uint32_t c = 0; c < m.count; ++c)
+          for (const std::uint32_t j : *corner_star[std::size_t(index_[ring[r]]) * 4 + c])
+            if (compatible(i, j)) ring.push_back(j);
       }
-    });
-    fix_t_vertices(star);
+      std::sort(ring.begin(), ring.end());
+      ring.erase(std::unique(ring.begin(), ring.end()), ring.end());
+      values_[x * 4 + k] = fit(i, n.corner[k], ring);
+    }
   }
 
   // The area-weighted least-squares plane B = a + g·(x − v) through the leaves' centroids, in
@@ -236,8 +276,9 @@ class VertexRadiosity {
   // A corner of a leaf that lies inside an edge of a larger compatible leaf takes that leaf's
   // interpolated value there: found by walking each leaf edge's midpoints (the positions the
   // finer neighbour's subdivision made) while they are some leaf's corner; larger edges first.
-  template <class Star>
-  void fix_t_vertices(const Star& star) {
+  // `progress(done)` after each sixteenth of the leaves (false stops: returns false).
+  template <class Star, class Progress>
+  bool fix_t_vertices(const Star& star, Progress&& progress) {
     const auto& f = *forest_;
     std::vector<std::uint32_t> order = leaves_;
     std::stable_sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) {
@@ -248,7 +289,10 @@ class VertexRadiosity {
       Color va, vb;
     };
     std::vector<Segment> stack;
-    for (const std::uint32_t big : order) {
+    const std::size_t step = std::max<std::size_t>(16384, (order.size() + 15) / 16);
+    for (std::size_t o = 0; o < order.size(); ++o) {
+      if (o > 0 && o % step == 0 && !progress(double(o) / double(order.size()))) return false;
+      const std::uint32_t big = order[o];
       const PatchNode& n = f.node(big);
       for (std::uint32_t k = 0; k < n.count; ++k) {
         const std::uint32_t k1 = (k + 1) % n.count;
@@ -275,6 +319,7 @@ class VertexRadiosity {
         }
       }
     }
+    return progress(1.0);
   }
 
   const PatchForest<Traits>* forest_;
