@@ -255,6 +255,13 @@ class EmbreeVisibility {
     sb.stratified(rng, pb);
     for (std::uint32_t i = n - 1; i > 0; --i) std::swap(pb[i], pb[rng.uniform_below(i + 1)]);
     VisibilityEstimate e;
+    if (n == 1) {  // one pair: the weights cannot differ (cluster links sample so)
+      const Segment s = segment_visible(pa[0], pb[0]);
+      e.shadow_rays = s != Segment::too_short;
+      e.visible_pairs = s != Segment::occluded;
+      e.fraction = e.weighted = float(e.visible_pairs);
+      return e;
+    }
     auto unit = [](const glm::dvec3& v) {
       const double l = glm::length(v);
       return l > 0.0 ? v / l : v;
