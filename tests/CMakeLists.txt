@@ -105,9 +105,20 @@ function(hrad_add_test name)
     target_precompile_headers(${name} REUSE_FROM hrad_test_pch)
   endif()
   file(MAKE_DIRECTORY "${CMAKE_CURRENT_BINARY_DIR}/out")
+  # CTest splits a test's name at ';' (it is a list), and Catch2 runs nothing for either half
+  # and exits 0: a test whose name held one never ran. So such a name stops the configure, and
+  # every test is run with --warn NoTests, which fails a name that matches no test case.
+  foreach(_source IN LISTS ARG_SOURCES)
+    file(READ "${CMAKE_CURRENT_SOURCE_DIR}/${_source}" _text)
+    string(REGEX MATCH "TEST_CASE\\((\"[^\"]*\"[ \t\r\n]*)*\"[^\"]*;[^\"]*\"" _split "${_text}")
+    if(_split)
+      message(FATAL_ERROR "${CMAKE_CURRENT_SOURCE_DIR}/${_source}: a test name holds ';', which "
+                          "CTest would split in two tests that run nothing: ${_split}")
+    endif()
+  endforeach()
   # A test that hangs (a FIFO nobody opens) fails after 15 minutes instead of holding CI.
   catch_discover_tests(${name} TEST_PREFIX "${name}: " DISCOVERY_TIMEOUT 60
-                       PROPERTIES TIMEOUT 900)
+                       EXTRA_ARGS --warn NoTests PROPERTIES TIMEOUT 900)
   # The slowest start first (tests/test_costs.cmake), read after every program's discovered
   # tests of the directory (TEST_INCLUDE_FILES are read in order): deferred to its end, once.
   get_property(_costs_deferred DIRECTORY PROPERTY HRAD_TEST_COSTS_DEFERRED)

@@ -10,6 +10,7 @@ set_tests_properties("test_classic_cornell:Cornell box: classic gathering at a f
 set_tests_properties("test_bake_scene:Lightmaps on a wall standing on a floor: no light or shadow leaks, padded borders" PROPERTIES COST 24)
 set_tests_properties("test_hierarchical:Energy balance on the Cornell box: emitted = absorbed + escaped (Monte Carlo)" PROPERTIES COST 23)
 set_tests_properties("test_hierarchical:Extremes: the Cornell box scaled by 1e-4 and 1e4 and moved far from the origin gives the same hierarchy and radiosities" PROPERTIES COST 17)
+set_tests_properties("test_hierarchical:Memory: a limit stops refinement short of it and says so, and a linking that cannot fit is refused" PROPERTIES COST 14)
 set_tests_properties("test_classic:Progressive refinement converges to the solution of its system" PROPERTIES COST 13)
 set_tests_properties("test_hierarchical:Energy: in every test scene emitted = absorbed + escaped, and every B is finite and non-negative" PROPERTIES COST 13)
 set_tests_properties("test_hierarchical:Determinism: SerialExecutor, TbbExecutor(1) and TbbExecutor(2) agree bit for bit" PROPERTIES COST 8)

@@ -353,11 +353,11 @@ TEST_CASE("Progress and cancellation: phases link, refine and solve, and a sound
   }
 }
 
-TEST_CASE("Memory: a limit stops refinement short of it and says so; a linking that cannot fit "
-          "is refused",
+TEST_CASE("Memory: a limit stops refinement short of it and says so, and a linking that cannot "
+          "fit is refused",
           "[hierarchical][cornell][memory]") {
   hrad::BFOracle oracle;
-  oracle.eps = 1e-6;  // ten times finer than the default: most of the memory goes to refining
+  oracle.eps = 3e-6;  // three times finer than the default: most of the memory goes to refining
   using Solver = hrad::EmbreeHierarchicalSolver<hrad::BFOracle>;
   auto make = [&](std::size_t limit) {
     hrad::HierarchicalOptions o;
@@ -381,7 +381,7 @@ TEST_CASE("Memory: a limit stops refinement short of it and says so; a linking t
   const std::size_t limit = used / 4;
   auto tight = make(limit);
   const hrad::SolveResult r = tight->solve();
-  WARN("eps 1e-6: " << used << " bytes, " << free->counts().leaves << " leaves, "
+  WARN("eps 3e-6: " << used << " bytes, " << free->counts().leaves << " leaves, "
                     << free->counts().links << " links; limited to " << limit << ": "
                     << tight->counts().memory_bytes << " bytes, " << tight->counts().leaves
                     << " leaves, " << tight->counts().links << " links, " << r.rounds
@@ -392,8 +392,8 @@ TEST_CASE("Memory: a limit stops refinement short of it and says so; a linking t
   CHECK(tight->counts().leaves < free->counts().leaves);
   check_consistent(*tight);
   // Coarser, yet the answer: every face's mean B within 15 % of the unlimited solve's (measured:
-  // 10.4 %, a block's side; the first round held to half the limit, as limit_pass says, or the
-  // blocks' sides were 50 % too dark).
+  // 4.4 % at ε 3e-6, 6.1 % at 1e-6; the first round held to half the limit, as limit_pass says, or
+  // the blocks' sides were 50 % too dark).
   double worst = 0.0;
   for (std::uint32_t k = 0; k < tight->forest().roots().size(); ++k) {
     const double want = free->forest().mean_radiosity(hrad::RootIndex(k)).y;

@@ -57,7 +57,7 @@ TEST_CASE("a stored file, written by hand: a floor and a lamp", "[gltf]") {
   CHECK(s.cameras()[0].aspect == 1.5f);
 }
 
-TEST_CASE("load_gltf with progress: read, faces, overlaps; a cancel returns nothing",
+TEST_CASE("load_gltf with progress: read, faces, overlaps, and a cancel returns nothing",
           "[gltf][progress]") {
   const fs::path p = fs::path(HRAD_TEST_DATA_DIR) / "gltf" / "floor_and_lamp.gltf";
   std::vector<std::pair<std::string, double>> reports;

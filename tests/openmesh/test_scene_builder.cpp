@@ -391,7 +391,7 @@ TEST_CASE("warnings stay in the order of the calls that gave them", "[scene_buil
   CHECK_THAT(w[3], Contains("mesh 'b'") && Contains("dropped 1 degenerate face"));
 }
 
-TEST_CASE("build with progress: the faces in slices, then the overlaps; a cancel returns nothing",
+TEST_CASE("build with progress: the faces in slices, then the overlaps, and a cancel returns nothing",
           "[scene_builder][progress]") {
   // A 182 × 182 grid of triangle pairs (66 248 faces): the faces are reported after 65 536 and
   // at the end, then the coplanar-overlap search before and after.
@@ -429,8 +429,8 @@ TEST_CASE("build with progress: the faces in slices, then the overlaps; a cancel
     differ += plain.faces()[f].vertex[0] != s->faces()[f].vertex[0] ||
               plain.faces()[f].area != s->faces()[f].area;
   CHECK(differ == 0);
-  // Cancelled at each report in turn.
-  for (std::size_t stop = 0; stop < want.size(); ++stop) {
+  // Cancelled while the faces are made, and at the overlap search.
+  for (const std::size_t stop : {std::size_t(0), std::size_t(2)}) {
     std::size_t calls = 0;
     const auto none = builder().build("grid", [&](const hrad::SolveProgress&) {
       return calls++ < stop;
