@@ -100,6 +100,8 @@ class Progress {
     if (phase == "link") return "candidate links";
     if (phase == "enclosure") return "leaves";
     if (phase == "reconstruction") return "corners";
+    if (phase == "export") return "export";
+    if (phase == "lightmaps") return "texels";
     if (phase == "faces") return "input faces";
     if (phase == "read") return "file";
     if (phase == "overlaps") return "overlap search";

@@ -4,6 +4,7 @@
 // exactly one ring of texels per pass (8-neighbour dilation of a rectangle is a rectangle) with
 // each padded texel the mean of its filled neighbours; a mirrored chart bakes the same as the
 // unmirrored one; a chart of zero area bakes nothing.
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <vector>
@@ -114,4 +115,37 @@ TEST_CASE("Lightmap: a mirrored chart bakes as the unmirrored one, and a zero-ar
   CHECK(c.covered == 0);
   CHECK(c.padded == 0);
   CHECK(c.samples == 0);
+}
+
+TEST_CASE("Lightmap with progress: the same map, shares rising to 1, and a cancel stops it",
+          "[bake][progress]") {
+  // The chart of the first test on a 512 × 512 map, 384 × 256 texels.
+  const float u0 = 64.0f / 512, v0 = 128.0f / 512, u1 = 448.0f / 512, v1 = 384.0f / 512;
+  const auto tris = rectangle(u0, v0, u1, v1);
+  auto sample = [](std::uint32_t, glm::vec3 p) { return field(p); };
+  const hrad::Lightmap plain = hrad::bake_lightmap(tris, 512, 512, sample);
+  std::vector<double> shares;
+  hrad::LightmapOptions opt;
+  opt.progress = [&](double s) {
+    shares.push_back(s);
+    return true;
+  };
+  const hrad::Lightmap map = hrad::bake_lightmap(tris, 512, 512, sample, opt);
+  CHECK_FALSE(map.cancelled);
+  CHECK(map.covered == plain.covered);
+  CHECK(map.samples == plain.samples);
+  std::size_t differ = 0;
+  for (int y = 0; y < 512; ++y)
+    for (int x = 0; x < 512; ++x) differ += map.image(x, y) != plain.image(x, y);
+  CHECK(differ == 0);
+  // Each triangle's box is 385 × 257 texels (its far edges touch the next texel): 197 890 in
+  // all, a report after each 65 536 or more (three), then the end.
+  CHECK(shares.size() == 4);
+  CHECK(std::is_sorted(shares.begin(), shares.end()));
+  CHECK(shares.back() == 1.0);
+  std::size_t calls = 0;
+  opt.progress = [&](double) { return calls++ == 0; };  // stop at the second report
+  const hrad::Lightmap stopped = hrad::bake_lightmap(tris, 512, 512, sample, opt);
+  CHECK(stopped.cancelled);
+  CHECK(calls == 2);
 }

@@ -5,6 +5,7 @@
 // must be dark (no light leak), the texels beside it as bright as the exact answer says (no
 // shadow leak), every covered texel finite and equal to the solution sampled in it, and the
 // border padded.
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <filesystem>
@@ -251,6 +252,39 @@ TEST_CASE("write_lightmaps writes an EXR per mapped surface and lightmaps.json",
   CHECK(j["maps"][0]["texels_covered"].get<std::size_t>() == r.maps[0].covered);
   for (const auto& e : fs::directory_iterator(dir))
     CHECK(e.path().string().find(".tmp") == std::string::npos);
+}
+
+TEST_CASE("write_lightmaps with progress: shares to 1, and a cancel writes no map nor index",
+          "[bake][io][progress]") {
+  const hrad::Scene scene = wall_on_floor();
+  const fs::path dir = fs::path(HRAD_TEST_OUTPUT_DIR) / "lightmaps_progress";
+  std::error_code ec;
+  fs::remove_all(dir, ec);
+  auto sample = [](std::uint32_t, glm::vec3 p) { return glm::vec3(p.x, p.z, 1.0f); };
+  hrad::LightmapsOptions lo;
+  lo.texel_size = 0.0199;  // one 126 × 126 map, the floor's
+  std::vector<double> shares;
+  lo.bake.progress = [&](double s) {
+    shares.push_back(s);
+    return false;
+  };
+  const hrad::LightmapsReport stopped = hrad::write_lightmaps(scene, dir, sample, lo);
+  CHECK(stopped.cancelled);
+  CHECK(stopped.maps.empty());
+  CHECK(shares.size() == 1);
+  CHECK(fs::is_empty(dir));  // neither the map nor lightmaps.json
+  shares.clear();
+  lo.bake.progress = [&](double s) {
+    shares.push_back(s);
+    return true;
+  };
+  const hrad::LightmapsReport r = hrad::write_lightmaps(scene, dir, sample, lo);
+  CHECK_FALSE(r.cancelled);
+  REQUIRE(r.maps.size() == 1);
+  CHECK(fs::exists(dir / "lightmaps.json"));
+  REQUIRE_FALSE(shares.empty());
+  CHECK(std::is_sorted(shares.begin(), shares.end()));
+  CHECK(shares.back() == 1.0);
 }
 
 TEST_CASE("write_lightmaps refuses lightmap coordinates of no area, writing nothing",

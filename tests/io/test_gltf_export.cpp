@@ -295,3 +295,32 @@ TEST_CASE("A failed export leaves an existing file as it was", "[io][export]") {
   for (const auto& e : fs::directory_iterator(export_dir()))
     CHECK(e.path().string().find(".tmp") == std::string::npos);
 }
+
+TEST_CASE("An export with progress: its shares, and a cancel writes nothing", "[io][export]") {
+  const hrad::Scene scene = make_scene();
+  hrad::PatchForest<> forest(scene.faces(), scene.materials());
+  auto flat = [&](std::uint32_t l, std::uint32_t) { return forest.radiosity()[l]; };
+  const fs::path file = export_dir() / "progress.glb";
+  {
+    std::ofstream(file) << "mine";
+  }
+  std::vector<double> shares;
+  hrad::GltfExportOptions o;
+  o.progress = [&](double s) {
+    shares.push_back(s);
+    return false;  // stop at the first report: the bytes are made, not written
+  };
+  const hrad::GltfExportReport stopped = hrad::export_gltf(scene, forest, flat, file, o);
+  CHECK(stopped.cancelled);
+  CHECK(shares == std::vector<double>{0.9});  // fewer faces than a slice: one report
+  CHECK(read_text(file) == "mine");
+  o.progress = [&](double s) {
+    shares.push_back(s);
+    return true;
+  };
+  const hrad::GltfExportReport done = hrad::export_gltf(scene, forest, flat, file, o);
+  CHECK_FALSE(done.cancelled);
+  CHECK(shares == std::vector<double>{0.9, 0.9});
+  CHECK(read_text(file).substr(0, 4) == "glTF");
+  CHECK(done.bytes == fs::file_size(file));
+}

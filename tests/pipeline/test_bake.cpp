@@ -254,8 +254,8 @@ TEST_CASE("bake: a cancelled solve writes nothing", "[pipeline][bake]") {
   INFO("phases reported: " << order);
   CHECK(at("escape") < at("enclosure"));
   CHECK(last("enclosure") < at("reconstruction"));
-  // The reconstruction's shares (its corners' index, fits and T-vertex walk), then its end.
-  CHECK(last("reconstruction") - at("reconstruction") == 3);
+  // The reconstruction's shares: its corners' index, its fits, its T-vertex walk's end.
+  CHECK(last("reconstruction") - at("reconstruction") == 2);
   CHECK(last("reconstruction") + 1 == at("render"));
   CHECK(at("render") + 1 == std::ptrdiff_t(phases.size()));
 
@@ -288,4 +288,21 @@ TEST_CASE("bake: a cancelled solve writes nothing", "[pipeline][bake]") {
   CHECK(shares == std::vector<double>{0.1, 0.8});  // the index, then the one slice of fits
   CHECK(rec.written.empty());
   CHECK(fs::is_empty(again));
+
+  // Cancelled in the export, once its bytes are made: the picture stays, the export is not
+  // written.
+  o.images = {again / "x.png"};
+  o.gltf = again / "x.glb";
+  shares.clear();
+  o.progress = [&](const hrad::SolveProgress& p) {
+    if (std::string(p.phase) != "export") return true;
+    shares.push_back(p.done);
+    return false;
+  };
+  const hrad::BakeResult exp = hrad::bake(cornell(), o);
+  CHECK(exp.solve.status == hrad::SolveStatus::cancelled);
+  CHECK(shares == std::vector<double>{0.9});
+  CHECK(exp.written == std::vector<fs::path>{again / "x.png"});
+  CHECK_FALSE(fs::exists(again / "x.glb"));
+  CHECK_FALSE(fs::exists(again / "s.json"));
 }

@@ -10,6 +10,7 @@
 #include <cmath>
 #include <concepts>
 #include <cstdint>
+#include <functional>
 #include <span>
 #include <vector>
 
@@ -40,6 +41,10 @@ struct LightmapTriangle {
 struct LightmapOptions {
   int samples_per_axis = 4;
   int padding = 4;
+  /// Told the share of the triangles' texels visited (after each 65 536 texels' samples, and 1
+  /// at the end); returning false stops the bake (Lightmap::cancelled). A 4096² map at 4 × 4
+  /// samples is 2.7·10⁸ sample tests.
+  std::function<bool(double)> progress;
 };
 
 /// What a texel of a baked lightmap holds.
@@ -54,6 +59,7 @@ struct Lightmap {
   std::vector<TexelState> state;   ///< per texel, row-major
   std::size_t covered = 0, padded = 0;
   std::size_t samples = 0;  ///< sample points taken (calls of the sample function)
+  bool cancelled = false;   ///< LightmapOptions::progress said to stop: the map is incomplete
 
   TexelState at(int x, int y) const { return state[std::size_t(y) * std::size_t(image.width()) + std::size_t(x)]; }
 };
@@ -94,20 +100,43 @@ Lightmap bake_lightmap(std::span<const LightmapTriangle> triangles, int width, i
   std::vector<glm::dvec3> sum(texels, glm::dvec3(0.0));
   std::vector<std::uint32_t> count(texels, 0);
   Lightmap map;
-  for (const LightmapTriangle& t : triangles) {
-    // In texel units.
-    const glm::dvec2 a(double(t.uv[0].x) * width, double(t.uv[0].y) * height);
-    const glm::dvec2 b(double(t.uv[1].x) * width, double(t.uv[1].y) * height);
-    const glm::dvec2 c(double(t.uv[2].x) * width, double(t.uv[2].y) * height);
-    const double area2 = (b.x - a.x) * (c.y - a.y) - (b.y - a.y) * (c.x - a.x);
-    if (!(std::abs(area2) > 0.0) || !std::isfinite(area2)) continue;
-    // The texels the triangle's box covers, clamped in double before converting (coordinates
-    // far outside the map would not fit an int).
+  // A triangle in texel units, and the texels its box covers, clamped in double before
+  // converting (coordinates far outside the map would not fit an int).
+  struct Box {
+    glm::dvec2 a, b, c;
+    double area2;
+    int x0, x1, y0, y1;
+    std::size_t texels() const {
+      return x1 < x0 || y1 < y0 ? 0 : std::size_t(x1 - x0 + 1) * std::size_t(y1 - y0 + 1);
+    }
+  };
+  auto box_of = [&](const LightmapTriangle& t) {
+    Box bx;
+    bx.a = glm::dvec2(double(t.uv[0].x) * width, double(t.uv[0].y) * height);
+    bx.b = glm::dvec2(double(t.uv[1].x) * width, double(t.uv[1].y) * height);
+    bx.c = glm::dvec2(double(t.uv[2].x) * width, double(t.uv[2].y) * height);
+    const glm::dvec2 &a = bx.a, &b = bx.b, &c = bx.c;
+    bx.area2 = (b.x - a.x) * (c.y - a.y) - (b.y - a.y) * (c.x - a.x);
     auto texel = [](double v, int n) { return int(std::floor(std::clamp(v, -1.0, double(n)))); };
-    const int x0 = std::max(0, texel(std::min({a.x, b.x, c.x}), width));
-    const int x1 = std::min(width - 1, texel(std::max({a.x, b.x, c.x}), width));
-    const int y0 = std::max(0, texel(std::min({a.y, b.y, c.y}), height));
-    const int y1 = std::min(height - 1, texel(std::max({a.y, b.y, c.y}), height));
+    bx.x0 = std::max(0, texel(std::min({a.x, b.x, c.x}), width));
+    bx.x1 = std::min(width - 1, texel(std::max({a.x, b.x, c.x}), width));
+    bx.y0 = std::max(0, texel(std::min({a.y, b.y, c.y}), height));
+    bx.y1 = std::min(height - 1, texel(std::max({a.y, b.y, c.y}), height));
+    return bx;
+  };
+  // The progress: texels of the boxes visited, of all of them.
+  std::size_t visited = 0, all = 0, next_report = 65536;
+  if (options.progress)
+    for (const LightmapTriangle& t : triangles) {
+      const Box bx = box_of(t);
+      if (std::abs(bx.area2) > 0.0 && std::isfinite(bx.area2)) all += bx.texels();
+    }
+  for (const LightmapTriangle& t : triangles) {
+    const Box bx = box_of(t);
+    const glm::dvec2 &a = bx.a, &b = bx.b, &c = bx.c;
+    const double area2 = bx.area2;
+    const int x0 = bx.x0, x1 = bx.x1, y0 = bx.y0, y1 = bx.y1;
+    if (!(std::abs(area2) > 0.0) || !std::isfinite(area2)) continue;
     // The top-left rule (as GPUs rasterise): a sample exactly on an edge belongs to the triangle
     // for which that edge is a top or a left edge, so a sample on an edge two triangles share
     // counts once. Edges oriented for a positive area: (a, b), (b, c), (c, a), or reversed.
@@ -118,7 +147,17 @@ Lightmap bake_lightmap(std::span<const LightmapTriangle> triangles, int width, i
       return e.y < 0.0 || (e.y == 0.0 && e.x > 0.0);
     };
     const bool own_bc = owns(b, c), own_ca = owns(c, a), own_ab = owns(a, b);
-    for (int y = y0; y <= y1; ++y)
+    for (int y = y0; y <= y1; ++y) {
+      if (options.progress && x1 >= x0) {
+        visited += std::size_t(x1 - x0 + 1);
+        if (visited >= next_report) {
+          next_report = visited + 65536;
+          if (!options.progress(double(visited) / double(all))) {
+            map.cancelled = true;
+            return map;
+          }
+        }
+      }
       for (int x = x0; x <= x1; ++x)
         for (int j = 0; j < s; ++j)
           for (int i = 0; i < s; ++i) {
@@ -139,6 +178,11 @@ Lightmap bake_lightmap(std::span<const LightmapTriangle> triangles, int width, i
             ++count[k];
             ++map.samples;
           }
+    }
+  }
+  if (options.progress && !options.progress(1.0)) {
+    map.cancelled = true;
+    return map;
   }
   map.image = Image(width, height);
   map.state.assign(texels, TexelState::empty);

@@ -52,6 +52,9 @@ struct LightmapsReport {
   double texel_size = 0.0;  ///< the texel size asked for, in scene units
   std::vector<LightmapFile> maps;
   std::size_t samples = 0;
+  /// options.bake.progress said to stop: the maps listed were written, the rest and the index
+  /// (lightmaps.json) were not.
+  bool cancelled = false;
 };
 
 /// The triangles of surface `surface` of `scene` in its lightmap (the mesh faces with their
@@ -100,7 +103,8 @@ inline std::string file_stem(const std::string& name) {
 /// Throws hrad::Error naming the file when the directory cannot be made or written, or a
 /// surface's lightmap coordinates cover no area (nothing is written for that surface, nor the
 /// index). Each file is written atomically, so an existing lightmap is replaced only by a
-/// complete new one.
+/// complete new one. options.bake.progress, when set, is told the share of all the maps' texels
+/// done; returning false stops before the next file is written (LightmapsReport::cancelled).
 template <LightmapSample Sample>
 LightmapsReport write_lightmaps(const Scene& scene, const std::filesystem::path& dir,
                                 const Sample& sample, const LightmapsOptions& options = {}) {
@@ -156,8 +160,22 @@ LightmapsReport write_lightmaps(const Scene& scene, const std::filesystem::path&
     const int size = int(std::clamp(std::ceil(edge), 4.0, double(options.max_size)));
     plan.push_back({si, std::move(tris), world_per_uv, size, file});
   }
+  // options.bake.progress is told the share of all the maps' texels, each map's as it bakes.
+  double all_texels = 0.0, done_texels = 0.0;
+  for (const Planned& p : plan) all_texels += double(p.size) * double(p.size);
   for (const Planned& p : plan) {
-    const Lightmap map = bake_lightmap(p.triangles, p.size, p.size, sample, options.bake);
+    LightmapOptions bake = options.bake;
+    const double texels = double(p.size) * double(p.size);
+    if (options.bake.progress)
+      bake.progress = [&](double share) {
+        return options.bake.progress((done_texels + share * texels) / all_texels);
+      };
+    const Lightmap map = bake_lightmap(p.triangles, p.size, p.size, sample, bake);
+    if (map.cancelled) {
+      report.cancelled = true;
+      return report;
+    }
+    done_texels += texels;
     write_exr(map.image, dir / p.file);
     LightmapFile lf;
     lf.surface = p.surface;

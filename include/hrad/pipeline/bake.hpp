@@ -302,9 +302,16 @@ bool write_bake_outputs(const Scene& scene, const BakeOptions& o, const EmbreeVi
   }
   if (!o.gltf.empty()) {
     t = bake_clock::now();
+    // Its share done reported as "export" (10⁵ faces take 0.23 s); a cancel writes nothing.
+    GltfExportOptions go = o.gltf_options;
+    go.progress = [&](double share) {
+      return report("export", share) &&
+             (!o.gltf_options.progress || o.gltf_options.progress(share));
+    };
     out.gltf = export_gltf(
         scene, forest, [&](std::uint32_t leaf, std::uint32_t k) { return rec.corner(leaf, k); },
-        o.gltf, o.gltf_options);
+        o.gltf, go);
+    if (out.gltf->cancelled) return false;
     out.written.push_back(o.gltf);
     out.statistics.time_s.export_gltf = seconds_since(t);
     if (!report("export", -1.0)) return false;
@@ -314,7 +321,15 @@ bool write_bake_outputs(const Scene& scene, const BakeOptions& o, const EmbreeVi
     const auto sample = enclosure_aware_sampler(
         enclosure, forest, enclosed,
         [&](std::uint32_t leaf, const glm::vec3& p) { return rec.value(leaf, p); });
-    out.lightmaps = write_lightmaps(scene, o.lightmaps, sample, o.lightmap_options);
+    // Its share of the texels reported as "lightmaps"; a cancel writes no further map nor the
+    // index.
+    LightmapsOptions lo = o.lightmap_options;
+    lo.bake.progress = [&](double share) {
+      return report("lightmaps", share) &&
+             (!o.lightmap_options.bake.progress || o.lightmap_options.bake.progress(share));
+    };
+    out.lightmaps = write_lightmaps(scene, o.lightmaps, sample, lo);
+    if (out.lightmaps->cancelled) return false;
     out.written.push_back(o.lightmaps);
     out.statistics.time_s.lightmaps = seconds_since(t);
     if (!report("lightmaps", -1.0)) return false;
@@ -366,9 +381,8 @@ void finish_bake(const Scene& scene, const BakeOptions& o, const EmbreeVisibilit
       const std::optional<VertexRadiosity<>> smooth = VertexRadiosity<>::make(
           forest, scene.faces(), o.smoothing, enclosed, exec,
           [&](double share) { return report("reconstruction", share); });
-      if (!smooth) return cancelled();
+      if (!smooth) return cancelled();  // its last share, 1, ends the phase
       st.time_s.reconstruction = seconds_since(t);
-      if (!report("reconstruction", -1.0)) return cancelled();
       done = write_bake_outputs(scene, o, vis, forest, enclosure, enclosed, *smooth, report, out);
     } else {
       st.time_s.reconstruction = seconds_since(t);
