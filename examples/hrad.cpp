@@ -98,6 +98,7 @@ class Progress {
  private:
   static const char* noun(const std::string& phase) {
     if (phase == "link") return "candidate links";
+    if (phase == "refine") return "pass's links";
     if (phase == "enclosure") return "leaves";
     if (phase == "reconstruction") return "corners";
     if (phase == "export") return "export";

@@ -353,6 +353,41 @@ TEST_CASE("Progress and cancellation: phases link, refine and solve, and a sound
   }
 }
 
+TEST_CASE("Progress within a large refinement pass, and a cancel there keeps a sound hierarchy",
+          "[hierarchical][cornell][cancel]") {
+  // At the default ε a round's first pass judges every link (about 115 000), more than a slice
+  // of the decisions (65 536): its share is reported within the pass.
+  using Solver = hrad::EmbreeHierarchicalSolver<hrad::BFOracle>;
+  auto make = [&] {
+    return std::make_unique<Solver>(cornell().faces(), cornell().materials(),
+                                    cornell_visibility(), hrad::BFOracle{},
+                                    hrad::HierarchicalOptions{}, hrad::PointPolygonEstimator{},
+                                    hrad::TbbExecutor(2));
+  };
+  std::vector<double> shares;
+  auto full = make();
+  REQUIRE(full->solve([&](const hrad::SolveProgress& p) {
+                if (std::string(p.phase) == "refine" && p.done >= 0.0) shares.push_back(p.done);
+                return true;
+              }).status == hrad::SolveStatus::converged);
+  REQUIRE_FALSE(shares.empty());
+  for (const double d : shares) {
+    CHECK(d > 0.0);
+    CHECK(d < 1.0);
+  }
+  // Cancelled at the first such report: the links not yet judged stay as they are.
+  auto s = make();
+  const hrad::SolveResult r = s->solve([&](const hrad::SolveProgress& p) {
+    return !(std::string(p.phase) == "refine" && p.done >= 0.0);
+  });
+  CHECK(r.status == hrad::SolveStatus::cancelled);
+  CHECK(s->counts().leaves == s->forest().leaf_count());
+  check_consistent(*s);
+  const hrad::SolveResult again = s->solve();
+  CHECK(again.status == hrad::SolveStatus::converged);
+  check_consistent(*s);
+}
+
 TEST_CASE("Memory: a limit stops refinement short of it and says so, and a linking that cannot "
           "fit is refused",
           "[hierarchical][cornell][memory]") {

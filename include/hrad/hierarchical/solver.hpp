@@ -293,15 +293,15 @@ class HierarchicalSolver {
     for (;;) {
       const auto t0 = clock::now();
       phase_ = "refining";
-      // Reported after each pass over the links (at least once a round); a cancel there ends
-      // the round with the links as they are (the children of the last pass linked, the rest
-      // not yet judged again).
+      // Reported after each pass over the links (at least once a round), and within a large
+      // pass with its share done; a cancel there ends the round with the links as they are (the
+      // children of the last pass linked, the rest not yet judged again).
       bool cancelled = false;
       int passes = 0;
       rounds_done_ = result.rounds;
-      const bool changed = refine_all([&] {
-        ++passes;
-        return cancelled = !report("refine");
+      const bool changed = refine_all([&](double share) {
+        if (share < 0.0) ++passes;
+        return cancelled = !report("refine", share);
       });
       normalise_cluster_links();
       counts_.time_refine += seconds(t0, clock::now());
@@ -1170,11 +1170,13 @@ class HierarchicalSolver {
   // with the links its receiver has at the time, and later passes can give the receiver more (the
   // children of a source split), so the round sweeps again over the links of those receivers until
   // a sweep refines none: the result is a fixed point, and refining again without new radiosities
-  // changes nothing. Returns whether any link was refined. `cancel()` is called after each pass
-  // (true: stop, keeping every link as it is then). No pass is made that its estimate puts past
-  // options_.max_memory_bytes (limit_pass).
+  // changes nothing. Returns whether any link was refined. `cancel(-1)` is called after each
+  // pass, and `cancel(share)` within a large pass's decisions (true: stop, keeping every link
+  // as it is then, or, within a pass, the links not yet judged). No pass is made that its
+  // estimate puts past options_.max_memory_bytes (limit_pass).
   template <class Cancel>
   bool refine_all(Cancel&& cancel) {
+    bool stopped = false;  // cancel said so within a pass
     // The links as the last round left them: sorted by receiver, offsets_ indexing them.
     bool sorted = !links_.empty() && offsets_.size() == forest_.nodes().size() + 1 &&
                   cluster_offsets_.size() == clusters_.clusters().size() + 1 &&
@@ -1240,11 +1242,20 @@ class HierarchicalSolver {
       } else {
         for (const Link& l : pending) add(kept[l.receiver], weighted_deviation(l));
       }
-      std::vector<Refine> decision(pending.size());
-      exec_.for_each(pending.size(), [&](std::size_t i) {
-        const Link& l = pending[i];
-        decision[i] = oracle_(state_of(l, uncancelled(l, kept[l.receiver])), context_);
-      });
+      // The oracle's decisions, in slices of a large pass (at 10⁶ faces a pass over 5.9·10⁷
+      // links takes seconds), with its share done reported after each; a cancel there keeps the
+      // links not yet judged as they are, and the pass ends as any other.
+      std::vector<Refine> decision(pending.size(), Refine::keep);
+      const std::size_t slice = std::max<std::size_t>(65536, (pending.size() + 63) / 64);
+      for (std::size_t begin = 0; begin < pending.size() && !stopped; begin += slice) {
+        const std::size_t end = std::min(pending.size(), begin + slice);
+        exec_.for_each(end - begin, [&](std::size_t offset) {
+          const Link& l = pending[begin + offset];
+          decision[begin + offset] =
+              oracle_(state_of(l, uncancelled(l, kept[l.receiver])), context_);
+        });
+        if (end < pending.size()) stopped = cancel(double(end) / double(pending.size()));
+      }
       if (options_.max_memory_bytes > 0) limit_pass(decision, pending, done.size());
       pairs.clear();
       hidden_parent.clear();
@@ -1301,7 +1312,7 @@ class HierarchicalSolver {
       for (const Link& l : pending)
         if (kept_count[l.receiver] > 0) revisit[l.receiver] = 1;
       refining_links_ = done.size() + pending.size();  // what progress reports meanwhile
-      if (cancel()) {
+      if (stopped || cancel(-1.0)) {
         // The new links join the kept ones unjudged; no receiver is judged again.
         done.insert(done.end(), pending.begin(), pending.end());
         pending = std::vector<Link>();
