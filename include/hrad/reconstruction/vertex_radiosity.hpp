@@ -180,7 +180,7 @@ class VertexRadiosity {
     }
     if (!go_on(0.1)) return false;
     values_.assign(leaves_.size() * 4, Color{});
-    // The fits (about 70 % of the time), in slices: each leaf writes only its own corners.
+    // The fits, in slices: each leaf writes only its own corners.
     const std::size_t slice = std::max<std::size_t>(16384, (leaves_.size() + 63) / 64);
     for (std::size_t begin = 0; begin < leaves_.size(); begin += slice) {
       const std::size_t end = std::min(leaves_.size(), begin + slice);
