@@ -356,7 +356,8 @@ TEST_CASE("Progress and cancellation: phases link, refine and solve, and a sound
 TEST_CASE("Progress within a large refinement pass, and a cancel there keeps a sound hierarchy",
           "[hierarchical][cornell][cancel]") {
   // At the default ε a round's first pass judges every link (about 115 000), more than a slice
-  // of the decisions (65 536): its share is reported within the pass.
+  // of the decisions (65 536), and some passes make more children's links than a slice of
+  // those (16 384): the pass's share is reported within it, the decisions its first half.
   using Solver = hrad::EmbreeHierarchicalSolver<hrad::BFOracle>;
   auto make = [&] {
     return std::make_unique<Solver>(cornell().faces(), cornell().materials(),
@@ -375,17 +376,28 @@ TEST_CASE("Progress within a large refinement pass, and a cancel there keeps a s
     CHECK(d > 0.0);
     CHECK(d < 1.0);
   }
-  // Cancelled at the first such report: the links not yet judged stay as they are.
-  auto s = make();
-  const hrad::SolveResult r = s->solve([&](const hrad::SolveProgress& p) {
-    return !(std::string(p.phase) == "refine" && p.done >= 0.0);
-  });
-  CHECK(r.status == hrad::SolveStatus::cancelled);
-  CHECK(s->counts().leaves == s->forest().leaf_count());
-  check_consistent(*s);
-  const hrad::SolveResult again = s->solve();
-  CHECK(again.status == hrad::SolveStatus::converged);
-  check_consistent(*s);
+  const auto decisions =
+      std::count_if(shares.begin(), shares.end(), [](double d) { return d < 0.5; });
+  WARN(decisions << " reports within the decisions, " << shares.size() - decisions
+                 << " within the children's links");
+  CHECK(decisions > 0);
+  CHECK(std::size_t(decisions) < shares.size());
+  // Cancelled at the first report of either half: the links not yet judged stay as they are, or
+  // the pass ends first.
+  for (const bool in_decisions : {true, false}) {
+    auto s = make();
+    const hrad::SolveResult r = s->solve([&](const hrad::SolveProgress& p) {
+      return !(std::string(p.phase) == "refine" && p.done >= 0.0 &&
+               (p.done < 0.5) == in_decisions);
+    });
+    CAPTURE(in_decisions);
+    CHECK(r.status == hrad::SolveStatus::cancelled);
+    CHECK(s->counts().leaves == s->forest().leaf_count());
+    check_consistent(*s);
+    const hrad::SolveResult again = s->solve();
+    CHECK(again.status == hrad::SolveStatus::converged);
+    check_consistent(*s);
+  }
 }
 
 TEST_CASE("Memory: a limit stops refinement short of it and says so, and a linking that cannot "

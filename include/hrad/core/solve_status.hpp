@@ -44,9 +44,10 @@ struct SolveProgress {
   std::size_t links = 0;
   /// The share of the phase done, in [0, 1], where it is known (the hierarchical solver's link
   /// phase, bake's enclosure test, reconstruction and outputs, the load's faces, reported in
-  /// slices on large scenes); within the refine phase, the share of the current pass's
-  /// decisions (a pass of more than 65 536 links, in slices); negative otherwise (the end of a
-  /// refine pass, whose number is not known ahead, or of a phase).
+  /// slices on large scenes); within the refine phase, the share of the current pass (in slices
+  /// of at least 65 536 decisions, its first half, and 16 384 children's links, its second);
+  /// negative otherwise (the end of a refine pass, whose number is not known ahead, or of a
+  /// phase).
   double done = -1.0;
 };
 

@@ -1171,9 +1171,10 @@ class HierarchicalSolver {
   // children of a source split), so the round sweeps again over the links of those receivers until
   // a sweep refines none: the result is a fixed point, and refining again without new radiosities
   // changes nothing. Returns whether any link was refined. `cancel(-1)` is called after each
-  // pass, and `cancel(share)` within a large pass's decisions (true: stop, keeping every link
-  // as it is then, or, within a pass, the links not yet judged). No pass is made that its
-  // estimate puts past options_.max_memory_bytes (limit_pass).
+  // pass, and `cancel(share)` within a large pass (true: stop, keeping every link as it is
+  // then; within the decisions, the links not yet judged; within the children's links, at the
+  // pass's end). No pass is made that its estimate puts past options_.max_memory_bytes
+  // (limit_pass).
   template <class Cancel>
   bool refine_all(Cancel&& cancel) {
     bool stopped = false;  // cancel said so within a pass
@@ -1243,8 +1244,9 @@ class HierarchicalSolver {
         for (const Link& l : pending) add(kept[l.receiver], weighted_deviation(l));
       }
       // The oracle's decisions, in slices of a large pass (at 10⁶ faces a pass over 5.9·10⁷
-      // links takes seconds), with its share done reported after each; a cancel there keeps the
-      // links not yet judged as they are, and the pass ends as any other.
+      // links takes seconds), with the pass's share done (decisions its first half, the
+      // children's links its second) reported after each; a cancel there keeps the links not
+      // yet judged as they are, and the pass ends as any other.
       std::vector<Refine> decision(pending.size(), Refine::keep);
       const std::size_t slice = std::max<std::size_t>(65536, (pending.size() + 63) / 64);
       for (std::size_t begin = 0; begin < pending.size() && !stopped; begin += slice) {
@@ -1254,7 +1256,7 @@ class HierarchicalSolver {
           decision[begin + offset] =
               oracle_(state_of(l, uncancelled(l, kept[l.receiver])), context_);
         });
-        if (end < pending.size()) stopped = cancel(double(end) / double(pending.size()));
+        if (end < pending.size()) stopped = cancel(0.5 * double(end) / double(pending.size()));
       }
       if (options_.max_memory_bytes > 0) limit_pass(decision, pending, done.size());
       pairs.clear();
@@ -1305,7 +1307,20 @@ class HierarchicalSolver {
       // the links about once, not twice.
       pending = std::vector<Link>();
       decision = std::vector<Refine>();
-      evaluate(expand(std::move(pairs)), pending, &hidden_parent);
+      // The children's links, in slices of a large pass (whole groups each: evaluate judges a
+      // refined link's children together), the pass's share reported after each. The pass
+      // completes whatever the answer (its parents are gone); a stop takes effect at its end.
+      const std::vector<Candidate> children = expand(std::move(pairs));
+      const std::size_t step = std::max<std::size_t>(16384, (children.size() + 63) / 64);
+      for (std::size_t begin = 0; begin < children.size();) {
+        std::size_t end = std::min(children.size(), begin + step);
+        while (end < children.size() && children[end].group == children[end - 1].group) ++end;
+        evaluate(std::span<const Candidate>(children).subspan(begin, end - begin), pending,
+                 &hidden_parent);
+        if (end < children.size() && !stopped)
+          stopped = cancel(0.5 + 0.5 * double(end) / double(children.size()));
+        begin = end;
+      }
       pairs.clear();
       kept_count.resize(forest_.nodes().size(), nc);
       revisit.resize(forest_.nodes().size(), nc);
