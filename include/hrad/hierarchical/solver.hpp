@@ -1249,8 +1249,10 @@ class HierarchicalSolver {
       // yet judged as they are, and the pass ends as any other.
       std::vector<Refine> decision(pending.size(), Refine::keep);
       const std::size_t slice = std::max<std::size_t>(65536, (pending.size() + 63) / 64);
+      std::size_t judged = 0;  // the links decided; those after it stay, hidden ones too
       for (std::size_t begin = 0; begin < pending.size() && !stopped; begin += slice) {
         const std::size_t end = std::min(pending.size(), begin + slice);
+        judged = end;
         exec_.for_each(end - begin, [&](std::size_t offset) {
           const Link& l = pending[begin + offset];
           decision[begin + offset] =
@@ -1266,7 +1268,7 @@ class HierarchicalSolver {
       std::size_t stay = 0;
       for (std::size_t i = 0; i < pending.size(); ++i) {
         const Link l = pending[i];
-        if (decision[i] == Refine::keep && l.visibility > 0.0f) {
+        if (decision[i] == Refine::keep && (l.visibility > 0.0f || i >= judged)) {
           pending[stay++] = l;
           ++kept_count[l.receiver];
           continue;
