@@ -873,39 +873,96 @@ class HierarchicalSolver {
   };
   static constexpr std::uint32_t no_group = PatchNode::none;
 
+  // The pairs that replace candidate c when classify says to open one of its ends, in order.
+  struct Opened {
+    std::array<Candidate, 4> pair{};  // a cluster's self pair: its children's 2 · 2
+    std::uint32_t count = 0;
+  };
+  Opened open(const Candidate& c, Pair p) const {
+    Opened o;
+    if (p == Pair::open_receiver) {
+      const Children k = children_of(c.receiver);
+      if (c.receiver == c.source) {
+        for (std::uint32_t i = 0; i < k.count; ++i)
+          for (std::uint32_t j = 0; j < k.count; ++j)
+            if (i != j || is_cluster_id(k.id[i])) o.pair[o.count++] = {k.id[i], k.id[j], c.group};
+      } else {
+        for (std::uint32_t i = 0; i < k.count; ++i)
+          o.pair[o.count++] = {k.id[i], c.source, c.group};
+      }
+    } else if (p == Pair::open_source) {
+      const Children k = children_of(c.source);
+      for (std::uint32_t i = 0; i < k.count; ++i)
+        o.pair[o.count++] = {c.receiver, k.id[i], c.group};
+    }
+    return o;
+  }
+
   // Replaces every candidate that classify says to open by its children's pairs, recursively, and
-  // drops those it says carry nothing; the order (and so each group's contiguity) is kept.
+  // drops those it says carry nothing; the order (and so each group's contiguity) is kept. The
+  // candidates are independent, so they are expanded in parallel, in chunks joined in order; a
+  // short list (the first linking's one pair) is first widened breadth first, each opened
+  // candidate replaced in place by its children's pairs, which keeps the order of the depth-first
+  // walk.
+  static constexpr std::size_t kWideCandidates = 4096;
   std::vector<Candidate> expand(std::vector<Candidate> in) const {
-    std::vector<Candidate> out;
-    out.reserve(in.size());
-    std::vector<Candidate> stack;
-    for (const Candidate& first : in) {
-      stack.push_back(first);
-      while (!stack.empty()) {
-        const Candidate c = stack.back();
-        stack.pop_back();
-        switch (classify(c.receiver, c.source)) {
-          case Pair::evaluate: out.push_back(c); break;
-          case Pair::drop: break;
-          case Pair::open_receiver: {
-            const Children k = children_of(c.receiver);
-            if (c.receiver == c.source) {
-              for (std::uint32_t i = k.count; i-- > 0;)
-                for (std::uint32_t j = k.count; j-- > 0;)
-                  if (i != j || is_cluster_id(k.id[i]))
-                    stack.push_back({k.id[i], k.id[j], c.group});
-            } else {
-              for (std::uint32_t i = k.count; i-- > 0;) stack.push_back({k.id[i], c.source, c.group});
-            }
-            break;
-          }
-          case Pair::open_source: {
-            const Children k = children_of(c.source);
-            for (std::uint32_t i = k.count; i-- > 0;) stack.push_back({c.receiver, k.id[i], c.group});
-            break;
+    std::vector<std::uint8_t> final_pair(in.size(), 0);  // classified: to be evaluated
+    while (in.size() < kWideCandidates) {
+      std::vector<Candidate> next;
+      std::vector<std::uint8_t> next_final;
+      bool opened = false;
+      for (std::size_t i = 0; i < in.size(); ++i) {
+        if (final_pair[i]) {
+          next.push_back(in[i]);
+          next_final.push_back(1);
+          continue;
+        }
+        const Pair p = classify(in[i].receiver, in[i].source);
+        if (p == Pair::evaluate) {
+          next.push_back(in[i]);
+          next_final.push_back(1);
+        } else if (p != Pair::drop) {
+          const Opened o = open(in[i], p);
+          next.insert(next.end(), o.pair.begin(), o.pair.begin() + o.count);
+          next_final.insert(next_final.end(), o.count, 0);
+          opened = true;
+        }
+      }
+      in.swap(next);
+      final_pair.swap(next_final);
+      if (!opened) break;
+    }
+    const std::size_t chunks = std::min<std::size_t>(in.size(), 256);
+    std::vector<std::vector<Candidate>> part(chunks);
+    exec_.for_each(chunks, [&](std::size_t c) {
+      std::vector<Candidate>& out = part[c];
+      std::vector<Candidate> stack;
+      for (std::size_t i = in.size() * c / chunks; i < in.size() * (c + 1) / chunks; ++i) {
+        if (final_pair[i]) {
+          out.push_back(in[i]);
+          continue;
+        }
+        stack.push_back(in[i]);
+        while (!stack.empty()) {
+          const Candidate x = stack.back();
+          stack.pop_back();
+          const Pair p = classify(x.receiver, x.source);
+          if (p == Pair::evaluate) {
+            out.push_back(x);
+          } else if (p != Pair::drop) {
+            const Opened o = open(x, p);
+            for (std::uint32_t k = o.count; k-- > 0;) stack.push_back(o.pair[k]);
           }
         }
       }
+    });
+    std::size_t total = 0;
+    for (const auto& x : part) total += x.size();
+    std::vector<Candidate> out;
+    out.reserve(total);
+    for (auto& x : part) {
+      out.insert(out.end(), x.begin(), x.end());
+      std::vector<Candidate>().swap(x);
     }
     return out;
   }
