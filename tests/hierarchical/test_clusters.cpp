@@ -1,8 +1,10 @@
 // Clusters (core/cluster_tree.hpp; the solver's "Cluster links"): a cluster's transfer against the
 // brute-force sum over its members, a cluster of mixed orientations lit from one side, a closed box
 // of 9 600 faces against its analytic solution and its energy balance, a wall as one quad and as
-// 2 048 triangles against the closed-form field, and determinism across thread counts.
+// 2 048 triangles against the closed-form field, determinism across thread counts, and a closed
+// sphere, whose near clusters the sampled model links, against its exact solution.
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <numbers>
@@ -560,4 +562,94 @@ TEST_CASE("Clusters: the same hierarchy and B for any thread count", "[clusters]
   for (std::size_t i = 0; i < serial.forest().nodes().size(); ++i)
     differ += serial.forest().radiosity()[i] != two.forest().radiosity()[i];
   CHECK(differ == 0);
+}
+
+namespace {
+// A sphere of radius 1 about the origin from an octahedron whose triangles are cut in four
+// `levels` times, the new corners pushed out to the sphere (8·4^levels triangles), facing in.
+std::vector<hrad::InputFace> inward_sphere(int levels) {
+  std::vector<std::array<vec3, 3>> tris;
+  const vec3 axis[3] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
+  for (int octant = 0; octant < 8; ++octant) {
+    vec3 c[3];
+    for (int k = 0; k < 3; ++k) c[k] = axis[k] * ((octant >> k) & 1 ? -1.0f : 1.0f);
+    // Counter-clockwise seen from outside: flip the order in the octants of odd sign parity.
+    const bool odd = (((octant >> 0) ^ (octant >> 1) ^ (octant >> 2)) & 1) != 0;
+    tris.push_back(odd ? std::array<vec3, 3>{c[0], c[2], c[1]} : std::array<vec3, 3>{c[0], c[1], c[2]});
+  }
+  for (int l = 0; l < levels; ++l) {
+    std::vector<std::array<vec3, 3>> next;
+    for (const auto& t : tris) {
+      const vec3 a = glm::normalize(t[0] + t[1]), b = glm::normalize(t[1] + t[2]),
+                 c = glm::normalize(t[2] + t[0]);
+      next.push_back({t[0], a, c});
+      next.push_back({a, t[1], b});
+      next.push_back({c, b, t[2]});
+      next.push_back({a, b, c});
+    }
+    tris = std::move(next);
+  }
+  std::vector<hrad::InputFace> faces;
+  for (const auto& t : tris) faces.push_back(hrad::make_input_face({t[0], t[2], t[1]}));  // inward
+  return faces;
+}
+}  // namespace
+
+TEST_CASE("A closed sphere: near clusters linked by their sampled kernel give its exact B",
+          "[clusters]") {
+  // Inside a sphere every point sees every area alike (the kernel is 1/(4πR²) for any two of its
+  // points), so B_i = E_i + ρ·Ē/(1 − ρ), Ē the area mean of E (docs/reference/
+  // analytic_radiosity.md; flat triangles are a little off the sphere). Two near clusters of it
+  // have an even kernel however close they are: linked by its samples (the solver's "Sampled
+  // cluster links") instead of opened to their patches. Embree's rays between points on the inside
+  // must all get through.
+  auto faces = inward_sphere(4);
+  REQUIRE(faces.size() == 2048);
+  // Every face faces the centre.
+  auto centroid = [](const hrad::InputFace& f) {
+    return (f.vertex[0] + f.vertex[1] + f.vertex[2]) / 3.0f;
+  };
+  for (const hrad::InputFace& f : faces) REQUIRE(glm::dot(f.normal, -centroid(f)) > 0.0f);
+  const std::vector<hrad::Material> mats = {grey_material("wall", 0.5f),
+                                            grey_material("cap", 0.5f, 1.0f)};
+  double emitted_area = 0.0, area = 0.0;
+  for (hrad::InputFace& f : faces) {
+    if (centroid(f).y > 0.8f) f.material = 1;
+    area += f.area;
+    emitted_area += f.material == 1 ? f.area : 0.0;
+  }
+  // The cap's B is E = 1 (grey_material's emitted radiance is 1/π), the rest's what it reflects.
+  const double reflected = 0.5 * (emitted_area / area) / (1.0 - 0.5);
+  const hrad::EmbreeVisibility vis(faces);
+  auto error_of = [&](const auto& solver) {
+    double se = 0.0, sb = 0.0;
+    solver.forest().for_each_leaf([&](std::uint32_t i) {
+      const double want = double(solver.forest().root_of(i).emission.r) + reflected;
+      const double a = solver.forest().node(i).area, b = solver.forest().radiosity()[i].r;
+      se += a * (b - want) * (b - want);
+      sb += a * want * want;
+    });
+    return std::sqrt(se / sb);
+  };
+  hrad::EmbreeHierarchicalSolver<> sampled(faces, mats, vis);
+  REQUIRE(sampled.solve().status == hrad::SolveStatus::converged);
+  hrad::HierarchicalOptions opened_options;
+  opened_options.sampled_cluster_links = false;
+  hrad::EmbreeHierarchicalSolver<> opened(faces, mats, vis, {}, opened_options);
+  REQUIRE(opened.solve().status == hrad::SolveStatus::converged);
+  const auto& c = sampled.counts();
+  const double error = error_of(sampled), error_opened = error_of(opened);
+  WARN("sphere of 2048 faces: sampled " << c.links << " links (" << c.sampled_links
+                                        << " sampled), error " << 100 * error << " %; opened "
+                                        << opened.counts().links << " links, error "
+                                        << 100 * error_opened << " %");
+  CHECK(opened.counts().sampled_links == 0);
+  CHECK(c.sampled_links > 0);
+  CHECK(c.links * 3 < opened.counts().links);
+  CHECK(error < 0.006);
+  CHECK(error <= error_opened);
+  // Every sampled link between two points inside the sphere sees all of its source.
+  std::size_t hidden = 0;
+  for (const hrad::Link& l : sampled.links()) hidden += l.sampled() && l.visibility < 1.0f;
+  CHECK(hidden == 0);
 }

@@ -24,6 +24,7 @@ struct Statistics {
   std::size_t links = 0;
   std::size_t clusters = 0;       ///< clusters above the root patches (hierarchical)
   std::size_t cluster_links = 0;  ///< links with a cluster at either end (of `links`)
+  std::size_t sampled_links = 0;  ///< of those, made by the sampled model of near ends
   std::uint64_t shadow_rays = 0;
   int iterations = 0;
   int rounds = 0;            ///< refinement rounds

@@ -24,7 +24,10 @@ struct BasicLink {
   /// (FormFactorEstimate::deviation): deviation_scale · deviation[k] / 32767. Sixteen bits a
   /// sample: the solver adds the deviations of a receiver's links, and where they cancel (a
   /// closed room under even light) eight bits would leave a rounding residue of about 1 % of one
-  /// link's, enough to refine a furnace that needs no refinement.
+  /// link's, enough to refine a furnace that needs no refinement. Its sign bit says which model
+  /// made a link with a cluster end: set (sampled()) for the solver's sampled model of two ends
+  /// whose kernel is even ("Sampled cluster links" in hierarchical/solver.hpp), clear for the point
+  /// model; a link costs no byte more for it.
   Real deviation_scale = 0;
   std::array<std::int16_t, kVariationSamples> deviation{};
 
@@ -32,7 +35,13 @@ struct BasicLink {
   Real transport() const { return form_factor * visibility; }
 
   /// The departure at sample k, as a factor.
-  double deviation_at(int k) const { return double(deviation_scale) * deviation[k] / 32767.0; }
+  double deviation_at(int k) const {
+    return double(std::abs(deviation_scale)) * deviation[k] / 32767.0;
+  }
+  /// Made by the sampled model (the sign bit of deviation_scale).
+  bool sampled() const { return std::signbit(deviation_scale); }
+  /// Marks the link as made by the sampled model; after set_deviation.
+  void set_sampled() { deviation_scale = -std::abs(deviation_scale); }
   /// The norm of the departures over the sample points: the link's own error estimate.
   double variation() const {
     double s = 0.0;

@@ -38,6 +38,24 @@
 // pairs that get through between points on member surfaces that face each other, drawn by
 // projected area at the receiver and by power at the source.
 //
+// Sampled cluster links. Two ends closer than cluster_separation times their radii make the point
+// model wrong, and are opened; but inside a curved surface the kernel cos θ_a·cos θ_b/(π d²) is
+// even however close the ends are (on a sphere it is 1/(4πR²) for every pair of its points):
+// opening every such pair down to the patches gave a closed sphere of 1 280 faces 163 links a
+// face. So a near pair with a cluster end is first sampled (sample_kernel: kKernelSamples pairs
+// of points drawn by area on its members, from the two keys). When every pair faces and the
+// largest kernel is within kKernelSpread of the smallest, it is linked by those samples
+// (make_sampled_link): F·A_r = A_r·A_s·mean K; V = Σ K·v / Σ K over pairs of its own, drawn by
+// power at the source; its deviations those of the factor at four points of the receiver (by
+// the source's samples) from F. The source sends its members' mean B, and each member of a
+// cluster receiver takes F·V·B_s alike (the kernel being even, so is the irradiance). The oracle
+// refines it as any other link; a near pair whose kernel is not even is opened as before. The
+// sphere: 41 369 links instead of 208 802, its error against the exact solution 0.43 % instead of
+// 0.56 %. Clear pairs keep the point model: sampled too, the sphere took 22 006 links, but the
+// Cornell box cut into unmerged triangles lost half a point of accuracy (1 922 triangles: 4.36 %
+// from the 17-face solution against 3.73 %), the receivers' four points being a less cautious
+// error estimate than the point model's (benchmarks/CLUSTERS.md; docs/decisions.md).
+//
 // Determinism. Every parallel loop writes only to its own slots; links are refined in passes whose
 // decisions are made in parallel and whose new nodes are made serially in link order; visibility is
 // seeded from the two nodes' keys, which name a node by its place in the tree. So the hierarchy,
@@ -71,6 +89,7 @@
 #include "hrad/core/input_face.hpp"
 #include "hrad/core/material.hpp"
 #include "hrad/core/random.hpp"
+#include "hrad/core/region_sampler.hpp"
 #include "hrad/core/solve_status.hpp"
 #include "hrad/core/traits.hpp"
 #include "hrad/core/visibility.hpp"
@@ -119,6 +138,12 @@ struct HierarchicalOptions {
   /// link overestimates a near transfer (the cosines fall off over an extended end): two facing
   /// squares as far apart as their side get 1/π from it, 0.1998 exactly.
   double cluster_separation = 2.0;
+  /// A pair with a cluster end closer than cluster_separation whose kernel is even over the two
+  /// ends (at kKernelSamples pairs of points drawn by area on their members, every pair facing
+  /// and the largest kernel within four times the smallest: the inside of a curved surface, a
+  /// sphere's, say) is linked by those samples, each member receiving alike, rather than opened
+  /// (see the solver's comment, "Sampled cluster links"). Off: every near pair is opened.
+  bool sampled_cluster_links = true;
   /// Merge adjacent coplanar faces of one material and surface into the convex triangle or quad
   /// their union is, one root patch for them all (core/coplanar_merge.hpp): a wall given as
   /// 2 000 triangles costs what one quad does. Only where exact, so on by default; off keeps one
@@ -142,6 +167,7 @@ struct HierarchicalCounts {
   std::size_t regions_not_convex = 0;  ///< coplanar regions too irregular to merge whole
   std::size_t clusters = 0;       ///< clusters above the root patches (0 without clustering)
   std::size_t cluster_links = 0;  ///< links with a cluster at either end (in `links`)
+  std::size_t sampled_links = 0;  ///< of those, made by the sampled model (Link::sampled)
   std::uint64_t shadow_rays = 0;
   double time_link = 0.0, time_refine = 0.0, time_solve = 0.0;  ///< seconds
   std::size_t memory_bytes = 0;  ///< forest plus links (capacity, not just size)
@@ -387,7 +413,8 @@ class HierarchicalSolver {
     return forest_.memory_bytes() + links_.capacity() * sizeof(Link) +
            (offsets_.capacity() + cluster_offsets_.capacity()) * sizeof(std::uint32_t) +
            clusters_.memory_bytes() + cluster_b_.capacity() * sizeof(Color) +
-           cluster_power_.capacity() * sizeof(Power) + cluster_scale_.capacity() * sizeof(float);
+           cluster_power_.capacity() * sizeof(Power) + cluster_scale_.capacity() * sizeof(float) +
+           cluster_sampled_.capacity();
   }
 
   void finish_counts() {
@@ -400,8 +427,11 @@ class HierarchicalSolver {
     counts_.links = links_.size();
     counts_.clusters = clusters_.clusters().size();
     counts_.cluster_links = 0;
-    for (const Link& l : links_)
+    counts_.sampled_links = 0;
+    for (const Link& l : links_) {
       counts_.cluster_links += is_cluster_id(l.receiver) || is_cluster_id(l.source);
+      counts_.sampled_links += l.sampled();
+    }
     counts_.memory_bytes = held_bytes();
   }
 
@@ -542,8 +572,10 @@ class HierarchicalSolver {
   }
 
   // What source `src` sends to receiver `r` along their link, per unit transport.
-  Accum source_radiosity(std::uint32_t src, std::uint32_t r) const {
-    if (!is_cluster_id(src)) return Accum(b_of(src));
+  // A sampled link's source sends its mean B.
+  Accum source_radiosity(const Link& l) const {
+    const std::uint32_t src = l.source, r = l.receiver;
+    if (!is_cluster_id(src) || l.sampled()) return Accum(b_of(src));
     const glm::vec3 d = centre_of(r) - centre_of(src);
     const float len = glm::length(d);
     return len > 0.0f ? emitted_towards(src, d / len) : Accum(b_of(src));
@@ -649,6 +681,10 @@ class HierarchicalSolver {
   // or false when it carries nothing. The pair has passed expand (the ends are clear of each
   // other, and a cluster is wholly in front of a patch end).
   bool make_cluster_link(std::uint32_t r, std::uint32_t s, Link& out, std::uint32_t& rays) const {
+    // A near pair that expand let through has an even kernel: the sampled model, from the same
+    // samples.
+    if (options_.sampled_cluster_links && lie_of(r, s) == Lie::near)
+      return make_sampled_link(r, s, sample_kernel(r, s), out, rays);
     const glm::dvec3 cr(centre_of(r)), cs(centre_of(s));
     const double d = glm::length(cs - cr);
     if (!(d > 0.0)) return false;
@@ -834,21 +870,17 @@ class HierarchicalSolver {
     return out;
   }
 
-  // What to do with a candidate pair before it is evaluated.
-  enum class Pair { evaluate, drop, open_receiver, open_source };
-  Pair classify(std::uint32_t r, std::uint32_t s) const {
+  // How a pair with a cluster end lies: `clear` when the point model may link it (two clusters
+  // cluster_separation times their radii apart; a patch and a cluster as far, the cluster's box
+  // wholly in front of the patch's plane), `behind` when a cluster's box is wholly behind a patch
+  // end's plane (or in it: nothing passes), `straddles` when the box reaches both sides of it
+  // (opened: the members behind would take the patch's light), `near` otherwise.
+  enum class Lie { clear, near, straddles, behind };
+  Lie lie_of(std::uint32_t r, std::uint32_t s) const {
     const bool cr = is_cluster_id(r), cs = is_cluster_id(s);
-    if (!cr && !cs) return Pair::evaluate;  // two patches: make_link decides
-    if (r == s) return Pair::open_receiver;  // a cluster's light to itself: its children's pairs
     const double d = glm::distance(glm::dvec3(centre_of(r)), glm::dvec3(centre_of(s)));
     const double clear = options_.cluster_separation * (radius_of(r) + radius_of(s));
-    if (cr && cs) {
-      if (d > clear) return Pair::evaluate;
-      return radius_of(r) >= radius_of(s) ? Pair::open_receiver : Pair::open_source;
-    }
-    // A patch and a cluster: nothing when the cluster's box is wholly behind the patch's plane (or
-    // in it), the cluster opened when the box straddles the plane or the two are not clear of each
-    // other (a patch is never split here: only the oracle splits patches).
+    if (cr && cs) return d > clear ? Lie::clear : Lie::near;
     const std::uint32_t patch = cr ? s : r;
     const ClusterNode& c = cluster_of(cr ? r : s);
     const glm::dvec3 n(normal_of(patch)), o(forest_.node(patch).centre);
@@ -861,9 +893,197 @@ class HierarchicalSolver {
       front = front || h > plane_tolerance_;
       behind = behind || h < -plane_tolerance_;
     }
-    if (!front) return Pair::drop;
-    if (behind || !(d > clear)) return cr ? Pair::open_receiver : Pair::open_source;
-    return Pair::evaluate;
+    if (!front) return Lie::behind;
+    if (behind) return Lie::straddles;
+    return d > clear ? Lie::clear : Lie::near;
+  }
+  // Whether link l was made by the sampled model (make_sampled_link; Link::sampled).
+  static bool is_sampled_link(const Link& l) { return l.sampled(); }
+
+  // The sampled model's samples of the pair r ← s (the solver's comment, "Sampled cluster links"):
+  // kKernelSamples pairs of points, each on a member surface of each end drawn by area (the end of
+  // the smaller key drawn first), seeded from the two keys, and the kernel of each pair. `even`
+  // when every pair faces and the largest kernel is within kKernelSpread of the smallest; the
+  // sampling stops at the first pair that says it is not.
+  static constexpr int kKernelSamples = 16;
+  static constexpr double kKernelSpread = 4.0;
+  struct KernelSamples {
+    std::array<glm::vec3, kKernelSamples> x{}, y{};  // on the receiver, on the source
+    std::array<glm::vec3, kKernelSamples> y_normal{};
+    std::array<double, kKernelSamples> kernel{};
+    bool even = false;
+  };
+  // A member surface of node id: each child drawn in proportion to its area, times its B (largest
+  // channel) when `by_power` (by area where neither child has any).
+  std::uint32_t draw_member(std::uint32_t id, Pcg32& rng, bool by_power = false) const {
+    while (is_cluster_id(id)) {
+      const ClusterNode& c = cluster_of(id);
+      double a0 = area_of(c.child[0]), a1 = area_of(c.child[1]);
+      if (by_power) {
+        const double p0 = a0 * double(ColorTraits<Color>::max_channel(b_of(c.child[0])));
+        const double p1 = a1 * double(ColorTraits<Color>::max_channel(b_of(c.child[1])));
+        if (p0 + p1 > 0.0) {
+          a0 = p0;
+          a1 = p1;
+        }
+      }
+      const double t = double(rng.uniform_float()) * (a0 + a1);
+      id = t < a0 ? c.child[0] : c.child[1];
+    }
+    return id;
+  }
+  // cos θ_x·cos θ_y / (π d²) between point x (normal nx) and point y (normal ny); 0 unless they
+  // face each other.
+  static double point_kernel(const glm::vec3& x, const glm::vec3& nx, const glm::vec3& y,
+                             const glm::vec3& ny) {
+    const glm::dvec3 w = glm::dvec3(y) - glm::dvec3(x);
+    const double d2 = glm::dot(w, w);
+    if (!(d2 > 0.0)) return 0.0;
+    const double d = std::sqrt(d2);
+    const double ca = glm::dot(glm::dvec3(nx), w) / d, cb = -glm::dot(glm::dvec3(ny), w) / d;
+    if (!(ca > 0.0) || !(cb > 0.0)) return 0.0;
+    return ca * cb / (std::numbers::pi * d2);
+  }
+  // The points of receiver r at which a sampled link gives its deviations, the same for all of
+  // r's sampled links (so that the oracle's sum over r's links can cancel them as it does a
+  // patch's): a patch's own sample points, three quarters of the way from its centre to each
+  // corner; for a cluster, four points drawn by area on its members from its key alone.
+  struct ReceiverPoints {
+    std::array<glm::vec3, kVariationSamples> point{}, normal{};
+    std::uint32_t count = 0;
+  };
+  ReceiverPoints receiver_points(std::uint32_t r) const {
+    ReceiverPoints out;
+    if (!is_cluster_id(r)) {
+      const PatchNode& n = forest_.node(r);
+      for (std::uint32_t k = 0; k < n.count && k < std::uint32_t(kVariationSamples); ++k) {
+        out.point[k] = n.centre + 0.75f * (n.corner[k] - n.centre);
+        out.normal[k] = normal_of(r);
+        ++out.count;
+      }
+      return out;
+    }
+    Pcg32 rng(pair_seed(key_of(r), key_of(r), 0x7265636569766572ull));
+    // One point in each of its four grandchildren (or children, where a child is a patch), so
+    // that the points spread over the cluster: random ones may all miss the part where the light
+    // changes (the members by a box's edge).
+    std::array<std::uint32_t, kVariationSamples> part{};
+    const ClusterNode& c = cluster_of(r);
+    for (int k = 0; k < kVariationSamples; ++k) {
+      const std::uint32_t child = c.child[k / 2];
+      part[k] = is_cluster_id(child) ? cluster_of(child).child[k % 2] : child;
+    }
+    for (int k = 0; k < kVariationSamples; ++k) {
+      const std::uint32_t id = draw_member(part[k], rng);
+      const glm::vec2 u(rng.uniform_float(), rng.uniform_float());
+      out.point[k] = RegionSampler(forest_.node(id).polygon()).map(u);
+      out.normal[k] = normal_of(id);
+      ++out.count;
+    }
+    return out;
+  }
+  KernelSamples sample_kernel(std::uint32_t r, std::uint32_t s) const {
+    const std::uint64_t kr = key_of(r), ks = key_of(s);
+    Pcg32 rng(pair_seed(kr, ks, 0x6e6561726b65726eull));
+    KernelSamples out;
+    double lo = DBL_MAX, hi = 0.0;
+    for (int j = 0; j < kKernelSamples; ++j) {
+      std::uint32_t ir, is;
+      if (kr < ks) {
+        ir = draw_member(r, rng);
+        is = draw_member(s, rng);
+      } else {
+        is = draw_member(s, rng);
+        ir = draw_member(r, rng);
+      }
+      const PatchNode &nr = forest_.node(ir), &ns = forest_.node(is);
+      const glm::vec2 ur(rng.uniform_float(), rng.uniform_float());
+      const glm::vec2 us(rng.uniform_float(), rng.uniform_float());
+      const glm::vec3 x = RegionSampler(nr.polygon()).map(ur);
+      const glm::vec3 y = RegionSampler(ns.polygon()).map(us);
+      const double k = point_kernel(x, normal_of(ir), y, normal_of(is));
+      if (!(k > 0.0)) return out;
+      lo = std::min(lo, k);
+      hi = std::max(hi, k);
+      if (hi > kKernelSpread * lo) return out;
+      out.x[j] = x;
+      out.y[j] = y;
+      out.y_normal[j] = normal_of(is);
+      out.kernel[j] = k;
+    }
+    out.even = true;
+    return out;
+  }
+
+  // The sampled model's link r ← s (the solver's comment, "Sampled cluster links"), from the
+  // even samples n that let expand take it: F = A_s·mean K (F·A_r = ∫∫K by the samples),
+  // V = Σ K·v / Σ K over pairs of its own (one shadow ray each), and as deviations how the
+  // factor at each of the receiver's points (receiver_points; A_s·mean K over the source's
+  // samples) departs from F: how the irradiance varies over the receiver, which its members,
+  // each taking F·V·B_s alike, do not see. Stored as F for either receiver.
+  bool make_sampled_link(std::uint32_t r, std::uint32_t s, const KernelSamples& n, Link& out,
+                         std::uint32_t& rays) const {
+    if (!n.even) return false;
+    double sum = 0.0;
+    for (int j = 0; j < kKernelSamples; ++j) sum += n.kernel[j];
+    if (!(sum > 0.0)) return false;
+    // The visibility from pairs of its own, the source's point drawn by power (B of the time):
+    // where bright and dark members are seen differently (a lamp below its ceiling hides the
+    // ceiling above it), pairs drawn by area take the dark members' shadow for the lamp's. By
+    // area, the Cornell box cut into 115 322 unmerged triangles lost 22 % of its light.
+    double weight = 0.0, seen = 0.0;
+    if constexpr (requires { vis_.visible(n.x[0], n.y[0]); }) {
+      Pcg32 rng(pair_seed(key_of(r), key_of(s), 0x76697369626c65ull));
+      for (int j = 0; j < kKernelSamples; ++j) {
+        const std::uint32_t ir = draw_member(r, rng), is = draw_member(s, rng, true);
+        const glm::vec2 ur(rng.uniform_float(), rng.uniform_float());
+        const glm::vec2 us(rng.uniform_float(), rng.uniform_float());
+        const glm::vec3 x = RegionSampler(forest_.node(ir).polygon()).map(ur);
+        const glm::vec3 y = RegionSampler(forest_.node(is).polygon()).map(us);
+        const double k = point_kernel(x, normal_of(ir), y, normal_of(is));
+        if (!(k > 0.0)) continue;
+        weight += k;
+        ++rays;
+        if (vis_.visible(x, y)) seen += k;
+      }
+    }
+    // No pair drawn by power facing (the bright members turned from the receiver, the dark ones,
+    // whose area pairs all faced, towards it): taken as seen, the power pairs saying nothing.
+    const double visibility = weight > 0.0 ? seen / weight : 1.0;
+    const double factor = area_of(s) * sum / kKernelSamples;
+    FormFactorEstimate e(factor);
+    const ReceiverPoints q = receiver_points(r);
+    for (std::uint32_t k = 0; k < q.count; ++k) {
+      double at = 0.0;
+      for (int j = 0; j < kKernelSamples; ++j)
+        at += point_kernel(q.point[k], q.normal[k], n.y[j], n.y_normal[j]);
+      e.deviation[k] = area_of(s) * at / kKernelSamples - factor;
+      e.variation += e.deviation[k] * e.deviation[k];
+    }
+    e.variation = std::sqrt(e.variation);
+    out = {r, s, typename Traits::Real(factor), typename Traits::Real(visibility)};
+    out.set_deviation(e);
+    out.set_sampled();
+    return true;
+  }
+
+  // What to do with a candidate pair before it is evaluated.
+  enum class Pair { evaluate, drop, open_receiver, open_source };
+  Pair classify(std::uint32_t r, std::uint32_t s) const {
+    const bool cr = is_cluster_id(r), cs = is_cluster_id(s);
+    if (!cr && !cs) return Pair::evaluate;  // two patches: make_link decides
+    if (r == s) return Pair::open_receiver;  // a cluster's light to itself: its children's pairs
+    // Two clusters: the larger opened when they are near (unless the sampled model takes them). A
+    // patch and a cluster: nothing when the cluster's box is wholly behind the patch's plane (or
+    // in it), the cluster opened when the box straddles the plane or the two are not clear of
+    // each other (a patch is never split here: only the oracle splits patches).
+    const Lie lie = lie_of(r, s);
+    if (lie == Lie::clear) return Pair::evaluate;
+    if (lie == Lie::behind) return Pair::drop;
+    if (lie == Lie::near && options_.sampled_cluster_links && sample_kernel(r, s).even)
+      return Pair::evaluate;
+    if (cr && cs) return radius_of(r) >= radius_of(s) ? Pair::open_receiver : Pair::open_source;
+    return cr ? Pair::open_receiver : Pair::open_source;
   }
 
   // A candidate link: the pair, and the refined link it comes from (an index into the
@@ -903,7 +1123,8 @@ class HierarchicalSolver {
   // candidates are independent, so they are expanded in parallel, in chunks joined in order; a
   // short list (the first linking's one pair) is first widened breadth first, each opened
   // candidate replaced in place by its children's pairs, which keeps the order of the depth-first
-  // walk.
+  // walk. (Serial, the near pairs' samples (sample_kernel) held the linking of the hall of
+  // 98 828 faces 0.9 s longer, 9.5 s against 8.6.)
   static constexpr std::size_t kWideCandidates = 4096;
   std::vector<Candidate> expand(std::vector<Candidate> in) const {
     std::vector<std::uint8_t> final_pair(in.size(), 0);  // classified: to be evaluated
@@ -1038,7 +1259,7 @@ class HierarchicalSolver {
 
   // A link's factor: what it stores, but for a cluster receiver, which stores G: G·A_r(u)/A_r.
   double factor_of(const Link& l) const {
-    if (!is_cluster_id(l.receiver)) return l.form_factor;
+    if (!is_cluster_id(l.receiver) || is_sampled_link(l)) return l.form_factor;
     const glm::vec3 d = centre_of(l.source) - centre_of(l.receiver);
     const float len = glm::length(d);
     if (!(len > 0.0f)) return 0.0;
@@ -1064,7 +1285,7 @@ class HierarchicalSolver {
     // against 0.1998), by a share growing as the square of the ends' extent over their distance;
     // the pieces' extent is about half the ends' (three binary cuts halve a cluster's size).
     // Passed to the oracle as the share of the variation it may not take as cancelled.
-    if (is_cluster_link(l) && st.variation > 0.0) {
+    if (is_cluster_link(l) && st.variation > 0.0 && !is_sampled_link(l)) {
       const double d = glm::distance(glm::dvec3(centre_of(l.receiver)),
                                      glm::dvec3(centre_of(l.source)));
       const double extent = 0.5 * (radius_of(l.receiver) + radius_of(l.source)) / d;
@@ -1116,7 +1337,7 @@ class HierarchicalSolver {
     // Half a step of 1/32767 of the scale per sample and channel: √(K·channels)/2 steps, bounded
     // by √K/2 · |w| (|w| is the channels' norm).
     out.rounding = std::sqrt(double(kVariationSamples)) * 0.5 * w_norm *
-                   double(l.deviation_scale) / 32767.0;
+                   double(std::abs(l.deviation_scale)) / 32767.0;
     return out;
   }
   static double norm(const std::array<Accum, kVariationSamples>& c) {
@@ -1428,9 +1649,14 @@ class HierarchicalSolver {
   void normalise_cluster_links() {
     const std::uint32_t first = cluster_offsets_.empty() ? 0 : cluster_offsets_[0];
     cluster_scale_.assign(links_.size() - first, 1.0f);
+    cluster_sampled_.assign(links_.size() - first, 0);
+    exec_.for_each(cluster_sampled_.size(), [&](std::size_t k) {
+      cluster_sampled_[k] = is_sampled_link(links_[first + k]) ? 1 : 0;
+    });
     if (options_.cluster_transfer == ClusterTransfer::isotropic) return;
     exec_.for_each(cluster_scale_.size(), [&](std::size_t k) {
       const Link& l = links_[first + k];
+      if (cluster_sampled_[k]) return;  // stored as F, taken alike by every member
       const ClusterNode& c = cluster_of(l.receiver);
       const glm::vec3 d = centre_of(l.source) - c.centre;
       const float len = glm::length(d);
@@ -1449,8 +1675,7 @@ class HierarchicalSolver {
     exec_.for_each(n, [&](std::size_t i) {
       Accum sum{};
       for (std::uint32_t k = offsets_[i]; k < offsets_[i + 1]; ++k) {
-        const std::uint32_t src = links_[k].source;
-        sum += double(links_[k].transport()) * source_radiosity(src, std::uint32_t(i));
+        sum += double(links_[k].transport()) * source_radiosity(links_[k]);
       }
       g[i] = Color(sum);
     });
@@ -1463,7 +1688,7 @@ class HierarchicalSolver {
     exec_.for_each(cluster_links, [&](std::size_t k) {
       const Link& l = links_[first_cluster_link + k];
       arriving[k] = Color(double(l.transport()) * double(cluster_scale_[k]) *
-                          source_radiosity(l.source, l.receiver));
+                          source_radiosity(l));
       const glm::vec3 d = centre_of(l.source) - centre_of(l.receiver);
       const float len = glm::length(d);
       from[k] = len > 0.0f ? d / len : glm::vec3(0.0f);
@@ -1480,7 +1705,8 @@ class HierarchicalSolver {
            c != PatchNode::none; c = clusters_.cluster(c).parent)
         for (std::uint32_t k = cluster_offsets_[c]; k < cluster_offsets_[c + 1]; ++k) {
           const std::size_t j = k - first_cluster_link;
-          const double w = options_.cluster_transfer == ClusterTransfer::isotropic
+          const double w = cluster_sampled_[j] ? 1.0
+                           : options_.cluster_transfer == ClusterTransfer::isotropic
                                ? 0.25
                                : double(std::max(0.0f, glm::dot(normal, from[j])));
           down += w * Accum(arriving[j]);
@@ -1543,6 +1769,7 @@ class HierarchicalSolver {
   std::vector<Color> cluster_b_;
   std::vector<Power> cluster_power_;  ///< per cluster, Σ B_m·A_m·n_m per channel (pull_clusters)
   std::vector<float> cluster_scale_;  ///< per link of a cluster receiver (normalise_cluster_links)
+  std::vector<std::uint8_t> cluster_sampled_;  ///< per link of a cluster receiver: sampled()
   HierarchicalCounts counts_;
 };
 

@@ -28,6 +28,7 @@ Statistics statistics_of(const Solver& solver, const SolveResult& result) {
   st.links = c.links;
   st.clusters = c.clusters;
   st.cluster_links = c.cluster_links;
+  st.sampled_links = c.sampled_links;
   st.shadow_rays = c.shadow_rays;
   st.iterations = result.iterations;
   st.rounds = result.rounds;

@@ -29,6 +29,7 @@ inline nlohmann::json to_json(const Statistics& s) {
   j["links"] = s.links;
   j["clusters"] = s.clusters;
   j["cluster_links"] = s.cluster_links;
+  j["sampled_links"] = s.sampled_links;
   j["shadow_rays"] = s.shadow_rays;
   j["iterations"] = s.iterations;
   j["rounds"] = s.rounds;
