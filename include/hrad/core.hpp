@@ -20,6 +20,7 @@
 #include "hrad/core/polygon.hpp"
 #include "hrad/core/random.hpp"
 #include "hrad/core/region_sampler.hpp"
+#include "hrad/core/shaft.hpp"
 #include "hrad/core/solve_status.hpp"
 #include "hrad/core/surface_samples.hpp"
 #include "hrad/core/traits.hpp"

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdint>
 #include <numbers>
+#include <span>
 #include <vector>
 
 #include <catch2/catch.hpp>
@@ -652,4 +653,52 @@ TEST_CASE("A closed sphere: near clusters linked by their sampled kernel give it
   std::size_t hidden = 0;
   for (const hrad::Link& l : sampled.links()) hidden += l.sampled() && l.visibility < 1.0f;
   CHECK(hidden == 0);
+}
+
+TEST_CASE("Shaft culling skips only rays that would all get through: the same solution bit for bit",
+          "[clusters][shaft]") {
+  // A link whose shaft no other surface enters traces no ray (HierarchicalOptions::shaft_culling).
+  // Had any culled link a ray that a surface stops, its visibility, and so the hierarchy or some
+  // B, would differ from the solve that traces them all. Two scenes: the Cornell box (its blocks
+  // stand in many shafts) and 60 random triangles under a lamp, each one an occluder.
+  const hrad::Scene box = hrad::cornell_box();
+  const std::vector<hrad::Material> mats = {grey_material("m", 0.6f),
+                                            grey_material("lamp", 0.0f, 1.0f)};
+  auto soup = random_cluster(vec3(0.0f), 1.0f, 60, 0, 11);
+  soup.push_back(hrad::make_input_face({{-0.3f, 1.5f, -0.3f}, {0.3f, 1.5f, -0.3f},
+                                        {0.3f, 1.5f, 0.3f}, {-0.3f, 1.5f, 0.3f}},
+                                       1));
+  struct Case {
+    const char* name;
+    std::span<const hrad::InputFace> faces;
+    std::span<const hrad::Material> materials;
+    std::uint64_t least_culled;  // 54 946 and 343 culled when written
+  };
+  for (const Case& c : {Case{"Cornell box", box.faces(), box.materials(), 10000},
+                        Case{"random triangles", soup, mats, 100}}) {
+    const hrad::EmbreeVisibility vis(c.faces);
+    hrad::HierarchicalOptions off;
+    off.shaft_culling = false;
+    hrad::EmbreeHierarchicalSolver<> culled(c.faces, c.materials, vis);
+    hrad::EmbreeHierarchicalSolver<> traced(c.faces, c.materials, vis, {}, off);
+    REQUIRE(culled.solve().status == hrad::SolveStatus::converged);
+    REQUIRE(traced.solve().status == hrad::SolveStatus::converged);
+    WARN(c.name << ": " << culled.counts().shaft_culled << " links culled, "
+                << culled.counts().shadow_rays << " rays against " << traced.counts().shadow_rays);
+    CHECK(traced.counts().shaft_culled == 0);
+    CHECK(culled.counts().shaft_culled > c.least_culled);
+    CHECK(culled.counts().shadow_rays < traced.counts().shadow_rays);
+    REQUIRE(culled.links().size() == traced.links().size());
+    REQUIRE(culled.forest().nodes().size() == traced.forest().nodes().size());
+    std::size_t differ = 0;
+    for (std::size_t i = 0; i < culled.links().size(); ++i) {
+      const hrad::Link &a = culled.links()[i], &b = traced.links()[i];
+      differ += a.receiver != b.receiver || a.source != b.source ||
+                a.form_factor != b.form_factor || a.visibility != b.visibility;
+    }
+    for (std::size_t i = 0; i < culled.forest().nodes().size(); ++i)
+      differ += culled.forest().radiosity()[i] != traced.forest().radiosity()[i];
+    CAPTURE(c.name);
+    CHECK(differ == 0);
+  }
 }

@@ -26,6 +26,7 @@ struct Statistics {
   std::size_t cluster_links = 0;  ///< links with a cluster at either end (of `links`)
   std::size_t sampled_links = 0;  ///< of those, made by the sampled model of near ends
   std::uint64_t shadow_rays = 0;
+  std::uint64_t shaft_culled = 0;  ///< patch links whose empty shaft spared their rays
   int iterations = 0;
   int rounds = 0;            ///< refinement rounds
   std::string status = "converged";

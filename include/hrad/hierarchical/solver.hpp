@@ -90,6 +90,7 @@
 #include "hrad/core/material.hpp"
 #include "hrad/core/random.hpp"
 #include "hrad/core/region_sampler.hpp"
+#include "hrad/core/shaft.hpp"
 #include "hrad/core/solve_status.hpp"
 #include "hrad/core/traits.hpp"
 #include "hrad/core/visibility.hpp"
@@ -124,6 +125,10 @@ struct HierarchicalOptions {
   int max_rounds = 6;
   /// Ray pairs per visibility estimate of a link.
   int visibility_samples = 16;
+  /// A patch link whose shaft (the hull of its two ends' boxes; core/shaft.hpp; Haines and
+  /// Wallace 1991) no other surface enters is visible, and traces no ray. Its rays could all
+  /// only get through, so the solution is the same bit for bit, found faster.
+  bool shaft_culling = true;
   /// Start from a cluster hierarchy over the root patches (one link, the root cluster to itself),
   /// so that the cost follows what the light needs rather than the square of the face count
   /// (Smits, Arvo, Greenberg 1994; Sillion 1995). Off: link every pair of root patches, O(k²),
@@ -169,6 +174,9 @@ struct HierarchicalCounts {
   std::size_t cluster_links = 0;  ///< links with a cluster at either end (in `links`)
   std::size_t sampled_links = 0;  ///< of those, made by the sampled model (Link::sampled)
   std::uint64_t shadow_rays = 0;
+  /// Patch links whose shaft no other surface entered, so that their rays were not traced
+  /// (HierarchicalOptions::shaft_culling), over the solve.
+  std::uint64_t shaft_culled = 0;
   double time_link = 0.0, time_refine = 0.0, time_solve = 0.0;  ///< seconds
   std::size_t memory_bytes = 0;  ///< forest plus links (capacity, not just size)
 };
@@ -650,10 +658,44 @@ class HierarchicalSolver {
     return out;
   }
 
+  // Whether no root patch but ra and rb (the two ends' own) has its box inside the shaft between
+  // the boxes of polygons a and b (core/shaft.hpp): walked down the cluster tree, a cluster whose
+  // box lies outside skipped whole. A root flush with the shaft's boundary, within the plane
+  // tolerance, is outside (a wall beside the floor under a floor-to-ceiling link). Without
+  // clusters, never.
+  template <class PolygonA, class PolygonB>
+  bool shaft_clear(const PolygonA& a, std::uint32_t ra, const PolygonB& b, std::uint32_t rb) const {
+    if (clusters_.empty()) return false;
+    Bounds ba, bb;
+    for (const glm::vec3& c : a.vertices()) ba.extend(c);
+    for (const glm::vec3& c : b.vertices()) bb.extend(c);
+    const Shaft shaft(ba, bb);
+    std::array<std::uint32_t, kAllLevels + 2> stack;
+    int top = 0;
+    stack[top++] = cluster_id(0);
+    while (top > 0) {
+      const std::uint32_t x = stack[--top];
+      if (!is_cluster_id(x)) {
+        if (x != ra && x != rb && !shaft.misses(clusters_.root_bounds(x), plane_tolerance_))
+          return false;
+        continue;
+      }
+      const ClusterNode& c = cluster_of(x);
+      if (shaft.misses(c.bounds, plane_tolerance_)) continue;
+      HRAD_CHECK_LE(top + 2, int(stack.size()));
+      stack[top++] = c.child[0];
+      stack[top++] = c.child[1];
+    }
+    return true;
+  }
+
   // The link receiver ← source with its form factor and visibility, or false when it carries
-  // nothing (not facing, zero factor, wholly hidden). `rays` receives the shadow rays traced.
-  bool make_link(std::uint32_t r, std::uint32_t s, Link& out, std::uint32_t& rays) const {
+  // nothing (not facing, zero factor, wholly hidden). `rays` receives the shadow rays traced,
+  // `culled` whether its shaft was empty (shaft_clear), so that it needed none.
+  bool make_link(std::uint32_t r, std::uint32_t s, Link& out, std::uint32_t& rays,
+                 std::uint8_t& culled) const {
     rays = 0;
+    culled = 0;
     if (is_cluster_id(r) || is_cluster_id(s)) return make_cluster_link(r, s, out, rays);
     const PatchNode& nr = forest_.node(r);
     const PatchNode& ns = forest_.node(s);
@@ -663,9 +705,16 @@ class HierarchicalSolver {
     const FormFactorEstimate f = estimator_(nr, normal_r, ns, normal_s);
     if (!(f.value > 0.0)) return false;
     const FrontPolygon front_r = front_of(nr, ns, normal_s), front_s = front_of(ns, nr, normal_r);
-    const VisibilityEstimate v = vis_.fraction(front_r.vertices(), front_s.vertices(),
-                                               options_.visibility_samples,
-                                               pair_seed(nr.key, ns.key));
+    VisibilityEstimate v;
+    if (options_.shaft_culling && shaft_clear(front_r, nr.root, front_s, ns.root)) {
+      // No other surface enters the shaft: every ray would get through.
+      v.fraction = v.weighted = 1.0f;
+      v.visible_pairs = std::uint32_t(options_.visibility_samples);
+      culled = 1;
+    } else {
+      v = vis_.fraction(front_r.vertices(), front_s.vertices(), options_.visibility_samples,
+                        pair_seed(nr.key, ns.key));
+    }
     rays = v.shadow_rays;
     // A link none of whose sample rays got through is kept while refining: it may be mostly, not
     // wholly, hidden, and its children can see what its samples missed. Refinement drops it if
@@ -1198,11 +1247,14 @@ class HierarchicalSolver {
                 const std::vector<std::uint8_t>* hidden_parent = nullptr) {
     std::vector<Link> made(pairs.size());
     std::vector<std::uint32_t> rays(pairs.size());
-    std::vector<std::uint8_t> ok(pairs.size());
+    std::vector<std::uint8_t> ok(pairs.size()), culled(pairs.size());
     exec_.for_each(pairs.size(), [&](std::size_t i) {
-      ok[i] = make_link(pairs[i].receiver, pairs[i].source, made[i], rays[i]);
+      ok[i] = make_link(pairs[i].receiver, pairs[i].source, made[i], rays[i], culled[i]);
     });
-    for (std::size_t i = 0; i < pairs.size(); ++i) counts_.shadow_rays += rays[i];
+    for (std::size_t i = 0; i < pairs.size(); ++i) {
+      counts_.shadow_rays += rays[i];
+      counts_.shaft_culled += culled[i];
+    }
     if (hidden_parent)
       for (std::size_t i = 0, j = 0; i < pairs.size(); i = j) {
         const std::uint32_t g = pairs[i].group;

@@ -30,6 +30,7 @@ Statistics statistics_of(const Solver& solver, const SolveResult& result) {
   st.cluster_links = c.cluster_links;
   st.sampled_links = c.sampled_links;
   st.shadow_rays = c.shadow_rays;
+  st.shaft_culled = c.shaft_culled;
   st.iterations = result.iterations;
   st.rounds = result.rounds;
   st.status = to_string(result.status);

@@ -31,6 +31,7 @@ inline nlohmann::json to_json(const Statistics& s) {
   j["cluster_links"] = s.cluster_links;
   j["sampled_links"] = s.sampled_links;
   j["shadow_rays"] = s.shadow_rays;
+  j["shaft_culled"] = s.shaft_culled;
   j["iterations"] = s.iterations;
   j["rounds"] = s.rounds;
   j["status"] = s.status;
