@@ -229,6 +229,15 @@ int main(int argc, char** argv) {
                   "hierarchical: merge adjacent coplanar faces of one material into the convex "
                   "triangle or quad their union is, one root patch each (--no-merge: a root per face)")
       ->capture_default_str();
+  solve->add_flag("--sampled-clusters,!--no-sampled-clusters",
+                  bo.hierarchical.sampled_cluster_links,
+                  "hierarchical: link two near clusters whose kernel is even (a curved surface's "
+                  "inside) by samples of it; --no-sampled-clusters opens every near pair")
+      ->capture_default_str();
+  solve->add_flag("--shaft-culling,!--no-shaft-culling", bo.hierarchical.shaft_culling,
+                  "hierarchical: a link whose shaft no other surface enters traces no ray (the "
+                  "same solution, faster); --no-shaft-culling traces them all")
+      ->capture_default_str();
   solve->add_option("--render", o.render, "image from the scene camera: OUT.exr (linear B/π) or "
                                           "OUT.png (tone-mapped); may be given more than once");
   solve->add_option("--reconstruction", o.reconstruction,
