@@ -7,6 +7,7 @@
 #               the unit tests, then the unit tests under ASan and UBSan (clang)
 #   make bench  build and run the benchmarks (figures printed and saved, never asserted; quick)
 #   make bench-full  the speed/accuracy study in full, into benchmarks/RESULTS.md
+#   make bench-mitsuba  Mitsuba 3's pictures of the Cornell box and the room against hrad's reference
 #   make fuzz   install clang, build the glTF loader's libFuzzer target in build/fuzz and fuzz it
 #               for FUZZ_SECONDS (60); fails if it finds anything
 # Everything is built under build/ by the CMake presets of CMakePresets.json.
@@ -15,7 +16,7 @@ JOBS ?= $(shell nproc)
 PRESET ?= release
 BUILD := build/$(PRESET)
 
-.PHONY: all deps deps-test configure build demo test bench bench-deps bench-full fuzz clean
+.PHONY: all deps deps-test configure build demo test bench bench-deps bench-full bench-mitsuba fuzz clean
 
 all: build
 
@@ -91,6 +92,21 @@ bench-full: bench-deps build
 	$(BUILD)/benchmarks/bench_clusters
 	$(PYTHON) benchmarks/plot_clusters.py $(RESULTS)/clusters_scaling.csv \
 	    --plot benchmarks/plots/clusters_scaling.png --markdown $(RESULTS)/clusters_scaling.md
+
+# A second, independent reference: the Cornell box and the furnished room rendered by Mitsuba 3
+# (pinned, from PyPI, into build/tools by the script) against hrad::PathReference's pictures,
+# bench_tradeoff's full references (computed once, then cached); the table in
+# $(RESULTS)/mitsuba.md (benchmarks/MITSUBA.md has the runs).
+MITSUBA_SPP ?= 1024
+MITSUBA_RUNS ?= 16
+
+bench-mitsuba: bench-deps build
+	@mkdir -p $(RESULTS)
+	$(BUILD)/benchmarks/bench_tradeoff --references-only --scenes cornell,furnished_room
+	$(BUILD)/benchmarks/bench_mitsuba_scene $(RESULTS)/mitsuba 128 cornell furnished_room
+	$(PYTHON) benchmarks/mitsuba_reference.py --scenes $(RESULTS)/mitsuba --references $(RESULTS) \
+	    --mode full --spp $(MITSUBA_SPP) --runs $(MITSUBA_RUNS) --out $(RESULTS)/mitsuba.md \
+	    cornell furnished_room
 
 # The glTF loader under libFuzzer with ASan and UBSan (tests/fuzz), built by clang in its own
 # build/fuzz. It starts from a copy of the stored inputs (the broken files of tests/data/bad, the

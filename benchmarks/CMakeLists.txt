@@ -37,6 +37,9 @@ hrad_add_benchmark(bench_tradeoff tradeoff.cpp LIBS TBB::tbb)
 # Cornell box cut into k × k per face, a closed sphere (exact solution); time per phase, memory,
 # links per face, error, log-log slopes.
 hrad_add_benchmark(bench_clusters clusters_scaling.cpp LIBS TBB::tbb)
+# The study scenes written out for Mitsuba 3 (benchmarks/mitsuba_reference.py), a second,
+# independent reference beside hrad::PathReference.
+hrad_add_benchmark(bench_mitsuba_scene mitsuba_scene.cpp)
 
 # The kernels' per-call cost, with Google Benchmark (Debian's libbenchmark-dev, which make bench
 # installs); left out of a build without it.

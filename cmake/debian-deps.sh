@@ -23,8 +23,9 @@ packages=(
   catch2
 )
 if [ "${1:-}" = "--bench" ]; then
-  # bench_kernels (Google Benchmark) and the plots of plot_tradeoff.py
-  packages+=(libbenchmark-dev python3-matplotlib)
+  # bench_kernels (Google Benchmark), the plots of plot_tradeoff.py, and the virtual environment
+  # benchmarks/mitsuba_reference.py installs Mitsuba 3 into
+  packages+=(libbenchmark-dev python3-matplotlib python3-venv)
 fi
 if [ "${1:-}" = "--test" ]; then
   # clang++-14 and its sanitizer runtimes, for the unit tests under ASan and UBSan (the asan preset)
