@@ -14,6 +14,10 @@ subpixels), averaged in 2 x 2 blocks, by luminance:
 - the share of blocks whose difference is within 2 and 3 standard errors of the two combined
   (about 95 % and 99.7 % if the two agree but for noise);
 - the mean difference over the mean (a bias either way).
+With --image SCENE LABEL FILE.exr (a solver's picture at the same size, `hrad solve --render`,
+linear B/pi), the picture is measured against both references the same way: its relative RMS
+difference from each, and that difference with the reference's own noise taken out in
+quadrature.
 Mitsuba (pinned: mitsuba 3.5.2, drjit 0.4.6, numpy 1.26.4, from PyPI) is installed into a
 virtual environment under build/tools the first time; it runs on its LLVM back end when
 libLLVM is found, else on the scalar one.
@@ -152,6 +156,41 @@ def compare(scene_json, mitsuba_mean, mitsuba_err, ref_mean, ref_err):
     }
 
 
+def block_errors(scene_json, image, ref_mean, ref_err):
+    """A picture's relative RMS difference from a reference over the compared 2 x 2 blocks, and
+    the same with the reference's noise taken out in quadrature."""
+    import numpy as np
+    w, h = scene_json["width"], scene_json["height"]
+    lum = np.array([0.2126, 0.7152, 0.0722])
+    mask = np.array(scene_json["compare"], dtype=bool).reshape(h, w)
+    im = image.reshape(h, w, 3) @ lum
+    rm = ref_mean.reshape(h, w, 3) @ lum
+    re = np.sqrt((ref_err.reshape(h, w, 3) ** 2) @ (lum ** 2))
+    d2 = r2 = n2 = 0.0
+    for y in range(0, h - 1, 2):
+        for x in range(0, w - 1, 2):
+            if not mask[y:y + 2, x:x + 2].all():
+                continue
+            d2 += (im[y:y + 2, x:x + 2].mean() - rm[y:y + 2, x:x + 2].mean()) ** 2
+            r2 += rm[y:y + 2, x:x + 2].mean() ** 2
+            n2 += (re[y:y + 2, x:x + 2] ** 2).sum() / 16.0
+    return math.sqrt(d2 / r2), math.sqrt(max(0.0, d2 - n2) / r2)
+
+
+def load_image(path, width, height):
+    import mitsuba as mi
+    import numpy as np
+    try:
+        a = np.array(mi.Bitmap(path).convert(mi.Bitmap.PixelFormat.RGB, mi.Struct.Type.Float32),
+                     dtype=float)
+    except Exception as e:
+        sys.exit("%s: cannot read the picture: %s" % (path, e))
+    if a.shape[:2] != (height, width):
+        sys.exit("%s: the picture is %d x %d, the scene was written at %d x %d"
+                 % (path, a.shape[1], a.shape[0], width, height))
+    return a[:, :, :3]
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--scenes", required=True, help="bench_mitsuba_scene's output directory")
@@ -165,6 +204,9 @@ def main():
                          "3 moved the Cornell box's difference from 1.03 %% to 0.94 %%, for 9 "
                          "times the time)")
     ap.add_argument("--out", help="a Markdown table of the comparison")
+    ap.add_argument("--image", nargs=3, action="append", default=[],
+                    metavar=("SCENE", "LABEL", "FILE"),
+                    help="a solver's picture (EXR, linear B/pi) to measure against both")
     ap.add_argument("scene", nargs="+")
     args = ap.parse_args()
     if args.spp < 1 or args.runs < 2 or args.centre < 1 or args.centre % 2 == 0:
@@ -172,7 +214,8 @@ def main():
                  "--centre odd")
     ensure_mitsuba()
     import mitsuba as mi
-    rows = []
+    rows, measured = [], []
+    import numpy as np
     for name in args.scene:
         path = os.path.join(args.scenes, name + ".json")
         try:
@@ -193,6 +236,16 @@ def main():
         c.update(scene=name, seconds=seconds, variant=mi.variant(),
                  size="%d x %d" % (scene_json["width"], scene_json["height"]))
         rows.append(c)
+        for scene, label, image_path in args.image:
+            if scene != name:
+                continue
+            image = load_image(image_path, scene_json["width"], scene_json["height"])
+            e_m, e_m_clean = block_errors(scene_json, image, mean, err)
+            e_p, e_p_clean = block_errors(scene_json, image, np.array(ref_mean), np.array(ref_err))
+            measured.append((name, label, e_m, e_m_clean, e_p, e_p_clean))
+            print("%s, %s: %.2f %% from Mitsuba (%.2f %% without its noise), %.2f %% from "
+                  "PathReference (%.2f %%)" % (name, label, 100 * e_m, 100 * e_m_clean, 100 * e_p,
+                                              100 * e_p_clean), flush=True)
         print("%s (%s, %d x %d spp, %s, %.0f s): %d blocks; difference %.2f %% RMS against %.2f %% "
               "from the noise; %.1f %% of blocks within 2 sigma, %.1f %% within 3; mean %+.2f %% "
               "(+- %.2f %%)" % (name, c["size"], args.runs, args.spp, c["variant"], seconds,
@@ -209,6 +262,12 @@ def main():
                         % (c["scene"], c["size"], args.runs, args.spp, c["seconds"], c["blocks"],
                            100 * c["rms"], 100 * c["noise_rms"], 100 * c["within2"],
                            100 * c["within3"], 100 * c["bias"], 100 * c["bias_sigma"]))
+            if measured:
+                f.write("\n| scene | picture | from Mitsuba | without its noise | from PathReference "
+                        "| without its noise |\n|---|---|---|---|---|---|\n")
+                for m in measured:
+                    f.write("| %s | %s | %.2f %% | %.2f %% | %.2f %% | %.2f %% |\n"
+                            % (m[0], m[1], 100 * m[2], 100 * m[3], 100 * m[4], 100 * m[5]))
         print("saved %s" % args.out)
 
 
