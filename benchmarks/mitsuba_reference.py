@@ -31,6 +31,7 @@ import math
 import os
 import subprocess
 import sys
+import time
 import venv
 
 PINNED = ["mitsuba==3.5.2", "drjit==0.4.6", "numpy==1.26.4"]
@@ -228,7 +229,6 @@ def main():
         if not os.path.exists(ref_path):
             sys.exit("%s: no such reference (bench_tradeoff --references-only writes it)" % ref_path)
         ref_mean, ref_err = load_reference(ref_path, scene_json["width"], scene_json["height"])
-        import time
         t0 = time.time()
         mean, err = render(scene_json, args.scenes, args.spp, args.runs, args.centre)
         seconds = time.time() - t0

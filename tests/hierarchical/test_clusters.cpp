@@ -63,6 +63,23 @@ double brute_force_factor(const glm::dvec3& x, const glm::dvec3& n,
   return f;
 }
 
+// How many links and node radiosities of two solves of one scene differ, bit for bit (after the
+// counts are REQUIREd equal).
+template <class A, class B>
+std::size_t differences(const A& a, const B& b) {
+  REQUIRE(a.links().size() == b.links().size());
+  REQUIRE(a.forest().nodes().size() == b.forest().nodes().size());
+  std::size_t differ = 0;
+  for (std::size_t i = 0; i < a.links().size(); ++i) {
+    const hrad::Link &x = a.links()[i], &y = b.links()[i];
+    differ += x.receiver != y.receiver || x.source != y.source ||
+              x.form_factor != y.form_factor || x.visibility != y.visibility;
+  }
+  for (std::size_t i = 0; i < a.forest().nodes().size(); ++i)
+    differ += a.forest().radiosity()[i] != b.forest().radiosity()[i];
+  return differ;
+}
+
 // Clusters on (not yet the default, HierarchicalOptions::clusters).
 // Clusters over every face as given: coplanar merging (core/coplanar_merge.hpp) would make the
 // tessellated walls of these tests the quads they were, and leave the clusters nothing to do.
@@ -552,17 +569,7 @@ TEST_CASE("Clusters: the same hierarchy and B for any thread count", "[clusters]
   REQUIRE(serial.solve().status == hrad::SolveStatus::converged);
   REQUIRE(two.solve().status == hrad::SolveStatus::converged);
   CHECK(links_from_clusters(serial) > 0);
-  REQUIRE(serial.links().size() == two.links().size());
-  REQUIRE(serial.forest().nodes().size() == two.forest().nodes().size());
-  std::size_t differ = 0;
-  for (std::size_t i = 0; i < serial.links().size(); ++i)
-    differ += serial.links()[i].receiver != two.links()[i].receiver ||
-              serial.links()[i].source != two.links()[i].source ||
-              serial.links()[i].form_factor != two.links()[i].form_factor ||
-              serial.links()[i].visibility != two.links()[i].visibility;
-  for (std::size_t i = 0; i < serial.forest().nodes().size(); ++i)
-    differ += serial.forest().radiosity()[i] != two.forest().radiosity()[i];
-  CHECK(differ == 0);
+  CHECK(differences(serial, two) == 0);
 }
 
 namespace {
@@ -688,17 +695,7 @@ TEST_CASE("Shaft culling skips only rays that would all get through: the same so
     CHECK(traced.counts().shaft_culled == 0);
     CHECK(culled.counts().shaft_culled > c.least_culled);
     CHECK(culled.counts().shadow_rays < traced.counts().shadow_rays);
-    REQUIRE(culled.links().size() == traced.links().size());
-    REQUIRE(culled.forest().nodes().size() == traced.forest().nodes().size());
-    std::size_t differ = 0;
-    for (std::size_t i = 0; i < culled.links().size(); ++i) {
-      const hrad::Link &a = culled.links()[i], &b = traced.links()[i];
-      differ += a.receiver != b.receiver || a.source != b.source ||
-                a.form_factor != b.form_factor || a.visibility != b.visibility;
-    }
-    for (std::size_t i = 0; i < culled.forest().nodes().size(); ++i)
-      differ += culled.forest().radiosity()[i] != traced.forest().radiosity()[i];
     CAPTURE(c.name);
-    CHECK(differ == 0);
+    CHECK(differences(culled, traced) == 0);
   }
 }

@@ -421,8 +421,7 @@ class HierarchicalSolver {
     return forest_.memory_bytes() + links_.capacity() * sizeof(Link) +
            (offsets_.capacity() + cluster_offsets_.capacity()) * sizeof(std::uint32_t) +
            clusters_.memory_bytes() + cluster_b_.capacity() * sizeof(Color) +
-           cluster_power_.capacity() * sizeof(Power) + cluster_scale_.capacity() * sizeof(float) +
-           cluster_sampled_.capacity();
+           cluster_power_.capacity() * sizeof(Power) + cluster_scale_.capacity() * sizeof(float);
   }
 
   void finish_counts() {
@@ -946,8 +945,6 @@ class HierarchicalSolver {
     if (behind) return Lie::straddles;
     return d > clear ? Lie::clear : Lie::near;
   }
-  // Whether link l was made by the sampled model (make_sampled_link; Link::sampled).
-  static bool is_sampled_link(const Link& l) { return l.sampled(); }
 
   // The sampled model's samples of the pair r ← s (the solver's comment, "Sampled cluster links"):
   // kKernelSamples pairs of points, each on a member surface of each end drawn by area (the end of
@@ -957,8 +954,8 @@ class HierarchicalSolver {
   static constexpr int kKernelSamples = 16;
   static constexpr double kKernelSpread = 4.0;
   struct KernelSamples {
-    std::array<glm::vec3, kKernelSamples> x{}, y{};  // on the receiver, on the source
-    std::array<glm::vec3, kKernelSamples> y_normal{};
+    std::array<glm::vec3, kKernelSamples> y{}, y_normal{};  // the source's points, for the
+                                                            // deviations (receiver_points)
     std::array<double, kKernelSamples> kernel{};
     bool even = false;
   };
@@ -1055,7 +1052,6 @@ class HierarchicalSolver {
       lo = std::min(lo, k);
       hi = std::max(hi, k);
       if (hi > kKernelSpread * lo) return out;
-      out.x[j] = x;
       out.y[j] = y;
       out.y_normal[j] = normal_of(is);
       out.kernel[j] = k;
@@ -1072,7 +1068,9 @@ class HierarchicalSolver {
   // each taking F·V·B_s alike, do not see. Stored as F for either receiver.
   bool make_sampled_link(std::uint32_t r, std::uint32_t s, const KernelSamples& n, Link& out,
                          std::uint32_t& rays) const {
-    if (!n.even) return false;
+    // The samples are a function of the two keys and the geometry: the same that classify found
+    // even. Otherwise the link's light would be lost without a word.
+    HRAD_CHECK_MSG(n.even, "a near cluster pair taken as even is not on evaluation");
     double sum = 0.0;
     for (int j = 0; j < kKernelSamples; ++j) sum += n.kernel[j];
     if (!(sum > 0.0)) return false;
@@ -1081,7 +1079,7 @@ class HierarchicalSolver {
     // ceiling above it), pairs drawn by area take the dark members' shadow for the lamp's. By
     // area, the Cornell box cut into 115 322 unmerged triangles lost 22 % of its light.
     double weight = 0.0, seen = 0.0;
-    if constexpr (requires { vis_.visible(n.x[0], n.y[0]); }) {
+    if constexpr (requires(glm::vec3 p) { vis_.visible(p, p); }) {
       Pcg32 rng(pair_seed(key_of(r), key_of(s), 0x76697369626c65ull));
       for (int j = 0; j < kKernelSamples; ++j) {
         const std::uint32_t ir = draw_member(r, rng), is = draw_member(s, rng, true);
@@ -1311,7 +1309,7 @@ class HierarchicalSolver {
 
   // A link's factor: what it stores, but for a cluster receiver, which stores G: G·A_r(u)/A_r.
   double factor_of(const Link& l) const {
-    if (!is_cluster_id(l.receiver) || is_sampled_link(l)) return l.form_factor;
+    if (!is_cluster_id(l.receiver) || l.sampled()) return l.form_factor;
     const glm::vec3 d = centre_of(l.source) - centre_of(l.receiver);
     const float len = glm::length(d);
     if (!(len > 0.0f)) return 0.0;
@@ -1337,7 +1335,7 @@ class HierarchicalSolver {
     // against 0.1998), by a share growing as the square of the ends' extent over their distance;
     // the pieces' extent is about half the ends' (three binary cuts halve a cluster's size).
     // Passed to the oracle as the share of the variation it may not take as cancelled.
-    if (is_cluster_link(l) && st.variation > 0.0 && !is_sampled_link(l)) {
+    if (is_cluster_link(l) && st.variation > 0.0 && !l.sampled()) {
       const double d = glm::distance(glm::dvec3(centre_of(l.receiver)),
                                      glm::dvec3(centre_of(l.source)));
       const double extent = 0.5 * (radius_of(l.receiver) + radius_of(l.source)) / d;
@@ -1701,14 +1699,10 @@ class HierarchicalSolver {
   void normalise_cluster_links() {
     const std::uint32_t first = cluster_offsets_.empty() ? 0 : cluster_offsets_[0];
     cluster_scale_.assign(links_.size() - first, 1.0f);
-    cluster_sampled_.assign(links_.size() - first, 0);
-    exec_.for_each(cluster_sampled_.size(), [&](std::size_t k) {
-      cluster_sampled_[k] = is_sampled_link(links_[first + k]) ? 1 : 0;
-    });
     if (options_.cluster_transfer == ClusterTransfer::isotropic) return;
     exec_.for_each(cluster_scale_.size(), [&](std::size_t k) {
       const Link& l = links_[first + k];
-      if (cluster_sampled_[k]) return;  // stored as F, taken alike by every member
+      if (l.sampled()) return;  // stored as F, taken alike by every member
       const ClusterNode& c = cluster_of(l.receiver);
       const glm::vec3 d = centre_of(l.source) - c.centre;
       const float len = glm::length(d);
@@ -1757,7 +1751,7 @@ class HierarchicalSolver {
            c != PatchNode::none; c = clusters_.cluster(c).parent)
         for (std::uint32_t k = cluster_offsets_[c]; k < cluster_offsets_[c + 1]; ++k) {
           const std::size_t j = k - first_cluster_link;
-          const double w = cluster_sampled_[j] ? 1.0
+          const double w = links_[k].sampled() ? 1.0
                            : options_.cluster_transfer == ClusterTransfer::isotropic
                                ? 0.25
                                : double(std::max(0.0f, glm::dot(normal, from[j])));
@@ -1821,7 +1815,6 @@ class HierarchicalSolver {
   std::vector<Color> cluster_b_;
   std::vector<Power> cluster_power_;  ///< per cluster, Σ B_m·A_m·n_m per channel (pull_clusters)
   std::vector<float> cluster_scale_;  ///< per link of a cluster receiver (normalise_cluster_links)
-  std::vector<std::uint8_t> cluster_sampled_;  ///< per link of a cluster receiver: sampled()
   HierarchicalCounts counts_;
 };
 
