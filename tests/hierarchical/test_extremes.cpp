@@ -154,7 +154,11 @@ TEST_CASE("Extremes: emission from 1e-6 to 1e9 scales B linearly, with the same 
     CHECK(scaled.finite);
     CHECK(scaled.leaves == base.leaves);
     CHECK(scaled.links == base.links);
-    CHECK(worst < 1e-5);  // float rounding of the scaled values
+    // Float rounding of the scaled values (B/k differs by a few 1e-6 after the iterations), and
+    // of an oracle decision that rounding can flip at its threshold: with linear irradiance one
+    // did, a link of the lamp from the tall block's top kept one level higher, which moves the
+    // lamp's leaves by 1.8e-5 (the same leaf and link counts).
+    CHECK(worst < 5e-5);
   }
 }
 
@@ -333,14 +337,16 @@ TEST_CASE("Precision: float and double builds of one solve agree, and double rem
     CHECK(rf.status == hrad::SolveStatus::converged);
     CHECK(rd.status == hrad::SolveStatus::converged);
     CHECK(sizeof(decltype(d)::Link) == 40);
-    // The stored factors round differently, which could flip an oracle decision at its
-    // threshold; none did (measured: the same leaves and links).
+    // The stored factors round differently, which can flip an oracle decision at its threshold:
+    // one did (the lamp's link from the tall block's top, kept one level higher in double; the
+    // same leaf and link counts), which moves the lamp's leaves by 1.8e-5 and its mean by 3e-6.
     CHECK(std::abs(double(d.counts().leaves) - double(f.counts().leaves)) <= 0.01 * f.counts().leaves);
     CHECK(std::abs(double(d.counts().links) - double(f.counts().links)) <= 0.01 * f.counts().links);
     // Sums are double in both, so what differs is the rounding of each stored factor and B
-    // (about 6e-8 relative), amplified by the interreflection 1 / (1 − ρ ΣF) ≈ 2 here.
-    CHECK(worst < 1e-6);
-    CHECK(worst_leaf < 1e-5);
+    // (about 6e-8 relative), amplified by the interreflection 1 / (1 − ρ ΣF) ≈ 2 here, and the
+    // flipped decision above.
+    CHECK(worst < 1e-5);
+    CHECK(worst_leaf < 5e-5);
     // The outputs take a double solve as they take a float one: smooth values agree too.
     const hrad::VertexRadiosity<> vf(f.forest(), scene.faces());
     const hrad::VertexRadiosity<hrad::DoubleTraits> vd(d.forest(), scene.faces());
@@ -352,7 +358,7 @@ TEST_CASE("Precision: float and double builds of one solve agree, and double rem
                                                   std::max(hrad::luminance(cd), 1e-6));
       }
     INFO("worst relative difference of a smooth corner value " << worst_corner);
-    CHECK(worst_corner < 1e-5);
+    CHECK(worst_corner < 5e-5);
   }
   SECTION("the rho = 0.999 furnace") {
     const hrad::Scene scene = box_scene({grey_material("white", 0.999f, kE)}, {0, 0, 0, 0, 0, 0});

@@ -11,6 +11,7 @@
 #include <glm/geometric.hpp>
 #include <glm/vec3.hpp>
 
+#include "hrad/core/hemisphere.hpp"
 #include "hrad/core/random.hpp"
 #include "hrad/core/patch_forest.hpp"
 #include "hrad/reconstruction/vertex_radiosity.hpp"
@@ -79,6 +80,57 @@ TEST_CASE("Reconstruction reproduces a linear field exactly, T-vertices and boun
                                                                       << worst);
     CHECK(worst < 1e-5);  // the wall (B = 100, across a 90-degree crease) never bleeds in
   }
+}
+
+TEST_CASE("Reconstruction from the leaves' own gradients reproduces a linear field exactly",
+          "[reconstruction]") {
+  // A solver that gives each leaf its gradient (PatchForest::slope) is shown by the mean of the
+  // leaves' own linear fields at each corner: exact for a linear field, with T-vertices, at the
+  // face's boundary (nothing extrapolated), and so is each leaf's own field (linear_radiosity).
+  const auto faces = scene(1);
+  Forest f(faces, materials);
+  refine(f);
+  f.enable_slopes();
+  const glm::vec3 g(2.0f, 3.0f, 0.0f);  // the gradient of linear()
+  f.for_each_leaf([&](std::uint32_t i) {
+    const bool wall = f.node(i).root == 4;
+    const auto t = hrad::tangent_frame(f.root_of(i).normal);
+    f.radiosity()[i] = glm::vec3(float(wall ? 100.0 : linear(f.node(i).centre)));
+    f.slope()[i] = wall ? Forest::Slope{}
+                        : Forest::Slope{glm::vec3(glm::dot(g, t[0])), glm::vec3(glm::dot(g, t[1]))};
+  });
+  const hrad::VertexRadiosity<> r(f, faces);
+  hrad::Pcg32 rng(11);
+  double worst = 0.0, worst_own = 0.0;
+  for (std::uint32_t root = 0; root < 4; ++root) {
+    const auto& n = f.node(root);
+    for (int s = 0; s < 500; ++s) {
+      const float u = rng.uniform_float(), v = rng.uniform_float();
+      const glm::vec3 p =
+          n.corner[0] + u * (n.corner[1] - n.corner[0]) + v * (n.corner[3] - n.corner[0]);
+      worst = std::max(worst, std::abs(double(r.at(hrad::RootIndex(root), p).x) - linear(p)) /
+                                  linear(p));
+      const std::uint32_t leaf = f.locate(hrad::RootIndex(root), p);
+      worst_own = std::max(worst_own,
+                           std::abs(double(f.linear_radiosity(leaf, p).x) - linear(p)) / linear(p));
+    }
+  }
+  WARN("linear field from the leaves' gradients: worst relative error " << worst
+                                                                         << ", of a leaf's own field "
+                                                                         << worst_own);
+  CHECK(worst < 1e-5);
+  CHECK(worst_own < 1e-5);
+  // Without the gradients the same leaves show their constant values: off by up to half a leaf's
+  // change (the largest leaf, 1 x 1, changes by 5 across).
+  f.enable_slopes(false);
+  double worst_constant = 0.0;
+  f.for_each_leaf([&](std::uint32_t i) {
+    if (f.node(i).root == 4) return;
+    const glm::vec3 p = f.node(i).corner[0];
+    worst_constant = std::max(
+        worst_constant, std::abs(double(f.linear_radiosity(i, p).x) - linear(p)) / linear(p));
+  });
+  CHECK(worst_constant > 0.3);
 }
 
 TEST_CASE("Reconstruction is continuous across T-vertices for any field", "[reconstruction]") {

@@ -15,6 +15,7 @@
 #include <glm/vec3.hpp>
 
 #include "hrad/core/check.hpp"
+#include "hrad/core/hemisphere.hpp"
 #include "hrad/core/color.hpp"
 #include "hrad/core/index.hpp"
 #include "hrad/core/coplanar_merge.hpp"
@@ -125,6 +126,31 @@ class PatchForest {
   std::span<Color> irradiance() { return irradiance_; }
   std::span<const Color> irradiance() const { return irradiance_; }
 
+  /// How B varies over a leaf: its gradient per unit length along the two axes t0, t1 of
+  /// tangent_frame(root normal) (core/hemisphere.hpp), so that B(x) = B + slope[0]·((x − c)·t0) +
+  /// slope[1]·((x − c)·t1) about the leaf's area centroid c, whose mean over the leaf is B.
+  /// Empty unless a solver gives gradients (the hierarchical solver's linear irradiance,
+  /// HierarchicalOptions::linear_irradiance); then one per node, meaningful at the leaves.
+  using Slope = std::array<Color, 2>;
+  std::span<Slope> slope() { return slope_; }
+  std::span<const Slope> slope() const { return slope_; }
+  bool has_slopes() const { return !slope_.empty(); }
+  /// Gives every node a slope, 0 (or none, when `on` is false).
+  void enable_slopes(bool on = true) {
+    slope_.assign(on ? nodes_.size() : 0, Slope{});
+    if (!on) slope_.shrink_to_fit();
+  }
+  /// B at point p (on the plane) of leaf i: its linear field when the forest has slopes, else its
+  /// constant B. Not clamped: a steep field may dip below 0 at a corner.
+  Color linear_radiosity(std::uint32_t i, const glm::vec3& p) const {
+    if (slope_.empty()) return b_[i];
+    const auto t = tangent_frame(roots_[nodes_[i].root].normal);
+    const glm::vec3 d = p - nodes_[i].centre;
+    using Accum = typename ColorTraits<Color>::Accum;
+    return Color(Accum(b_[i]) + Accum(slope_[i][0]) * double(glm::dot(d, t[0])) +
+                 Accum(slope_[i][1]) * double(glm::dot(d, t[1])));
+  }
+
   /// Sets the emission of root r (a lighting change).
   void set_emission(std::uint32_t r, const Color& e) { roots_[r].emission = e; }
   /// Takes the emission of every root from `materials`, the faces being those the forest was
@@ -189,6 +215,7 @@ class PatchForest {
       b_.push_back(b_[i]);
       gathered_.push_back(Color{});
       irradiance_.push_back(irradiance_[i]);
+      if (!slope_.empty()) slope_.push_back(slope_[i]);
     }
     return first;
   }
@@ -277,7 +304,8 @@ class PatchForest {
   /// Bytes held by the forest (nodes and their colours).
   std::size_t memory_bytes() const {
     return nodes_.capacity() * sizeof(PatchNode) + roots_.capacity() * sizeof(RootPatch<Color>) +
-           (b_.capacity() + gathered_.capacity() + irradiance_.capacity()) * sizeof(Color);
+           (b_.capacity() + gathered_.capacity() + irradiance_.capacity()) * sizeof(Color) +
+           slope_.capacity() * sizeof(Slope);
   }
 
   static constexpr int max_depth = 19;  // 2 bits per level in the 40-bit path of a key
@@ -322,11 +350,13 @@ class PatchForest {
     b_.push_back(r.emission);
     gathered_.push_back(Color{});
     irradiance_.push_back(Color{});
+    if (!slope_.empty()) slope_.push_back(Slope{});
   }
 
   std::vector<RootPatch<Color>> roots_;
   std::vector<PatchNode> nodes_;
   std::vector<Color> b_, gathered_, irradiance_;
+  std::vector<Slope> slope_;
   double total_area_ = 0.0;
   std::vector<std::uint32_t> root_index_;  ///< per face and side: its root patch
 };

@@ -129,6 +129,17 @@ struct HierarchicalOptions {
   /// Wallace 1991) no other surface enters is visible, and traces no ray. Its rays could all
   /// only get through, so the solution is the same bit for bit, found faster.
   bool shaft_culling = true;
+  /// Each node's gathered irradiance is a linear field over it, not one value: every link adds,
+  /// beside F·V·B_s, the gradient of its factor over the receiver (the least-squares plane
+  /// through the estimator's deviations at its sample points), and push-pull hands each child
+  /// the parent's field at the child's centre, with its gradient (the two-scale relation of a
+  /// linear basis on the receiver; Gortler, Schröder, Cohen, Hanrahan 1993). A link kept at a
+  /// coarse receiver then gives a leaf at its edge what that leaf sees, not what the receiver's
+  /// centre sees: by a concave edge the leaves took their ancestors' centre factors to the wall
+  /// beside them, 28 % too much on the Cornell box's floor at ε 1e-5, and the bands along every
+  /// edge were that excess. The leaves' gradients are the forest's slopes (PatchForest::slope),
+  /// which the reconstructions show. Off: one value per node, as in Hanrahan et al. 1991.
+  bool linear_irradiance = true;
   /// Start from a cluster hierarchy over the root patches (one link, the root cluster to itself),
   /// so that the cost follows what the light needs rather than the square of the face count
   /// (Smits, Arvo, Greenberg 1994; Sillion 1995). Off: link every pair of root patches, O(k²),
@@ -201,6 +212,7 @@ class HierarchicalSolver {
  public:
   using Color = typename Traits::Color;
   using Accum = typename ColorTraits<Color>::Accum;
+  using Slope = typename PatchForest<Traits>::Slope;  ///< a gradient along the root's tangent frame
   static constexpr int kChannels = ColorTraits<Color>::channels;
   /// A cluster's Σ B_m·A_m·n_m, one vector per channel (projected_sum).
   using PowerScalar = typename Color::value_type;
@@ -255,6 +267,7 @@ class HierarchicalSolver {
       pull_clusters();
     }
     update_context();
+    forest_.enable_slopes(options_.linear_irradiance);
   }
 
   /// Links, refines and solves; returns how it ended. Calling it again continues from the current
@@ -421,7 +434,8 @@ class HierarchicalSolver {
     return forest_.memory_bytes() + links_.capacity() * sizeof(Link) +
            (offsets_.capacity() + cluster_offsets_.capacity()) * sizeof(std::uint32_t) +
            clusters_.memory_bytes() + cluster_b_.capacity() * sizeof(Color) +
-           cluster_power_.capacity() * sizeof(Power) + cluster_scale_.capacity() * sizeof(float);
+           cluster_power_.capacity() * sizeof(Power) + cluster_scale_.capacity() * sizeof(float) +
+           gathered_slope_.capacity() * sizeof(Slope);
   }
 
   void finish_counts() {
@@ -1718,12 +1732,25 @@ class HierarchicalSolver {
   double iterate() {
     const std::size_t n = forest_.nodes().size();
     auto g = forest_.gathered();
+    if (options_.linear_irradiance) gathered_slope_.resize(n);
     exec_.for_each(n, [&](std::size_t i) {
       Accum sum{};
+      std::array<Accum, kVariationSamples> dev{};
+      bool any_slope = false;
       for (std::uint32_t k = offsets_[i]; k < offsets_[i + 1]; ++k) {
-        sum += double(links_[k].transport()) * source_radiosity(links_[k]);
+        const Link& l = links_[k];
+        const Accum b = source_radiosity(l);
+        sum += double(l.transport()) * b;
+        // The point model's deviations of a cluster source move both ends (make_cluster_link):
+        // a bound on the variation, not the factor's gradient over the receiver.
+        if (!options_.linear_irradiance || (is_cluster_id(l.source) && !l.sampled())) continue;
+        const Accum w = double(l.visibility) * b;
+        for (int q = 0; q < kVariationSamples; ++q) dev[std::size_t(q)] += l.deviation_at(q) * w;
+        any_slope = true;
       }
       g[i] = Color(sum);
+      if (options_.linear_irradiance)
+        gathered_slope_[i] = any_slope ? slope_of(std::uint32_t(i), dev) : Slope{};
     });
     // A cluster's links, each as the irradiance B_s·V·G that a member facing the source squarely
     // gathers, and the direction u it comes from (from the same B as the patches' gather).
@@ -1757,39 +1784,117 @@ class HierarchicalSolver {
                                : double(std::max(0.0f, glm::dot(normal, from[j])));
           down += w * Accum(arriving[j]);
         }
-      push_pull(static_cast<std::uint32_t>(r), Color(down), change[r]);
+      push_pull(static_cast<std::uint32_t>(r), Accum(Color(down)), AccumSlope{}, change[r]);
     });
     pull_clusters();
     const double biggest = *std::max_element(change.begin(), change.end());
     return brightest_ > 0.0 ? biggest / brightest_ : biggest;
   }
 
-  // Pushes the irradiance `down` gathered by the ancestors to the leaves below node i, sets B there
-  // to E + ρ·H, and pulls area-weighted means back up; returns node i's new B. Only the nodes of
-  // one root are touched, so roots run in parallel.
-  Color push_pull(std::uint32_t i, const Color& down, double& change) {
+  // The gradient of a receiver's gathered irradiance, from its links' deviations weighted by
+  // V·B_s and added up at each sample point (`dev`): the least-squares plane through them over the
+  // sample points' offsets from the centre, in the root's tangent frame (its constant term left
+  // out: the mean stays the links' F·V·B_s, whose factors from the centre sum to 1 in a closed
+  // scene). Three points (a triangle) fit it exactly.
+  Slope slope_of(std::uint32_t i, const std::array<Accum, kVariationSamples>& dev) const {
+    const PatchNode& n = forest_.node(i);
+    const auto t = tangent_frame(glm::dvec3(forest_.roots()[n.root].normal));
+    // Normal equations of [1 x y].
+    double m[3][3] = {};
+    Accum r[3] = {};
+    for (std::uint32_t k = 0; k < n.count; ++k) {
+      const glm::dvec3 d = 0.75 * (glm::dvec3(n.corner[k]) - glm::dvec3(n.centre));
+      const double row[3] = {1.0, glm::dot(d, t[0]), glm::dot(d, t[1])};
+      for (int a = 0; a < 3; ++a) {
+        for (int c = 0; c < 3; ++c) m[a][c] += row[a] * row[c];
+        r[a] += row[a] * dev[k];
+      }
+    }
+    auto det3 = [](const double a[3][3]) {
+      return a[0][0] * (a[1][1] * a[2][2] - a[1][2] * a[2][1]) -
+             a[0][1] * (a[1][0] * a[2][2] - a[1][2] * a[2][0]) +
+             a[0][2] * (a[1][0] * a[2][1] - a[1][1] * a[2][0]);
+    };
+    const double det = det3(m);
+    if (!(std::abs(det) > 1e-12 * m[0][0] * m[1][1] * m[2][2])) return Slope{};
+    Slope out{};
+    for (int axis = 1; axis <= 2; ++axis) {
+      Accum v{};
+      for (int ch = 0; ch < Accum::length(); ++ch) {
+        double mc[3][3];
+        for (int p = 0; p < 3; ++p)
+          for (int c = 0; c < 3; ++c) mc[p][c] = c == axis ? r[p][ch] : m[p][c];
+        v[ch] = det3(mc) / det;
+      }
+      out[std::size_t(axis - 1)] = Color(v);
+    }
+    return out;
+  }
+
+  // Pushes the irradiance gathered by the ancestors to the leaves below node i (`down` at i's
+  // centre, with gradient `down_slope`; 0 without linear irradiance), sets B there to E + ρ·H
+  // (and the slope to ρ times H's), and pulls area-weighted means back up; returns node i's new B.
+  // Only the nodes of one root are touched, so roots run in parallel.
+  using AccumSlope = std::array<Accum, 2>;
+  Color push_pull(std::uint32_t i, const Accum& down, const AccumSlope& down_slope,
+                  double& change) {
     const PatchNode& n = forest_.node(i);
     const RootPatch<Color>& root = forest_.roots()[n.root];
-    const Color h = down + forest_.gathered()[i];
+    Accum h;
+    AccumSlope hs{};
+    if (options_.linear_irradiance) {
+      h = down + Accum(forest_.gathered()[i]);
+      hs = {down_slope[0] + Accum(gathered_slope_[i][0]),
+            down_slope[1] + Accum(gathered_slope_[i][1])};
+      limit_slope(n, root.normal, h, hs);
+    } else {
+      h = Accum(Color(down) + forest_.gathered()[i]);  // in Color, as the constant basis always was
+    }
     Color b;
     if (n.is_leaf()) {
-      forest_.irradiance()[i] = h;
-      b = root.emission + root.reflectance * h;
+      forest_.irradiance()[i] = Color(h);
+      b = root.emission + root.reflectance * Color(h);
+      if (options_.linear_irradiance)
+        forest_.slope()[i] = {Color(Accum(root.reflectance) * hs[0]),
+                              Color(Accum(root.reflectance) * hs[1])};
       change = std::max(change, double(ColorTraits<Color>::max_channel(
                                     glm::abs(b - forest_.radiosity()[i]))));
     } else {
       Accum sum{};
       double area = 0.0;
+      const auto t = tangent_frame(glm::dvec3(root.normal));
       for (std::uint32_t k = 0; k < 4; ++k) {
         const std::uint32_t c = n.first_child + k;
         const double a = forest_.node(c).area;
-        sum += a * Accum(push_pull(c, h, change));
+        // The field at the child's centre is its mean over the child.
+        const glm::dvec3 d = glm::dvec3(forest_.node(c).centre) - glm::dvec3(n.centre);
+        const Accum hc = h + hs[0] * glm::dot(d, t[0]) + hs[1] * glm::dot(d, t[1]);
+        sum += a * Accum(push_pull(c, hc, hs, change));
         area += a;
       }
       b = Color(sum / area);
     }
     forest_.radiosity()[i] = b;
     return b;
+  }
+
+  // Scales a channel's gradient down where the field h + g·(x − c) would fall below 0 at a corner
+  // of node n (a steep fit from the sample points, or a sample behind a source's plane): it then
+  // just reaches 0 there. The mean over the node, h, is kept, and so is the energy.
+  static void limit_slope(const PatchNode& n, const glm::vec3& normal, const Accum& h,
+                          AccumSlope& g) {
+    const auto t = tangent_frame(glm::dvec3(normal));
+    Accum lowest(0.0);
+    for (std::uint32_t k = 0; k < n.count; ++k) {
+      const glm::dvec3 d = glm::dvec3(n.corner[k]) - glm::dvec3(n.centre);
+      lowest = glm::min(lowest, g[0] * glm::dot(d, t[0]) + g[1] * glm::dot(d, t[1]));
+    }
+    for (int ch = 0; ch < Accum::length(); ++ch)
+      if (h[ch] + lowest[ch] < 0.0) {
+        const double scale = h[ch] > 0.0 ? h[ch] / -lowest[ch] : 0.0;
+        g[0][ch] *= scale;
+        g[1][ch] *= scale;
+      }
   }
 
   std::span<const InputFace> faces_;
@@ -1815,6 +1920,7 @@ class HierarchicalSolver {
   std::vector<Color> cluster_b_;
   std::vector<Power> cluster_power_;  ///< per cluster, Σ B_m·A_m·n_m per channel (pull_clusters)
   std::vector<float> cluster_scale_;  ///< per link of a cluster receiver (normalise_cluster_links)
+  std::vector<Slope> gathered_slope_;  ///< per patch node, the gradient of its gathered irradiance
   HierarchicalCounts counts_;
 };
 

@@ -1,0 +1,219 @@
+// Linear irradiance (HierarchicalOptions::linear_irradiance): each node's gathered irradiance is
+// a linear field over it, pushed to its children through the two-scale relation of a linear
+// basis. Measured against closed forms at the same hierarchy with the option on and off: the
+// irradiance at every point of a closed box of uniform emission (1 exactly), two perpendicular
+// squares sharing an edge and a small square over a large one (the point-to-square factors of
+// tests/support/closed_forms.hpp), and the Cornell box's leaves along its concave edges against
+// the Monte Carlo reference.
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <functional>
+#include <tuple>
+#include <vector>
+
+#include <catch2/catch.hpp>
+
+#include "hierarchical_test.hpp"
+#include "hrad/embree/path_reference.hpp"
+#include "hrad/reconstruction/vertex_radiosity.hpp"
+#include "../support/closed_forms.hpp"
+
+using namespace hrad_test;
+
+namespace {
+
+hrad::HierarchicalOptions linear_option(bool on) {
+  hrad::HierarchicalOptions o;
+  o.linear_irradiance = on;
+  return o;
+}
+
+// Two quads in black surroundings: `source` emitting E = 1 and black, `receiver` of reflectance
+// 0.5, so that B at a receiver point is 0.5 · F(point → source) exactly.
+hrad::Scene two_quads(const std::vector<glm::vec3>& receiver, const std::vector<glm::vec3>& source) {
+  hrad::SceneBuilder sb("two quads");
+  const std::uint32_t mr = sb.add_material(grey_material("receiver", 0.5f));
+  const std::uint32_t ms = sb.add_material(grey_material("source", 0.0f, kE));
+  const std::uint32_t idx[] = {0, 1, 2, 3}, sizes[] = {4};
+  sb.add_mesh({"receiver", receiver, idx, sizes, std::span<const std::uint32_t>(&mr, 1), {}});
+  sb.add_mesh({"source", source, idx, sizes, std::span<const std::uint32_t>(&ms, 1), {}});
+  return std::move(sb).build("two quads");
+}
+
+struct PointErrors {
+  double constant = 0, linear = 0, smooth = 0;  // relative RMS over the points
+  std::size_t leaves = 0, links = 0;
+};
+
+// The receiver's (root 0's) B at an n × n grid of points of the unit square [0, 1]² at z = 0
+// against 0.5 · exact(x, y): constant elements, each leaf's own linear field, and the smooth
+// reconstruction.
+template <class Solver>
+PointErrors point_errors(const Solver& s, const hrad::Scene& scene,
+                         const std::function<double(double, double)>& exact, int n = 48) {
+  const hrad::VertexRadiosity<> smooth(s.forest(), scene.faces());
+  const hrad::RootIndex root(0);
+  double dc = 0, dl = 0, ds = 0, r2 = 0;
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j) {
+      const double x = (i + 0.5) / n, y = (j + 0.5) / n;
+      const glm::vec3 p(float(x), float(y), 0.0f);
+      const std::uint32_t leaf = s.forest().locate(root, p);
+      const double b = 0.5 * exact(x, y);
+      dc += std::pow(double(s.forest().radiosity()[leaf].x) - b, 2);
+      dl += std::pow(double(s.forest().linear_radiosity(leaf, p).x) - b, 2);
+      ds += std::pow(double(smooth.at(root, p).x) - b, 2);
+      r2 += b * b;
+    }
+  return {std::sqrt(dc / r2), std::sqrt(dl / r2), std::sqrt(ds / r2), s.counts().leaves,
+          s.counts().links};
+}
+
+// Hanrahan, Salzman and Aupperle's (1991) first criterion: refine the larger side while the
+// transfer F·A_r, relative to the scene's area, exceeds `eps`. Independent of B and of the
+// factors' variation, so in a closed box (where the solver's own oracles see the deviations
+// cancel) it still makes a hierarchy with links at every level.
+struct TransferOracle {
+  double eps = 1e-3;
+  double min_area = 1e-6;
+  static constexpr bool uses_radiosity = false;
+  hrad::Refine operator()(const hrad::LinkState& l, const hrad::OracleContext& c) const {
+    return l.transfer() / c.total_area > eps ? hrad::split_larger(l) : hrad::Refine::keep;
+  }
+};
+static_assert(hrad::RefinementOracle<TransferOracle>);
+
+}  // namespace
+
+TEST_CASE("Linear irradiance: every leaf of a closed box of uniform emission gathers 1",
+          "[hierarchical][linear]") {
+  // With ρ = 0 and E = 1 on every face, B = 1 everywhere and a point's irradiance is the factor
+  // sum from it, 1 exactly. A leaf gathers with its own links and its ancestors'; constant
+  // irradiance hands it the factors from each ancestor's centre, which near an edge see the wall
+  // beside them far better than the leaf does; the linear field hands it the factors at its own
+  // centre to first order. The oracle refines without looking at B, so the hierarchy is the
+  // same either way.
+  const hrad::Scene box = box_scene({grey_material("emitter", 0.0f, kE)}, {0, 0, 0, 0, 0, 0});
+  const hrad::Unoccluded vis;
+  const TransferOracle oracle;
+  double worst[2] = {0, 0}, rms[2] = {0, 0};
+  std::size_t leaves[2] = {0, 0};
+  for (const bool on : {false, true}) {
+    FreeSolver<TransferOracle> s(box.faces(), box.materials(), vis, oracle, linear_option(on));
+    REQUIRE(s.solve().status == hrad::SolveStatus::converged);
+    double sum2 = 0.0;
+    for (const std::uint32_t i : leaves_of(s)) {
+      const double e = double(s.forest().irradiance()[i].x) - 1.0;
+      worst[on] = std::max(worst[on], std::abs(e));
+      sum2 += e * e;
+    }
+    leaves[on] = s.counts().leaves;
+    rms[on] = std::sqrt(sum2 / double(leaves[on]));
+  }
+  WARN("closed box, E = 1, rho = 0, transfer oracle 1e-3: " << leaves[1] << " leaves; |H - 1| worst "
+                                                      << worst[0] << " constant, " << worst[1]
+                                                      << " linear; RMS " << rms[0] << ", "
+                                                      << rms[1]);
+  CHECK(leaves[0] == leaves[1]);
+  CHECK(worst[0] > 0.15);    // measured 0.25: the bias this option removes
+  CHECK(worst[1] < 0.06);    // measured 0.036
+  CHECK(rms[1] < 0.4 * rms[0]);  // 0.019 against 0.111
+}
+
+TEST_CASE("Linear irradiance: two perpendicular squares sharing an edge, against the closed form",
+          "[hierarchical][linear]") {
+  // Receiver [0, 1]² at z = 0 (normal +z), source in the plane y = 0 over x, z in [0, 1] (normal
+  // +y): from (x, y) the source is two rectangles of widths x and 1 − x at distance y, each with
+  // the element's foot on a corner (closed_form::perpendicular_element).
+  const hrad::Scene scene = two_quads({{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}},
+                                      {{0, 0, 0}, {0, 0, 1}, {1, 0, 1}, {1, 0, 0}});
+  auto exact = [](double x, double y) {
+    return closed_form::perpendicular_element(x, 1.0, y) +
+           closed_form::perpendicular_element(1.0 - x, 1.0, y);
+  };
+  const hrad::Unoccluded vis;
+  hrad::FOracle oracle;
+  oracle.eps = 3e-4;
+  PointErrors e[2];
+  for (const bool on : {false, true}) {
+    FreeSolver<hrad::FOracle> s(scene.faces(), scene.materials(), vis, oracle, linear_option(on));
+    REQUIRE(s.solve().status == hrad::SolveStatus::converged);
+    e[on] = point_errors(s, scene, exact);
+  }
+  WARN("perpendicular squares, " << e[1].leaves << " leaves: relative RMS constant "
+                                 << e[0].constant << " / " << e[1].constant << ", own linear "
+                                 << e[1].linear << ", smooth " << e[0].smooth << " / "
+                                 << e[1].smooth << " (off / on)");
+  CHECK(e[0].leaves == e[1].leaves);
+  CHECK(e[0].links == e[1].links);
+  // The degree rises, the error falls: the leaves' own fields, then the smooth display of them.
+  CHECK(e[1].linear < 0.7 * e[1].constant);  // measured 0.050 against 0.086
+  CHECK(e[1].smooth < 0.6 * e[0].smooth);    // 0.049 against 0.101
+  CHECK(e[1].linear < 0.06);
+}
+
+TEST_CASE("Linear irradiance: a small square over a large parallel one, against the closed form",
+          "[hierarchical][linear]") {
+  // The unit receiver at z = 0; a 0.25-wide source facing it at height 0.3 over (0.25, 0.6):
+  // a peak of irradiance off the receiver's centre (closed_form::parallel_rectangle).
+  const float lo_x = 0.125f, hi_x = 0.375f, lo_y = 0.475f, hi_y = 0.725f, h = 0.3f;
+  const hrad::Scene scene = two_quads({{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}},
+                                      {{lo_x, lo_y, h}, {lo_x, hi_y, h}, {hi_x, hi_y, h},
+                                       {hi_x, lo_y, h}});
+  auto exact = [&](double x, double y) {
+    return closed_form::parallel_rectangle(x, y, lo_x, hi_x, lo_y, hi_y, h);
+  };
+  const hrad::Unoccluded vis;
+  hrad::FOracle oracle;
+  oracle.eps = 1e-4;
+  PointErrors e[2];
+  for (const bool on : {false, true}) {
+    FreeSolver<hrad::FOracle> s(scene.faces(), scene.materials(), vis, oracle, linear_option(on));
+    REQUIRE(s.solve().status == hrad::SolveStatus::converged);
+    e[on] = point_errors(s, scene, exact);
+  }
+  WARN("small square over a large one, " << e[1].leaves << " leaves: relative RMS constant "
+                                         << e[0].constant << " / " << e[1].constant
+                                         << ", own linear " << e[1].linear << ", smooth "
+                                         << e[0].smooth << " / " << e[1].smooth << " (off / on)");
+  CHECK(e[0].leaves == e[1].leaves);
+  CHECK(e[1].linear < 0.2 * e[1].constant);  // measured 0.0099 against 0.083
+  CHECK(e[1].smooth < 0.2 * e[0].smooth);    // 0.0079 against 0.092
+}
+
+TEST_CASE("Linear irradiance: the Cornell box's leaves along its concave edges, against the "
+          "reference", "[hierarchical][linear][cornell]") {
+  // The floor's leaves along the back wall, and the back wall's along the floor: constant
+  // irradiance made them 15 % and 20 % too bright at the default ε (each took its ancestors'
+  // factors to the other surface from the ancestors' centres); the reference is flat there.
+  const hrad::Scene scene = hrad::cornell_box();
+  const hrad::EmbreeVisibility vis(scene.faces());
+  hrad::PathReferenceOptions po;
+  po.paths = 4096;
+  const hrad::PathReference ref(vis, scene.faces(), scene.materials(), po);
+  double worst[2] = {0, 0};
+  for (const bool on : {false, true}) {
+    hrad::EmbreeHierarchicalSolver<> s(scene.faces(), scene.materials(), vis, {},
+                                        linear_option(on));
+    REQUIRE(s.solve().status == hrad::SolveStatus::converged);
+    // Face 0 is the floor (y = 0), face 2 the back wall (z = 0.5592).
+    for (const auto& [face, y, z] : {std::tuple{0u, 0.0f, 0.5572f}, std::tuple{2u, 0.002f, 0.5592f}})
+      for (float x = 0.05f; x < 0.5f; x += 0.1f) {
+        const glm::vec3 p(x, y, z);
+        const std::uint32_t leaf =
+            s.forest().locate(s.forest().root_of_face(hrad::FaceIndex(face), false), p);
+        const glm::vec3 c = s.forest().node(leaf).centre;
+        const hrad::ReferenceEstimate r =
+            ref.radiosity(face, c, false, hrad::PathReference::stream_of(face, c));
+        const double b = hrad::luminance(glm::dvec3(s.forest().radiosity()[leaf]));
+        worst[on] = std::max(worst[on], std::abs(b / hrad::luminance(r.mean) - 1.0));
+      }
+  }
+  WARN("Cornell box, leaves along the floor's back edge: worst relative error " << worst[0]
+                                                                                 << " constant, "
+                                                                                 << worst[1]
+                                                                                 << " linear");
+  CHECK(worst[0] > 0.15);  // measured 0.24
+  CHECK(worst[1] < 0.08);  // 0.064
+}
