@@ -32,7 +32,7 @@ hrad_add_benchmark(bench_classic classic_scaling.cpp)
 # The speed/accuracy trade: every solver on three scenes against a Monte Carlo reference; time,
 # memory, links and error, the time to reach 5/2/1 % error, scaling slopes (plot_tradeoff.py
 # draws the plots and RESULTS.md).
-hrad_add_benchmark(bench_tradeoff tradeoff.cpp LIBS TBB::tbb)
+hrad_add_benchmark(bench_tradeoff tradeoff.cpp LIBS TBB::tbb hrad::io)
 # Cost against the input faces with clusters and without: a furnished hall of N props, the
 # Cornell box cut into k × k per face, a closed sphere (exact solution); time per phase, memory,
 # links per face, error, log-log slopes.

@@ -2,8 +2,10 @@
 // an independent reference (embree/path_reference.hpp) that no solver grades for itself.
 //
 //   bench_tradeoff [--quick] [--out DIR] [--scenes a,b,c] [--references-only]
-//   bench_tradeoff --run SCENE METHOD A B [--quick] [--out DIR]   (one configuration; METHOD
-//     hierarchical, hierarchical-f, hierarchical-clusters, hierarchical-roots, classic, progressive)
+//   bench_tradeoff --run SCENE METHOD A B [--quick] [--out DIR] [--images DIR]
+//     one configuration; METHOD hierarchical, hierarchical-f, hierarchical-constant,
+//     hierarchical-clusters, hierarchical-roots, classic, progressive; --images writes its pictures (smooth and
+//     constant), the reference's and their differences as PNG
 //
 // For each scene (the Cornell box, a furnished room, an open yard: tests/support/scenes.hpp):
 // 1. the reference: B at area-stratified surface points and at the scene camera's pixel centres,
@@ -12,9 +14,10 @@
 //    solver over a grid of ε and minimum area, classic gathering over N and hemicube resolution,
 //    progressive shooting measured after 16, 32, 64, ... shots;
 // 3. per run: time, peak memory, links, the relative L2 and L∞ luminance errors of the smooth
-//    reconstruction at the points (and of constant elements), the image's relative RMSE, the
-//    energy balance, beside the reference's own noise floor. Points and pixels on emitters are
-//    left out: their B is mostly their own E, known exactly, which would swamp the sums;
+//    reconstruction at the points (and of constant elements), the picture's relative RMSE per
+//    pixel and in 2 x 2 blocks (smooth and constant; the blocks' mean bias), the energy balance,
+//    beside the reference's own noise floor. Points on emitters, and pixels on or beside them,
+//    are left out: their B is mostly their own E, known exactly, which would swamp the sums;
 // 4. per scene and method: the least time to reach 5, 2 and 1 % luminance L2 error (the noise
 //    removed in quadrature), and the speed-up of hierarchical over classic at equal error;
 // 5. scaling: links and time against leaves, with log-log slopes.
@@ -46,6 +49,7 @@
 #include <hrad/classic.hpp>
 #include <hrad/core.hpp>
 #include <hrad/embree.hpp>
+#include <hrad/io/png.hpp>
 #include <hrad/openmesh.hpp>
 #include <hrad/pipeline/peak_memory.hpp>
 
@@ -212,6 +216,12 @@ struct Row {
   double time = 0, setup = 0, solve = 0, peak = 0, solver_mb = 0;
   std::size_t leaves = 0, links = 0, bytes_per_link = 0;
   hrad::ErrorMetrics points, constant, image;
+  // The picture in 2 x 2 blocks (as RenderPark's figures are measured): luminance in 2 x 2 blocks of pixels, a block left out
+  // when one of its pixels shows an emitter, touches one (8 neighbours) or sees nothing; smooth
+  // (the default display) and constant elements. `bias`: the blocks' mean relative luminance
+  // difference, Σ (s − r) / Σ r.
+  hrad::ErrorMetrics blocks, blocks_constant;
+  double bias = 0, bias_constant = 0;
   double balance = 0;
   std::string status;
 };
@@ -219,20 +229,24 @@ struct Row {
 const char* kHeader =
     "scene,method,eps,min_area,elements,hemicube,shots,time_s,setup_s,solve_s,peak_mb,solver_mb,"
     "leaves,links,bytes_per_link,l2_lum,l2_lum_corrected,noise_l2_lum,linf_lum,l2_r,l2_g,l2_b,"
-    "l2_lum_constant,image_rmse,image_rmse_corrected,image_noise,balance_error,status";
+    "l2_lum_constant,image_rmse,image_rmse_corrected,image_noise,balance_error,status,"
+    "blocks_rmse_corrected,blocks_rmse_constant_corrected,blocks_noise,blocks_bias,"
+    "blocks_bias_constant";
 
 std::string to_csv(const Row& r) {
   char buf[1024];
   std::snprintf(buf, sizeof buf,
                 "%s,%s,%.3g,%.3g,%zu,%d,%d,%.5f,%.5f,%.5f,%.2f,%.3f,%zu,%zu,%zu,%.6f,%.6f,%.6f,"
-                "%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.3e,%s",
+                "%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.3e,%s,%.6f,%.6f,%.6f,%.6f,%.6f",
                 r.scene.c_str(), r.method.c_str(), r.eps, r.min_area, r.elements, r.hemicube,
                 r.shots, r.time, r.setup, r.solve, r.peak, r.solver_mb, r.leaves, r.links,
                 r.bytes_per_link, r.points.l2_luminance, r.points.corrected_l2_luminance,
                 r.points.noise_l2_luminance, r.points.linf_luminance, r.points.l2.x, r.points.l2.y,
                 r.points.l2.z, r.constant.l2_luminance, r.image.l2_luminance,
                 r.image.corrected_l2_luminance, r.image.noise_l2_luminance, r.balance,
-                r.status.c_str());
+                r.status.c_str(), r.blocks.corrected_l2_luminance,
+                r.blocks_constant.corrected_l2_luminance, r.blocks.noise_l2_luminance, r.bias,
+                r.bias_constant);
   return buf;
 }
 
@@ -268,7 +282,140 @@ Row from_csv(const std::string& line) {
   r.image.noise_l2_luminance = std::stod(f[25]);
   r.balance = std::stod(f[26]);
   r.status = f[27];
+  if (f.size() >= 33) {
+    r.blocks.corrected_l2_luminance = std::stod(f[28]);
+    r.blocks_constant.corrected_l2_luminance = std::stod(f[29]);
+    r.blocks.noise_l2_luminance = std::stod(f[30]);
+    r.bias = std::stod(f[31]);
+    r.bias_constant = std::stod(f[32]);
+  }
   return r;
+}
+
+// Which pixels the picture's error counts: those whose centre sees a face that does not emit,
+// with no emitter among their 8 neighbours (an emitter's outline is the camera's business, not
+// the solver's: its pixels are mostly E, known exactly).
+struct PictureMask {
+  int width = 0, height = 0;
+  std::vector<char> counted;  // per pixel
+  std::vector<int> face;      // per pixel: the face its centre sees, −1 for none
+};
+
+PictureMask picture_mask(const hrad::EmbreeVisibility& vis, const hrad::Scene& scene, int width,
+                         int height) {
+  // 2: an emitter, 1: a face that does not emit, 0: nothing.
+  const auto kind = pixel_values(vis, scene, width, [&](std::uint32_t f, glm::vec3, bool) {
+    return glm::vec3(scene.material_of(scene.faces()[f]).emits() ? 2.0f : 1.0f);
+  });
+  const auto seen = pixel_values(vis, scene, width, [&](std::uint32_t f, glm::vec3, bool) {
+    return glm::vec3(float(f) + 1.0f);  // exact in float for any face count that renders
+  });
+  PictureMask m{width, height, std::vector<char>(kind.size(), 0), std::vector<int>(kind.size())};
+  for (std::size_t i = 0; i < seen.size(); ++i) m.face[i] = int(seen[i].x) - 1;
+  for (int y = 0; y < height; ++y)
+    for (int x = 0; x < width; ++x) {
+      bool keep = kind[std::size_t(y) * width + x].x == 1.0;
+      for (int dy = -1; dy <= 1 && keep; ++dy)
+        for (int dx = -1; dx <= 1 && keep; ++dx) {
+          const int u = x + dx, v = y + dy;
+          if (u >= 0 && v >= 0 && u < width && v < height &&
+              kind[std::size_t(v) * width + u].x == 2.0)
+            keep = false;
+        }
+      m.counted[std::size_t(y) * width + x] = keep;
+    }
+  return m;
+}
+
+// The pixels the mask counts, one by one.
+hrad::ErrorMetrics compare_pixels(std::span<const glm::dvec3> img, const Reference& ref,
+                                  const PictureMask& mask) {
+  std::vector<glm::dvec3> s, r, e;
+  for (std::size_t i = 0; i < img.size(); ++i)
+    if (mask.counted[i]) {
+      s.push_back(img[i]);
+      r.push_back(ref.image[i]);
+      e.push_back(ref.image_err[i]);
+    }
+  return hrad::compare(s, r, e);
+}
+
+struct BlockErrors {
+  hrad::ErrorMetrics metrics;
+  double bias = 0;
+};
+
+// The means of 2 x 2 blocks of pixels that the mask counts whole (a block's standard error that
+// of the mean of four independent pixels).
+BlockErrors compare_blocks(std::span<const glm::dvec3> img, const Reference& ref,
+                           const PictureMask& mask) {
+  std::vector<glm::dvec3> s, r, e;
+  double ds = 0, rs = 0;
+  for (int y = 0; y + 1 < mask.height; y += 2)
+    for (int x = 0; x + 1 < mask.width; x += 2) {
+      const std::size_t i[4] = {std::size_t(y) * mask.width + x, std::size_t(y) * mask.width + x + 1,
+                                std::size_t(y + 1) * mask.width + x,
+                                std::size_t(y + 1) * mask.width + x + 1};
+      if (!(mask.counted[i[0]] && mask.counted[i[1]] && mask.counted[i[2]] && mask.counted[i[3]]))
+        continue;
+      glm::dvec3 a(0.0), b(0.0), v(0.0);
+      for (std::size_t k : i) {
+        a += img[k] / 4.0;
+        b += ref.image[k] / 4.0;
+        v += ref.image_err[k] * ref.image_err[k] / 16.0;
+      }
+      s.push_back(a);
+      r.push_back(b);
+      e.push_back(glm::sqrt(v));
+      ds += hrad::luminance(a) - hrad::luminance(b);
+      rs += hrad::luminance(b);
+    }
+  return {hrad::compare(s, r, e), rs > 0 ? ds / rs : 0.0};
+}
+
+// --images DIR: each measured picture written beside the reference, for looking at the error.
+struct PictureOutput {
+  fs::path dir;
+  std::string label;
+};
+PictureOutput g_images;
+
+// PATH.png (the picture), PATH_reference.png (same exposure), PATH_difference.png (the relative
+// luminance difference of each counted pixel, red where the picture is too bright, blue where too
+// dark, full at ±20 %; grey where not counted) and PATH_luminance.txt (the numbers).
+void write_pictures(const fs::path& path, std::span<const glm::dvec3> img, const Reference& ref,
+                    const PictureMask& mask) {
+  hrad::Image a(ref.width, ref.height), b(ref.width, ref.height), d(ref.width, ref.height);
+  for (int y = 0; y < ref.height; ++y)
+    for (int x = 0; x < ref.width; ++x) {
+      const std::size_t i = std::size_t(y) * ref.width + x;
+      a(x, y) = glm::vec3(img[i]);
+      b(x, y) = glm::vec3(ref.image[i]);
+      const double rl = hrad::luminance(ref.image[i]);
+      if (!mask.counted[i] || !(rl > 0)) {
+        d(x, y) = glm::vec3(0.2f);
+        continue;
+      }
+      const float t = float(std::clamp((hrad::luminance(img[i]) - rl) / rl / 0.2, -1.0, 1.0));
+      d(x, y) = t > 0 ? glm::vec3(1.0f, 1.0f - t, 1.0f - t) : glm::vec3(1.0f + t, 1.0f + t, 1.0f);
+    }
+  hrad::ToneMap tone;
+  tone.exposure = hrad::auto_exposure(b);
+  hrad::write_png(a, path.string() + ".png", tone);
+  hrad::write_png(b, path.string() + "_reference.png", tone);
+  hrad::ToneMap unit;
+  unit.exposure = 1.0f;
+  hrad::write_png(d, path.string() + "_difference.png", unit);
+  // The numbers behind the pictures, for scripts: x y face counted luminance reference
+  // its_std_error.
+  std::ofstream out(path.string() + "_luminance.txt");
+  out << "x y face counted luminance reference reference_std_error\n";
+  for (int y = 0; y < ref.height; ++y)
+    for (int x = 0; x < ref.width; ++x) {
+      const std::size_t i = std::size_t(y) * ref.width + x;
+      out << x << ' ' << y << ' ' << mask.face[i] << ' ' << int(mask.counted[i]) << ' ' << hrad::luminance(img[i]) << ' '
+          << hrad::luminance(ref.image[i]) << ' ' << hrad::luminance(ref.image_err[i]) << '\n';
+    }
 }
 
 // The errors of a forest's solution (any solver's), smooth and constant, against the reference.
@@ -300,7 +447,23 @@ void measure(Row& row, const hrad::Scene& scene, const hrad::EmbreeVisibility& v
     if ((!front && !mat.double_sided) || mat.emits()) return glm::vec3(0.0f);  // as the reference
     return smooth.at(forest.root_of_face(hrad::FaceIndex(f), !front), p) * inv_pi;
   });
-  row.image = hrad::compare(img, ref.image, ref.image_err);
+  const auto img_constant =
+      pixel_values(vis, scene, ref.width, [&](std::uint32_t f, glm::vec3 p, bool front) {
+        const hrad::Material& mat = scene.material_of(scene.faces()[f]);
+        if ((!front && !mat.double_sided) || mat.emits()) return glm::vec3(0.0f);
+        return constant.at(forest.root_of_face(hrad::FaceIndex(f), !front), p) * inv_pi;
+      });
+  const PictureMask mask = picture_mask(vis, scene, ref.width, ref.height);
+  row.image = compare_pixels(img, ref, mask);
+  const BlockErrors b = compare_blocks(img, ref, mask), bc = compare_blocks(img_constant, ref, mask);
+  row.blocks = b.metrics;
+  row.bias = b.bias;
+  row.blocks_constant = bc.metrics;
+  row.bias_constant = bc.bias;
+  if (!g_images.dir.empty()) {
+    write_pictures(g_images.dir / (g_images.label + "_smooth"), img, ref, mask);
+    write_pictures(g_images.dir / (g_images.label + "_constant"), img_constant, ref, mask);
+  }
 }
 
 // --run SCENE METHOD A B: one configuration, its rows printed as "ROW,..." lines.
@@ -360,6 +523,11 @@ int run_one(const std::string& scene_name, const std::string& method, double a, 
     hierarchical(hrad::BFOracle{});
   } else if (method == "hierarchical-f") {
     hierarchical(hrad::FOracle{});
+  } else if (method == "hierarchical-constant") {
+    // One irradiance value per node, no gradients (HierarchicalOptions::linear_irradiance off).
+    hrad::HierarchicalOptions o;
+    o.linear_irradiance = false;
+    hierarchical(hrad::BFOracle{}, o);
   } else if (method == "hierarchical-clusters" || method == "hierarchical-roots") {
     // The BF oracle with clusters on, or every pair of roots linked: for comparing the two.
     hrad::HierarchicalOptions o;
@@ -492,16 +660,24 @@ int main(int argc, char** argv) {
       scenes.clear();
       std::stringstream ss(argv[++i]);
       for (std::string s; std::getline(ss, s, ',');) scenes.push_back(s);
+    } else if (a == "--images" && i + 1 < argc) {
+      g_images.dir = argv[++i];
     } else if (a == "--run" && i + 4 < argc) {
       for (int k = 0; k < 4; ++k) run_args.push_back(argv[++i]);
     } else {
       std::fprintf(stderr, "usage: %s [--quick] [--out DIR] [--scenes a,b,c] [--references-only]\n"
-                           "       %s --run SCENE METHOD A B [--quick] [--out DIR]\n", argv[0], argv[0]);
+                           "       %s --run SCENE METHOD A B [--quick] [--out DIR] [--images DIR]\n",
+                   argv[0], argv[0]);
       return 2;
     }
   }
   try {
     fs::create_directories(dir);
+    if (!g_images.dir.empty()) {
+      fs::create_directories(g_images.dir);
+      if (!run_args.empty())
+        g_images.label = run_args[0] + "_" + run_args[1] + "_" + run_args[2] + "_" + run_args[3];
+    }
     if (!run_args.empty())
       return run_one(run_args[0], run_args[1], std::stod(run_args[2]), std::stod(run_args[3]), dir,
                      mode);
