@@ -238,6 +238,12 @@ int main(int argc, char** argv) {
                   "hierarchical: a link whose shaft no other surface enters traces no ray (the "
                   "same solution, faster); --no-shaft-culling traces them all")
       ->capture_default_str();
+  solve->add_flag("--linear-irradiance,!--no-linear-irradiance",
+                  bo.hierarchical.linear_irradiance,
+                  "hierarchical: each element's gathered light is a linear field over it, pushed "
+                  "down to its children, and the leaves' gradients are shown; "
+                  "--no-linear-irradiance keeps one value per element")
+      ->capture_default_str();
   solve->add_option("--render", o.render, "image from the scene camera: OUT.exr (linear B/π) or "
                                           "OUT.png (tone-mapped); may be given more than once");
   solve->add_option("--reconstruction", o.reconstruction,
