@@ -23,8 +23,25 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
-METHODS = [("hierarchical", "tab:blue"), ("hierarchical-f", "tab:cyan"), ("classic", "tab:red"),
+METHODS = [("hierarchical", "tab:blue"), ("hierarchical-f", "tab:cyan"),
+           ("hierarchical-constant", "tab:purple"), ("classic", "tab:red"),
            ("progressive", "tab:green")]
+
+# RenderPark (its C++ port: Galerkin radiosity, a linear basis per element, shaft culling,
+# clustering, lazy linking; one thread), as measured on the same scenes, cameras and picture
+# metric (128-pixel-wide render, luminance in 2 x 2 blocks against a path-traced reference,
+# emitters and the pixels beside them left out) and reported to the project beside the accuracy
+# targets: (threshold, seconds, error).
+RENDERPARK = {
+    "cornell": [(1e-4, 0.04, 0.0345), (1e-5, 0.18, 0.0194), (1e-6, 0.99, 0.0155),
+                (1e-8, 27.6, 0.0137)],
+    "furnished_room": [(1e-5, 0.68, 0.026), (1e-6, 2.35, 0.0097), (1e-7, 9.9, 0.0055)],
+}
+# The targets of the picture metric (scene: (error, at most seconds)).
+PICTURE_TARGETS = {
+    "cornell": [(0.02, 0.25), (0.01, 2.0), (0.007, None)],
+    "furnished_room": [(0.025, 0.4), (0.01, 1.5), (0.005, 6.0)],
+}
 
 
 def read(path):
@@ -64,43 +81,69 @@ def machine():
     return f"{model}, {os.cpu_count()} hardware threads, {platform.system()} {platform.release()}"
 
 
+def has(rows, key):
+    return bool(rows) and key in rows[0] and rows[0][key] not in (None, "")
+
+
 def plot_tradeoff(rows, scene, out):
-    fig, ax = plt.subplots(figsize=(7, 5))
-    noise = None
-    for method, colour in METHODS:
-        pts = [(num(r, "time_s"), max(num(r, "l2_lum_corrected"), 1e-4)) for r in rows
-               if r["scene"] == scene and r["method"] == method]
-        if not pts:
-            continue
-        ax.scatter(*zip(*pts), s=14, color=colour, alpha=0.45)
-        front = pareto(pts)
-        ax.plot(*zip(*front), "-o", color=colour, ms=4, label=f"{method} (best at each time)")
-    for r in rows:
-        if r["scene"] == scene:
-            noise = num(r, "noise_l2_lum")
-            break
-    for target in (0.05, 0.02, 0.01):
-        ax.axhline(target, color="grey", lw=0.6, ls=":")
-        ax.text(0.01, target * 1.04, f"{target:.0%}", color="grey", fontsize=8,
-                transform=ax.get_yaxis_transform())
-    if noise:
-        ax.axhline(noise, color="black", lw=0.8, ls="--", label=f"reference noise floor ({noise:.2%})")
-    ax.set_xscale("log")
-    ax.set_yscale("log")
-    ax.set_xlabel("time to solve, s (all cores)")
-    ax.set_ylabel("luminance relative L2 error (noise removed)")
-    ax.set_title(f"{scene}: error against time")
-    ax.grid(True, which="both", lw=0.3, alpha=0.5)
-    ax.legend(fontsize=8)
+    """Two panels: the picture's error in 2 x 2 blocks (the smooth display; RenderPark's figures
+    beside it), and the error at surface points."""
+    picture = has(rows, "blocks_rmse_corrected")
+    fig, axes = plt.subplots(1, 2 if picture else 1, figsize=(13 if picture else 7, 5),
+                             squeeze=False)
+    panels = [("l2_lum_corrected", "noise_l2_lum", "surface points: luminance relative L2 error")]
+    if picture:
+        panels.insert(0, ("blocks_rmse_corrected", "blocks_noise",
+                          "picture, 2 x 2 blocks: luminance relative RMS error"))
+    for ax, (key, noise_key, title) in zip(axes[0], panels):
+        for method, colour in METHODS:
+            pts = [(num(r, "time_s"), max(num(r, key), 1e-4)) for r in rows
+                   if r["scene"] == scene and r["method"] == method]
+            if not pts:
+                continue
+            ax.scatter(*zip(*pts), s=14, color=colour, alpha=0.45)
+            front = pareto(pts)
+            ax.plot(*zip(*front), "-o", color=colour, ms=4, label=f"{method} (best at each time)")
+        if key == "blocks_rmse_corrected" and scene in RENDERPARK:
+            t = [x[1] for x in RENDERPARK[scene]]
+            e = [x[2] for x in RENDERPARK[scene]]
+            ax.plot(t, e, "-s", color="black", ms=5, label="RenderPark (one thread)")
+            for target, seconds in PICTURE_TARGETS.get(scene, []):
+                if seconds:
+                    ax.plot([seconds], [target], marker="*", color="tab:orange", ms=11, ls="none")
+            ax.plot([], [], marker="*", color="tab:orange", ms=11, ls="none",
+                    label="targets (error, time)")
+        noise = next((num(r, noise_key) for r in rows if r["scene"] == scene), None)
+        for target in (0.05, 0.02, 0.01):
+            ax.axhline(target, color="grey", lw=0.6, ls=":")
+            ax.text(0.01, target * 1.04, f"{target:.0%}", color="grey", fontsize=8,
+                    transform=ax.get_yaxis_transform())
+        if noise:
+            ax.axhline(noise, color="black", lw=0.8, ls="--",
+                       label=f"reference noise floor ({noise:.2%})")
+        ax.set_xscale("log")
+        ax.set_yscale("log")
+        ax.set_xlabel("time to solve, s (hrad: all cores)")
+        ax.set_ylabel("error (the reference's noise removed)")
+        ax.set_title(f"{scene}: {title}", fontsize=10)
+        ax.grid(True, which="both", lw=0.3, alpha=0.5)
+        ax.legend(fontsize=7)
     fig.tight_layout()
     fig.savefig(out, dpi=110)
     plt.close(fig)
 
 
+def least_time(rows, scene, method, key, target):
+    """The least time of a row of `method` on `scene` with `key` at most `target`, or 0."""
+    ts = [num(r, "time_s") for r in rows if r["scene"] == scene and r["method"] == method and
+          num(r, key) <= target]
+    return min(ts) if ts else 0.0
+
+
 def plot_scaling(rows, out):
     fig, axes = plt.subplots(1, 2, figsize=(11, 4.5))
     markers = {"cornell": "o", "furnished_room": "s", "open_yard": "^"}
-    for method, colour in METHODS[:3]:
+    for method, colour in [m for m in METHODS if m[0] in ("hierarchical", "hierarchical-f", "classic")]:
         for scene, m in markers.items():
             pts = [(num(r, "leaves"), num(r, "links"), num(r, "time_s")) for r in rows
                    if r["scene"] == scene and r["method"] == method]
@@ -171,11 +214,28 @@ def main():
                   f"{fmt_time(t['classic_s'])} | {fmt_time(t['progressive_s'])} | "
                   f"{'%.0f×' % sp if sp > 0 else '–'} |")
     md.append("\n'–': not reached by any configuration of the grid.\n")
+    if has(rows, "blocks_rmse_corrected"):
+        md.append("## Time to reach a picture error (2 × 2 blocks, the smooth display)\n")
+        md.append("The picture of the scene camera, 128 pixels wide, against the reference's "
+                  "picture of the same pixel centres: luminance averaged in 2 × 2 blocks, a block "
+                  "left out when one of its pixels shows an emitter, touches one or sees nothing; "
+                  "the reference's noise removed in quadrature. RenderPark's figures (one thread) "
+                  "were measured with the same metric on the same scenes.\n")
+        md.append("| scene | target error | target time | hierarchical | RenderPark | met |")
+        md.append("|---|---|---|---|---|---|")
+        for s in scenes:
+            for target, seconds in PICTURE_TARGETS.get(s, []):
+                t = least_time(rows, s, "hierarchical", "blocks_rmse_corrected", target)
+                rp = [x[1] for x in RENDERPARK.get(s, []) if x[2] <= target]
+                met = t > 0 and (seconds is None or t <= seconds)
+                md.append(f"| {s} | {target:.1%} | {fmt_time(seconds or 0)} | {fmt_time(t)} | "
+                          f"{fmt_time(min(rp)) if rp else '–'} | {'yes' if met else 'no'} |")
+        md.append("")
     for s in scenes:
         md.append(f"## {s}\n")
         md.append(f"![error against time]({rel}/tradeoff_{s}.png)\n")
-        md.append("| method | ε | min area | N | hemicube | shots | time | peak MB | leaves | links | L2 | L2 (constant) | L∞ | image RMSE | balance |")
-        md.append("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+        md.append("| method | ε | min area | N | hemicube | shots | time | peak MB | leaves | links | bytes/link | L2 | L2 (constant) | L∞ | picture, pixels | picture, 2 × 2 | 2 × 2 (constant) | bias | balance |")
+        md.append("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
         for r in rows:
             if r["scene"] != s:
                 continue
@@ -185,8 +245,12 @@ def main():
                 f"{r['elements'] if not hier else ''} | {r['hemicube'] if not hier else ''} | "
                 f"{r['shots'] if r['method'] == 'progressive' else ''} | {fmt_time(r['time_s'])} | "
                 f"{float(r['peak_mb']):.0f} | {r['leaves']} | {r['links']} | "
+                f"{r['bytes_per_link']} | "
                 f"{float(r['l2_lum_corrected']):.2%} | {float(r['l2_lum_constant']):.2%} | "
                 f"{float(r['linf_lum']):.1%} | {float(r['image_rmse_corrected']):.2%} | "
+                f"{float(r.get('blocks_rmse_corrected') or 0):.2%} | "
+                f"{float(r.get('blocks_rmse_constant_corrected') or 0):.2%} | "
+                f"{float(r.get('blocks_bias') or 0):+.2%} | "
                 f"{float(r['balance_error']):.0e} |")
         noise = next((float(r["noise_l2_lum"]) for r in rows if r["scene"] == s), 0.0)
         md.append(f"\nReference noise floor (luminance L2): {noise:.2%}.\n")

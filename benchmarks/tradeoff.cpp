@@ -712,6 +712,10 @@ int main(int argc, char** argv) {
                                                    : std::vector<double>{1e-4, 1e-5, 1e-6};
       for (double e : eps)
         for (double m : areas) configs.push_back({"hierarchical", {e, m}});
+      // One irradiance value per node (linear irradiance off), at the default minimum area: what
+      // the linear field buys at each ε.
+      if (!mode.quick)
+        for (double e : eps) configs.push_back({"hierarchical-constant", {e, 1e-5}});
       // The F-oracle (the factor's error times the receiver's area, Hanrahan et al. 1991) over its
       // ε with a minimum area that never binds: the scaling of links with leaves at a fixed error
       // per link, which the theory puts at O(n).
