@@ -4,8 +4,8 @@
 //   bench_tradeoff [--quick] [--out DIR] [--scenes a,b,c] [--references-only]
 //   bench_tradeoff --run SCENE METHOD A B [--quick] [--out DIR] [--images DIR]
 //     one configuration; METHOD hierarchical, hierarchical-f, hierarchical-constant,
-//     hierarchical-clusters, hierarchical-roots, classic, progressive; --images writes its pictures (smooth and
-//     constant), the reference's and their differences as PNG
+//     hierarchical-clusters, hierarchical-roots, classic, progressive; --images writes its
+//     pictures (smooth and constant), the reference's and their differences as PNG
 //
 // For each scene (the Cornell box, a furnished room, an open yard: tests/support/scenes.hpp):
 // 1. the reference: B at area-stratified surface points and at the scene camera's pixel centres,
@@ -216,10 +216,10 @@ struct Row {
   double time = 0, setup = 0, solve = 0, peak = 0, solver_mb = 0;
   std::size_t leaves = 0, links = 0, bytes_per_link = 0;
   hrad::ErrorMetrics points, constant, image;
-  // The picture in 2 x 2 blocks (as RenderPark's figures are measured): luminance in 2 x 2 blocks of pixels, a block left out
-  // when one of its pixels shows an emitter, touches one (8 neighbours) or sees nothing; smooth
-  // (the default display) and constant elements. `bias`: the blocks' mean relative luminance
-  // difference, Σ (s − r) / Σ r.
+  // The picture as RenderPark's figures are measured: luminance in 2 x 2 blocks of pixels, a
+  // block left out when one of its pixels shows an emitter, touches one (8 neighbours) or sees
+  // nothing; smooth (the default display) and constant elements. `bias`: the blocks' mean
+  // relative luminance difference, Σ (s − r) / Σ r.
   hrad::ErrorMetrics blocks, blocks_constant;
   double bias = 0, bias_constant = 0;
   double balance = 0;
@@ -308,7 +308,7 @@ PictureMask picture_mask(const hrad::EmbreeVisibility& vis, const hrad::Scene& s
     return glm::vec3(scene.material_of(scene.faces()[f]).emits() ? 2.0f : 1.0f);
   });
   const auto seen = pixel_values(vis, scene, width, [&](std::uint32_t f, glm::vec3, bool) {
-    return glm::vec3(float(f) + 1.0f);  // exact in float for any face count that renders
+    return glm::vec3(float(f) + 1.0f);  // exact in float below 2^24 faces
   });
   PictureMask m{width, height, std::vector<char>(kind.size(), 0), std::vector<int>(kind.size())};
   for (std::size_t i = 0; i < seen.size(); ++i) m.face[i] = int(seen[i].x) - 1;
@@ -413,7 +413,8 @@ void write_pictures(const fs::path& path, std::span<const glm::dvec3> img, const
   for (int y = 0; y < ref.height; ++y)
     for (int x = 0; x < ref.width; ++x) {
       const std::size_t i = std::size_t(y) * ref.width + x;
-      out << x << ' ' << y << ' ' << mask.face[i] << ' ' << int(mask.counted[i]) << ' ' << hrad::luminance(img[i]) << ' '
+      out << x << ' ' << y << ' ' << mask.face[i] << ' ' << int(mask.counted[i]) << ' '
+          << hrad::luminance(img[i]) << ' '
           << hrad::luminance(ref.image[i]) << ' ' << hrad::luminance(ref.image_err[i]) << '\n';
     }
 }

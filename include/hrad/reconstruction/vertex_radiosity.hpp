@@ -16,8 +16,8 @@
 // Corner values without gradients. The value at corner v of leaf L is a least-squares linear
 // fit, weighted by area, of the B of the leaves around v (those with v as a corner, and the leaves
 // around their corners: two rings, so that a vertex on a boundary, whose first ring of centroids
-// lies on a line, is extrapolated rather than averaged), evaluated at v. It reproduces a linear field exactly and
-// is the plain area-weighted average where the neighbourhood is symmetric. Only leaves of the
+// lies on a line, is extrapolated rather than averaged), evaluated at v. It reproduces a linear
+// field exactly and is the plain area-weighted average where the neighbourhood is symmetric. Only leaves of the
 // same material whose normals lie within `crease_degrees` of L's take part, so light does not
 // bleed across a crease or between materials; values are clamped at 0 (a fit can overshoot
 // below it at a sharp shadow).
@@ -202,8 +202,8 @@ class VertexRadiosity {
     return fix_t_vertices(star, [&](double done) { return go_on((8.0 + 2.0 * done) / 10.0); });
   }
 
-  // The corner values of leaf leaves_[x], each a fit over the compatible leaves of two rings
-  // around the corner.
+  // The corner values of leaf leaves_[x]: each the mean of the leaves' own fields around the
+  // corner (average), or a fit over the compatible leaves of two rings around it (fit).
   void fit_corners(std::size_t x,
                    const std::vector<const std::vector<std::uint32_t>*>& corner_star) {
     const auto& f = *forest_;
@@ -211,24 +211,24 @@ class VertexRadiosity {
     const PatchNode& n = f.node(i);
     std::vector<std::uint32_t> ring;
     for (std::uint32_t k = 0; k < n.count; ++k) {
-      // Two rings of compatible leaves around the corner.
+      // The compatible leaves with this corner, then those around their corners.
       ring.clear();
       for (const std::uint32_t j : *corner_star[std::size_t(index_[i]) * 4 + k])
         if (compatible(i, j)) ring.push_back(j);
       const std::size_t first = ring.size();
-      for (std::size_t r = 0; r < first; ++r) {
-        const PatchNode& m = f.node(ring[r]);
-        for (std::uint32_t c = 0; c < m.count; ++c)
-          for (const std::uint32_t j : *corner_star[std::size_t(index_[ring[r]]) * 4 + c])
-            if (compatible(i, j)) ring.push_back(j);
-      }
       bool by_solid = false;
       if (!enclosure_.empty())
         for (std::size_t r = 0; r < first; ++r)
           by_solid = by_solid || enclosure_[ring[r]].open_fraction < 1.0f;
       if (f.has_slopes() && !by_solid) {
-        values_[x * 4 + k] = average(n.corner[k], std::span(ring).first(first));
+        values_[x * 4 + k] = average(n.corner[k], ring);
         continue;
+      }
+      for (std::size_t r = 0; r < first; ++r) {
+        const PatchNode& m = f.node(ring[r]);
+        for (std::uint32_t c = 0; c < m.count; ++c)
+          for (const std::uint32_t j : *corner_star[std::size_t(index_[ring[r]]) * 4 + c])
+            if (compatible(i, j)) ring.push_back(j);
       }
       std::sort(ring.begin(), ring.end());
       ring.erase(std::unique(ring.begin(), ring.end()), ring.end());
@@ -239,22 +239,14 @@ class VertexRadiosity {
   // With the leaves' own gradients (PatchForest::slope): the area-weighted mean of what the
   // leaves around corner v say B is at v, each its own linear field there. Nothing is
   // extrapolated from centroids, so a corner on a face's boundary is what its leaves give it.
+  // (A ring with a leaf that a solid's edge crosses is fitted instead: fit_corners.)
   Color average(const glm::vec3& v, std::span<const std::uint32_t> ring) const {
     const auto& f = *forest_;
     Accum sum{};
     double weight = 0.0;
     for (const std::uint32_t j : ring) {
-      double w = f.node(j).area;
-      Accum b;
-      if (!enclosure_.empty() && enclosure_[j].enclosed()) {
-        b = Accum(f.root_of(j).emission);  // inside a solid no light arrives
-      } else if (!enclosure_.empty() && enclosure_[j].open_fraction < 1.0f) {
-        b = open_part_radiosity(f, j, enclosure_[j]);  // only the open part is lit
-        w *= enclosure_[j].open_fraction;
-      } else {
-        b = Accum(f.linear_radiosity(j, v));
-      }
-      sum += w * b;
+      const double w = f.node(j).area;
+      sum += w * Accum(f.linear_radiosity(j, v));
       weight += w;
     }
     HRAD_CHECK(weight > 0.0);
