@@ -49,6 +49,7 @@
 #include <hrad/classic.hpp>
 #include <hrad/core.hpp>
 #include <hrad/embree.hpp>
+#include <hrad/io/exr.hpp>
 #include <hrad/io/png.hpp>
 #include <hrad/openmesh.hpp>
 #include <hrad/pipeline/peak_memory.hpp>
@@ -380,9 +381,10 @@ struct PictureOutput {
 };
 PictureOutput g_images;
 
-// PATH.png (the picture), PATH_reference.png (same exposure), PATH_difference.png (the relative
-// luminance difference of each counted pixel, red where the picture is too bright, blue where too
-// dark, full at ±20 %; grey where not counted) and PATH_luminance.txt (the numbers).
+// PATH.png and PATH.exr (the picture; the EXR for mitsuba_reference.py --image),
+// PATH_reference.png (same exposure), PATH_difference.png (the relative luminance difference of
+// each counted pixel, red where the picture is too bright, blue where too dark, full at ±20 %;
+// grey where not counted) and PATH_luminance.txt (the numbers).
 void write_pictures(const fs::path& path, std::span<const glm::dvec3> img, const Reference& ref,
                     const PictureMask& mask) {
   hrad::Image a(ref.width, ref.height), b(ref.width, ref.height), d(ref.width, ref.height);
@@ -402,6 +404,7 @@ void write_pictures(const fs::path& path, std::span<const glm::dvec3> img, const
   hrad::ToneMap tone;
   tone.exposure = hrad::auto_exposure(b);
   hrad::write_png(a, path.string() + ".png", tone);
+  hrad::write_exr(a, path.string() + ".exr");
   hrad::write_png(b, path.string() + "_reference.png", tone);
   hrad::ToneMap unit;
   unit.exposure = 1.0f;
