@@ -456,3 +456,31 @@ TEST_CASE("render: progress, cancellation, the default height and bad cameras", 
   CHECK(bg(0, 0) == vec3(0.25f, 0.5f, 0.75f));
   CHECK(bg(20, 10) == vec3(1.0f));
 }
+
+TEST_CASE("render: sample_limit clamps each sample before the pixel's mean", "[render]") {
+  // A face of radiance 1000 over the right half of column 14 (its edge at u = 0.725, as above),
+  // nothing beyond it (background 0.1): with the limit 1 the pixel is the mean of its clamped
+  // samples, 0.5 · 1 + 0.5 · 0.1 exactly on the 8 × 8 stratum centres; without it, 500.05.
+  const int W = 20, H = 20;
+  const double th = 0.5;
+  auto world_x = [&](double u) { return -(2.0 * u - 1.0) * th; };
+  const std::vector<hrad::InputFace> faces{
+      rect_at(world_x(0.725), world_x(0.265), -0.3, 0.3, 1.0)};
+  const hrad::EmbreeVisibility vis(faces);
+  const hrad::Camera cam = forward_camera(th);
+  const auto bright = [](std::uint32_t, vec3, bool) { return vec3(1000.0f); };
+  hrad::RenderOptions opt;
+  opt.width = W;
+  opt.height = H;
+  opt.spp = 64;
+  opt.jitter = false;
+  opt.background = vec3(0.1f);
+  const hrad::Image plain = hrad::render(vis, faces, cam, bright, opt);
+  opt.sample_limit = 1.0f;
+  const hrad::Image limited = hrad::render(vis, faces, cam, bright, opt);
+  CHECK(plain(14, 9).r == Approx(500.05).epsilon(1e-5));
+  CHECK(limited(14, 9).r == Approx(0.55).epsilon(1e-5));
+  CHECK(limited(10, 9).r == 1.0f);   // inside: every sample clamped to 1
+  CHECK(limited(2, 9).r == 0.1f);    // outside: the background, below the limit, as it was
+  CHECK(plain(2, 9).r == 0.1f);
+}

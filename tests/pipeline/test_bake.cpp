@@ -82,6 +82,29 @@ TEST_CASE("bake: the one call equals the parts composed by hand", "[pipeline][ba
   // The EXR on disk is the picture, in linear radiance.
   const hrad::Image back = hrad::read_exr(dir / "view.exr");
   CHECK(back.at(24, 24) == r.image.at(24, 24));
+  // The PNG's preview: each sample clipped at the picture's white point before the pixel's mean,
+  // so it is never above the picture nor above white, equal to it where nothing clips, and the
+  // pixels the lamp only grazes (white in the picture, whose mean is clipped after) are grey.
+  // With quick()'s 2 samples a pixel, a mean below half the white point has no clipped sample.
+  const float white = 1.0f / hrad::auto_exposure(r.image);
+  REQUIRE(r.preview.width() == r.image.width());
+  REQUIRE(r.preview.height() == r.image.height());
+  int above = 0, grey_outline = 0, white_in_both = 0, unclipped_differ = 0;
+  for (int y = 0; y < image.height(); ++y)
+    for (int x = 0; x < image.width(); ++x) {
+      const glm::vec3 a = r.image.at(x, y), p = r.preview.at(x, y);
+      for (int c = 0; c < 3; ++c) above += p[c] > a[c] * (1.0f + 1e-6f) || p[c] > white * (1.0f + 1e-6f);
+      const float la = hrad::luminance(a), lp = hrad::luminance(p);
+      if (la >= white && lp < 0.9f * white) ++grey_outline;
+      if (la >= white && lp >= 0.9f * white) ++white_in_both;
+      if (a.x < 0.5f * white && a.y < 0.5f * white && a.z < 0.5f * white && a != p) ++unclipped_differ;
+    }
+  INFO(white_in_both << " pixels white in both, " << grey_outline
+                     << " white in the picture and grey in the preview");
+  CHECK(above == 0);
+  CHECK(grey_outline > 0);
+  CHECK(white_in_both > 0);
+  CHECK(unclipped_differ == 0);
 
   // Every output asked for, and only those.
   std::vector<fs::path> files;

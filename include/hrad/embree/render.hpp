@@ -42,7 +42,13 @@ namespace hrad {
 /// | jitter     | bool      | true    | uniform in the stratum; false: its centre               |
 /// | seed       | uint64    | 0       | the jitter's stream (with the pixel's index)            |
 /// | background | glm::vec3 | 0       | the value of a ray that hits nothing                    |
+/// | sample_limit | float   | +∞      | each sample clamped to it per channel before averaging  |
 /// | progress   | function  | none    | (rows_done, rows_total) per row; false cancels          |
+///
+/// sample_limit is for previews: a display's white point there makes each pixel the mean of
+/// what its samples show, so a pixel that an emitter only grazes shows that share of white
+/// rather than white (clipping the pixel's mean instead made every emitter's outline a
+/// staircase of white pixels one pixel wide).
 struct RenderOptions {
   int width = 512;
   int height = 0;
@@ -50,6 +56,7 @@ struct RenderOptions {
   bool jitter = true;
   std::uint64_t seed = 0;
   glm::vec3 background{0.0f};
+  float sample_limit = std::numeric_limits<float>::infinity();
   /// Called once per finished row, with rows_done = 1, 2, ..., rows_total in that order, from
   /// whichever thread finished the row but never from two threads at once (a lock is held).
   /// Returning false cancels: rows not yet started are skipped and render() returns an empty
@@ -195,7 +202,7 @@ Image render(const EmbreeVisibility& visibility, std::span<const InputFace> face
             const bool front = glm::dot(dir, faces[face].normal) < 0.0f;
             value = radiance(face, point, front);
           }
-          sum += glm::dvec3(value);
+          sum += glm::dvec3(glm::min(value, glm::vec3(options.sample_limit)));
         }
         image(x, y) = glm::vec3(sum / double(spp));
       }

@@ -11,6 +11,7 @@
 // Needs every part (link hrad::hrad): Embree for visibility, io for the files.
 #pragma once
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdint>
@@ -156,6 +157,10 @@ struct BakeResult {
   Statistics statistics;
   /// The picture (radiance B/π) when images were asked for.
   Image image;
+  /// The PNG previews' picture, when one was asked for: rendered again with each sample clipped
+  /// at the white point of `image`'s automatic exposure (RenderOptions::sample_limit), so that
+  /// an emitter's outline is antialiased in the preview as it is in the EXR.
+  Image preview;
   std::optional<GltfExportReport> gltf;
   std::optional<LightmapsReport> lightmaps;
   /// Every file written, in the order written (lightmaps: the directory).
@@ -290,11 +295,21 @@ bool write_bake_outputs(const Scene& scene, const BakeOptions& o, const EmbreeVi
     out.image = render(vis, scene.faces(), scene.cameras()[o.camera],
                        surface_radiance(forest, scene.faces(), scene.materials(), rec), o.render);
     if (out.image.empty()) return false;  // the render's own progress cancelled
+    ToneMap tone;
+    if (std::any_of(o.images.begin(), o.images.end(),
+                    [](const std::filesystem::path& p) { return p.extension() != ".exr"; })) {
+      tone.exposure = auto_exposure(out.image);
+      RenderOptions ro = o.render;
+      ro.sample_limit = 1.0f / *tone.exposure;
+      out.preview = render(vis, scene.faces(), scene.cameras()[o.camera],
+                           surface_radiance(forest, scene.faces(), scene.materials(), rec), ro);
+      if (out.preview.empty()) return false;
+    }
     for (const std::filesystem::path& p : o.images) {
       if (p.extension() == ".exr")
         write_exr(out.image, p);
       else
-        write_png(out.image, p);
+        write_png(out.preview, p, tone);
       out.written.push_back(p);
     }
     out.statistics.time_s.render = seconds_since(t);
