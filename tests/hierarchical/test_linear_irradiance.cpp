@@ -6,6 +6,7 @@
 // tests/support/closed_forms.hpp), and the Cornell box's leaves along its concave edges against
 // the Monte Carlo reference.
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <functional>
@@ -70,6 +71,22 @@ PointErrors point_errors(const Solver& s, const hrad::Scene& scene,
           s.counts().links};
 }
 
+// point_errors of the F-oracle's solution at `eps` (independent of B, so the same hierarchy
+// either way), with linear irradiance off ([0]) and on ([1]).
+std::array<PointErrors, 2> off_and_on(const hrad::Scene& scene, double eps,
+                                      const std::function<double(double, double)>& exact) {
+  const hrad::Unoccluded vis;
+  hrad::FOracle oracle;
+  oracle.eps = eps;
+  std::array<PointErrors, 2> e;
+  for (const bool on : {false, true}) {
+    FreeSolver<hrad::FOracle> s(scene.faces(), scene.materials(), vis, oracle, linear_option(on));
+    REQUIRE(s.solve().status == hrad::SolveStatus::converged);
+    e[on] = point_errors(s, scene, exact);
+  }
+  return e;
+}
+
 // Hanrahan, Salzman and Aupperle's (1991) first criterion: refine the larger side while the
 // transfer F·A_r, relative to the scene's area, exceeds `eps`. Independent of B and of the
 // factors' variation, so in a closed box (where the solver's own oracles see the deviations
@@ -132,15 +149,7 @@ TEST_CASE("Linear irradiance: two perpendicular squares sharing an edge, against
     return closed_form::perpendicular_element(x, 1.0, y) +
            closed_form::perpendicular_element(1.0 - x, 1.0, y);
   };
-  const hrad::Unoccluded vis;
-  hrad::FOracle oracle;
-  oracle.eps = 3e-4;
-  PointErrors e[2];
-  for (const bool on : {false, true}) {
-    FreeSolver<hrad::FOracle> s(scene.faces(), scene.materials(), vis, oracle, linear_option(on));
-    REQUIRE(s.solve().status == hrad::SolveStatus::converged);
-    e[on] = point_errors(s, scene, exact);
-  }
+  const std::array<PointErrors, 2> e = off_and_on(scene, 3e-4, exact);
   WARN("perpendicular squares, " << e[1].leaves << " leaves: relative RMS constant "
                                  << e[0].constant << " / " << e[1].constant << ", own linear "
                                  << e[1].linear << ", smooth " << e[0].smooth << " / "
@@ -164,15 +173,7 @@ TEST_CASE("Linear irradiance: a small square over a large parallel one, against 
   auto exact = [&](double x, double y) {
     return closed_form::parallel_rectangle(x, y, lo_x, hi_x, lo_y, hi_y, h);
   };
-  const hrad::Unoccluded vis;
-  hrad::FOracle oracle;
-  oracle.eps = 1e-4;
-  PointErrors e[2];
-  for (const bool on : {false, true}) {
-    FreeSolver<hrad::FOracle> s(scene.faces(), scene.materials(), vis, oracle, linear_option(on));
-    REQUIRE(s.solve().status == hrad::SolveStatus::converged);
-    e[on] = point_errors(s, scene, exact);
-  }
+  const std::array<PointErrors, 2> e = off_and_on(scene, 1e-4, exact);
   WARN("small square over a large one, " << e[1].leaves << " leaves: relative RMS constant "
                                          << e[0].constant << " / " << e[1].constant
                                          << ", own linear " << e[1].linear << ", smooth "
