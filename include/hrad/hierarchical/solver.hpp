@@ -1457,8 +1457,10 @@ class HierarchicalSolver {
   // memory_limited_ says so: the light's largest errors are mended first, and a cluster (opened
   // for two links, no nodes) before a patch.
   void limit_pass(std::span<Refine> decision, std::span<const Link> pending, std::size_t kept) {
+    // A node's share of the forest, and its gathered gradient (linear irradiance).
     const std::size_t per_node =
-        forest_.memory_bytes() / std::max<std::size_t>(1, forest_.nodes().size());
+        forest_.memory_bytes() / std::max<std::size_t>(1, forest_.nodes().size()) +
+        (options_.linear_irradiance ? sizeof(Slope) : 0);
     const std::size_t refining = sizeof(Group) + sizeof(std::uint32_t) + sizeof(std::uint8_t);
     auto cost = [&](std::size_t i) {
       const Link& l = pending[i];
