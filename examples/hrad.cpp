@@ -143,10 +143,12 @@ void print_summary(const hrad::BakeResult& r, std::FILE* f) {
   const double outputs = st.time_s.reconstruction + st.time_s.export_gltf + st.time_s.lightmaps;
   if (st.method == "hierarchical") {
     std::fprintf(f, "  %zu input faces, %zu elements, %zu leaves, %zu links (%zu bytes each), %llu "
-                "shadow rays (%llu links needed none, their shafts empty), %d refinement rounds\n",
+                "shadow rays (%llu links needed none, their shafts empty; %llu none, their shafts "
+                "cut through), %d refinement rounds\n",
                 st.input_faces, st.elements, st.leaves, st.links, st.bytes_per_link,
                 static_cast<unsigned long long>(st.shadow_rays),
-                static_cast<unsigned long long>(st.shaft_culled), st.rounds);
+                static_cast<unsigned long long>(st.shaft_culled),
+                static_cast<unsigned long long>(st.shaft_blocked), st.rounds);
     if (st.merged_faces > 0)
       std::fprintf(f, "  %zu coplanar faces merged into %zu polygons: %zu root patches\n",
                    st.merged_faces, st.merged_roots, st.roots);

@@ -664,9 +664,12 @@ TEST_CASE("A closed sphere: near clusters linked by their sampled kernel give it
 
 TEST_CASE("Shaft culling skips only rays that would all get through: the same solution bit for bit",
           "[clusters][shaft]") {
-  // A link whose shaft no other surface enters traces no ray (HierarchicalOptions::shaft_culling).
-  // Had any culled link a ray that a surface stops, its visibility, and so the hierarchy or some
-  // B, would differ from the solve that traces them all. Two scenes: the Cornell box (its blocks
+  // A link whose shaft no other surface enters traces no ray (HierarchicalOptions::shaft_culling),
+  // and one whose shaft one surface cuts through is dropped unrayed (shaft_blocking). Had any
+  // culled link a ray that a surface stops, or any blocked link a ray that gets through, its
+  // visibility, and so the hierarchy or some B, would differ from the solve that traces them all.
+  // (A blocked link's rays would all be stopped: traced, it is made with V = 0 and dropped or
+  // split; here none was split.) Two scenes: the Cornell box (its blocks
   // stand in many shafts) and 60 random triangles under a lamp, each one an occluder.
   const hrad::Scene box = hrad::cornell_box();
   const std::vector<hrad::Material> mats = {grey_material("m", 0.6f),
@@ -679,10 +682,11 @@ TEST_CASE("Shaft culling skips only rays that would all get through: the same so
     const char* name;
     std::span<const hrad::InputFace> faces;
     std::span<const hrad::Material> materials;
-    std::uint64_t least_culled;  // 54 946 and 343 culled when written
+    std::uint64_t least_culled;   // 54 466 and 343 culled when written
+    std::uint64_t least_blocked;  // 2 750 and 26 blocked when written
   };
-  for (const Case& c : {Case{"Cornell box", box.faces(), box.materials(), 10000},
-                        Case{"random triangles", soup, mats, 100}}) {
+  for (const Case& c : {Case{"Cornell box", box.faces(), box.materials(), 10000, 1000},
+                        Case{"random triangles", soup, mats, 100, 10}}) {
     const hrad::EmbreeVisibility vis(c.faces);
     hrad::HierarchicalOptions off;
     off.shaft_culling = false;
@@ -691,8 +695,11 @@ TEST_CASE("Shaft culling skips only rays that would all get through: the same so
     REQUIRE(culled.solve().status == hrad::SolveStatus::converged);
     REQUIRE(traced.solve().status == hrad::SolveStatus::converged);
     WARN(c.name << ": " << culled.counts().shaft_culled << " links culled, "
-                << culled.counts().shadow_rays << " rays against " << traced.counts().shadow_rays);
+                << culled.counts().shaft_blocked << " blocked, " << culled.counts().shadow_rays
+                << " rays against " << traced.counts().shadow_rays);
     CHECK(traced.counts().shaft_culled == 0);
+    CHECK(traced.counts().shaft_blocked == 0);
+    CHECK(culled.counts().shaft_blocked > c.least_blocked);
     CHECK(culled.counts().shaft_culled > c.least_culled);
     CHECK(culled.counts().shadow_rays < traced.counts().shadow_rays);
     CAPTURE(c.name);

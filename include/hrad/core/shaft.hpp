@@ -7,14 +7,18 @@
 // other surface enters (HierarchicalOptions::shaft_culling). Depends on GLM only.
 #pragma once
 
+#include <algorithm>
 #include <array>
 #include <cmath>
+#include <limits>
+#include <span>
 
 #include <glm/geometric.hpp>
 #include <glm/vec2.hpp>
 #include <glm/vec3.hpp>
 
 #include "hrad/core/bounds.hpp"
+#include "hrad/core/polygon.hpp"
 
 namespace hrad {
 
@@ -88,5 +92,50 @@ class Shaft {
   std::array<Plane, 12> planes_{};
   int count_ = 0;
 };
+
+/// True when the convex polygon `occluder` cuts every segment from a point of box a to a point of
+/// box b: its plane lies between the boxes, further than `margin` from both, and every segment
+/// joining a corner of a to a corner of b crosses that plane inside the polygon, further than
+/// `margin` from its edges. The part of the two boxes' hull on the plane is the convex hull of
+/// those 64 crossings (a point of the hull on the plane is a convex combination of corners on
+/// both sides, and so of crossings of corner-to-corner segments), so the polygon, being convex,
+/// holds it all, and no segment gets past. The hierarchical solver drops a link so blocked
+/// without tracing its rays (HierarchicalOptions::shaft_blocking). A polygon of fewer than three
+/// corners or of no area blocks nothing.
+inline bool blocks(std::span<const glm::vec3> occluder, const Bounds& a, const Bounds& b,
+                   double margin) {
+  if (occluder.size() < 3) return false;
+  const glm::dvec3 newell = newell_normal(occluder);
+  const double len = glm::length(newell);
+  if (!(len > 0.0)) return false;
+  const glm::dvec3 n = newell / len, o(occluder[0]);
+  auto corner = [](const Bounds& x, int k) {
+    return glm::dvec3(k & 1 ? x.hi.x : x.lo.x, k & 2 ? x.hi.y : x.lo.y, k & 4 ? x.hi.z : x.lo.z);
+  };
+  std::array<double, 8> ha, hb;
+  constexpr double inf = std::numeric_limits<double>::infinity();
+  double a_lo = inf, a_hi = -inf, b_lo = inf, b_hi = -inf;
+  for (int k = 0; k < 8; ++k) {
+    ha[k] = glm::dot(n, corner(a, k) - o);
+    hb[k] = glm::dot(n, corner(b, k) - o);
+    a_lo = std::min(a_lo, ha[k]);
+    a_hi = std::max(a_hi, ha[k]);
+    b_lo = std::min(b_lo, hb[k]);
+    b_hi = std::max(b_hi, hb[k]);
+  }
+  if (!((a_hi < -margin && b_lo > margin) || (a_lo > margin && b_hi < -margin))) return false;
+  for (int i = 0; i < 8; ++i)
+    for (int j = 0; j < 8; ++j) {
+      const glm::dvec3 p = corner(a, i), q = corner(b, j);
+      const glm::dvec3 x = p + (ha[i] / (ha[i] - hb[j])) * (q - p);
+      for (std::size_t e = 0; e < occluder.size(); ++e) {
+        const glm::dvec3 v(occluder[e]), w(occluder[e + 1 == occluder.size() ? 0 : e + 1]);
+        const glm::dvec3 inward = glm::cross(n, w - v);
+        const double il = glm::length(inward);
+        if (!(il > 0.0) || !(glm::dot(x - v, inward) / il > margin)) return false;
+      }
+    }
+  return true;
+}
 
 }  // namespace hrad

@@ -27,6 +27,7 @@ struct Statistics {
   std::size_t sampled_links = 0;  ///< of those, made by the sampled model of near ends
   std::uint64_t shadow_rays = 0;
   std::uint64_t shaft_culled = 0;  ///< patch links whose empty shaft spared their rays
+  std::uint64_t shaft_blocked = 0;  ///< patch links dropped unrayed: one surface cut their shaft
   int iterations = 0;
   int rounds = 0;            ///< refinement rounds
   std::string status = "converged";

@@ -100,6 +100,10 @@ struct VisibilityOptions {
 /// Units: positions in scene units; ray_offset() in scene units.
 class EmbreeVisibility {
  public:
+  /// Every face occludes, on either side, beyond the ray offset from a segment's ends: so a
+  /// surface that cuts a link's whole shaft hides the link (HierarchicalOptions::shaft_blocking).
+  static constexpr bool faces_occlude = true;
+
   /// Builds the BVH over `faces` (triangles and planar quads, as Scene::faces() gives them) on a
   /// device of its own. Throws hrad::Error when Embree fails (out of memory, ...), hrad::InputError
   /// for a face with a non-finite corner or a corner count other than 3 or 4.

@@ -129,6 +129,13 @@ struct HierarchicalOptions {
   /// Wallace 1991) no other surface enters is visible, and traces no ray. Its rays could all
   /// only get through, so the solution is the same bit for bit, found faster.
   bool shaft_culling = true;
+  /// With shaft culling, a patch link whose shaft one other surface cuts through (a convex root
+  /// patch whose plane lies between the two ends and which holds every crossing of the shaft:
+  /// core/shaft.hpp, `blocks`) is wholly hidden: it is dropped without tracing a ray, where its
+  /// rays would all have been blocked and refinement would have kept it a level to look for
+  /// light its rays missed. Taken only with a visibility policy whose faces occlude
+  /// (`Vis::faces_occlude`, EmbreeVisibility's).
+  bool shaft_blocking = true;
   /// Each node's gathered irradiance is a linear field over it, not one value: every link adds,
   /// beside F·V·B_s, the gradient of its factor over the receiver (the least-squares plane
   /// through the estimator's deviations at its sample points), and push-pull hands each child
@@ -188,6 +195,9 @@ struct HierarchicalCounts {
   /// Patch links whose shaft no other surface entered, so that their rays were not traced
   /// (HierarchicalOptions::shaft_culling), over the solve.
   std::uint64_t shaft_culled = 0;
+  /// Patch links dropped without rays because one surface cut their whole shaft
+  /// (HierarchicalOptions::shaft_blocking), over the solve.
+  std::uint64_t shaft_blocked = 0;
   double time_link = 0.0, time_refine = 0.0, time_solve = 0.0;  ///< seconds
   std::size_t memory_bytes = 0;  ///< forest plus links (capacity, not just size)
 };
@@ -676,8 +686,11 @@ class HierarchicalSolver {
   // box lies outside skipped whole. A root flush with the shaft's boundary, within the plane
   // tolerance, is outside (a wall beside the floor under a floor-to-ceiling link). Without
   // clusters, never.
+  // With `blocked_by` (a margin: blocking is looked for), a root in the shaft that cuts it whole
+  // (core/shaft.hpp, blocks) sets `blocked` and ends the walk.
   template <class PolygonA, class PolygonB>
-  bool shaft_clear(const PolygonA& a, std::uint32_t ra, const PolygonB& b, std::uint32_t rb) const {
+  bool shaft_clear(const PolygonA& a, std::uint32_t ra, const PolygonB& b, std::uint32_t rb,
+                   double blocked_by = -1.0, bool* blocked = nullptr) const {
     if (clusters_.empty()) return false;
     Bounds ba, bb;
     for (const glm::vec3& c : a.vertices()) ba.extend(c);
@@ -686,11 +699,18 @@ class HierarchicalSolver {
     std::array<std::uint32_t, kAllLevels + 2> stack;
     int top = 0;
     stack[top++] = cluster_id(0);
+    bool clear = true;
     while (top > 0) {
       const std::uint32_t x = stack[--top];
       if (!is_cluster_id(x)) {
-        if (x != ra && x != rb && !shaft.misses(clusters_.root_bounds(x), plane_tolerance_))
-          return false;
+        if (x != ra && x != rb && !shaft.misses(clusters_.root_bounds(x), plane_tolerance_)) {
+          if (!(blocked_by >= 0.0)) return false;
+          clear = false;
+          if (blocks(forest_.node(x).polygon(), ba, bb, blocked_by)) {
+            *blocked = true;
+            return false;
+          }
+        }
         continue;
       }
       const ClusterNode& c = cluster_of(x);
@@ -699,12 +719,13 @@ class HierarchicalSolver {
       stack[top++] = c.child[0];
       stack[top++] = c.child[1];
     }
-    return true;
+    return clear;
   }
 
   // The link receiver ← source with its form factor and visibility, or false when it carries
   // nothing (not facing, zero factor, wholly hidden). `rays` receives the shadow rays traced,
-  // `culled` whether its shaft was empty (shaft_clear), so that it needed none.
+  // `culled` 1 when its shaft was empty (shaft_clear), so that it needed none, 2 when a surface
+  // cut its whole shaft (HierarchicalOptions::shaft_blocking), so that it carries nothing.
   bool make_link(std::uint32_t r, std::uint32_t s, Link& out, std::uint32_t& rays,
                  std::uint8_t& culled) const {
     rays = 0;
@@ -719,11 +740,20 @@ class HierarchicalSolver {
     if (!(f.value > 0.0)) return false;
     const FrontPolygon front_r = front_of(nr, ns, normal_s), front_s = front_of(ns, nr, normal_r);
     VisibilityEstimate v;
-    if (options_.shaft_culling && shaft_clear(front_r, nr.root, front_s, ns.root)) {
+    bool blocked = false;
+    double blocked_by = -1.0;  // no blocking looked for
+    if constexpr (requires { requires Vis::faces_occlude; })
+      if (options_.shaft_blocking)
+        blocked_by = std::max(plane_tolerance_, 2.0 * double(vis_.ray_offset()));
+    if (options_.shaft_culling &&
+        shaft_clear(front_r, nr.root, front_s, ns.root, blocked_by, &blocked)) {
       // No other surface enters the shaft: every ray would get through.
       v.fraction = v.weighted = 1.0f;
       v.visible_pairs = std::uint32_t(options_.visibility_samples);
       culled = 1;
+    } else if (blocked) {
+      culled = 2;
+      return false;
     } else {
       v = vis_.fraction(front_r.vertices(), front_s.vertices(), options_.visibility_samples,
                         pair_seed(nr.key, ns.key));
@@ -1265,7 +1295,8 @@ class HierarchicalSolver {
     });
     for (std::size_t i = 0; i < pairs.size(); ++i) {
       counts_.shadow_rays += rays[i];
-      counts_.shaft_culled += culled[i];
+      counts_.shaft_culled += culled[i] == 1;
+      counts_.shaft_blocked += culled[i] == 2;
     }
     if (hidden_parent)
       for (std::size_t i = 0, j = 0; i < pairs.size(); i = j) {
@@ -1457,10 +1488,8 @@ class HierarchicalSolver {
   // memory_limited_ says so: the light's largest errors are mended first, and a cluster (opened
   // for two links, no nodes) before a patch.
   void limit_pass(std::span<Refine> decision, std::span<const Link> pending, std::size_t kept) {
-    // A node's share of the forest, and its gathered gradient (linear irradiance).
     const std::size_t per_node =
-        forest_.memory_bytes() / std::max<std::size_t>(1, forest_.nodes().size()) +
-        (options_.linear_irradiance ? sizeof(Slope) : 0);
+        forest_.memory_bytes() / std::max<std::size_t>(1, forest_.nodes().size());
     const std::size_t refining = sizeof(Group) + sizeof(std::uint32_t) + sizeof(std::uint8_t);
     auto cost = [&](std::size_t i) {
       const Link& l = pending[i];

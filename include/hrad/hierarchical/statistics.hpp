@@ -31,6 +31,7 @@ Statistics statistics_of(const Solver& solver, const SolveResult& result) {
   st.sampled_links = c.sampled_links;
   st.shadow_rays = c.shadow_rays;
   st.shaft_culled = c.shaft_culled;
+  st.shaft_blocked = c.shaft_blocked;
   st.iterations = result.iterations;
   st.rounds = result.rounds;
   st.status = to_string(result.status);

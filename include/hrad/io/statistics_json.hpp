@@ -32,6 +32,7 @@ inline nlohmann::json to_json(const Statistics& s) {
   j["sampled_links"] = s.sampled_links;
   j["shadow_rays"] = s.shadow_rays;
   j["shaft_culled"] = s.shaft_culled;
+  j["shaft_blocked"] = s.shaft_blocked;
   j["iterations"] = s.iterations;
   j["rounds"] = s.rounds;
   j["status"] = s.status;

@@ -438,6 +438,7 @@ inline void record_options(const BakeOptions& o, double eps, Statistics& st) {
     m["merge"] = o.hierarchical.merge_coplanar ? "on" : "off";
     m["sampled_clusters"] = o.hierarchical.sampled_cluster_links ? "on" : "off";
     m["shaft_culling"] = o.hierarchical.shaft_culling ? "on" : "off";
+    m["shaft_blocking"] = o.hierarchical.shaft_blocking ? "on" : "off";
     m["linear_irradiance"] = o.hierarchical.linear_irradiance ? "on" : "off";
     m["max_memory_bytes"] = std::to_string(o.hierarchical.max_memory_bytes);
   } else if (o.method == Method::classic) {
