@@ -683,7 +683,7 @@ TEST_CASE("Shaft culling skips only rays that would all get through: the same so
     std::span<const hrad::InputFace> faces;
     std::span<const hrad::Material> materials;
     std::uint64_t least_culled;   // 54 466 and 343 culled when written
-    std::uint64_t least_blocked;  // 2 750 and 26 blocked when written
+    std::uint64_t least_blocked;  // 2 671 and 26 blocked when written
   };
   for (const Case& c : {Case{"Cornell box", box.faces(), box.materials(), 10000, 1000},
                         Case{"random triangles", soup, mats, 100, 10}}) {

@@ -687,7 +687,10 @@ class HierarchicalSolver {
   // tolerance, is outside (a wall beside the floor under a floor-to-ceiling link). Without
   // clusters, never.
   // With `blocked_by` (a margin: blocking is looked for), a root in the shaft that cuts it whole
-  // (core/shaft.hpp, blocks) sets `blocked` and ends the walk.
+  // (core/shaft.hpp, blocks) sets `blocked` and ends the walk; the first kBlockerTries roots met
+  // in the shaft are tried, no more. (Trying them all made a hall of 98 828 faces take 283 s
+  // instead of 15 s: a large shaft holds thousands of roots, which the walk for an empty shaft
+  // never visits, as it stops at the first.)
   template <class PolygonA, class PolygonB>
   bool shaft_clear(const PolygonA& a, std::uint32_t ra, const PolygonB& b, std::uint32_t rb,
                    double blocked_by = -1.0, bool* blocked = nullptr) const {
@@ -699,17 +702,17 @@ class HierarchicalSolver {
     std::array<std::uint32_t, kAllLevels + 2> stack;
     int top = 0;
     stack[top++] = cluster_id(0);
-    bool clear = true;
+    int tries = 0;
     while (top > 0) {
       const std::uint32_t x = stack[--top];
       if (!is_cluster_id(x)) {
         if (x != ra && x != rb && !shaft.misses(clusters_.root_bounds(x), plane_tolerance_)) {
           if (!(blocked_by >= 0.0)) return false;
-          clear = false;
           if (blocks(forest_.node(x).polygon(), ba, bb, blocked_by)) {
             *blocked = true;
             return false;
           }
+          if (++tries == kBlockerTries) return false;
         }
         continue;
       }
@@ -719,8 +722,9 @@ class HierarchicalSolver {
       stack[top++] = c.child[0];
       stack[top++] = c.child[1];
     }
-    return clear;
+    return tries == 0;
   }
+  static constexpr int kBlockerTries = 4;
 
   // The link receiver ← source with its form factor and visibility, or false when it carries
   // nothing (not facing, zero factor, wholly hidden). `rays` receives the shadow rays traced,
