@@ -102,6 +102,13 @@ bool contains(const std::vector<std::uint32_t>& v, std::uint32_t x) {
   return std::find(v.begin(), v.end(), x) != v.end();
 }
 
+/// The rectangle of the edge tests, seen by forward_camera(0.5) in a 20 × 20 image: its image
+/// edges at u = 0.265 (0.7 of column 5 covered) and u = 0.725 (half of column 14), rows 4..15.
+std::vector<hrad::InputFace> edge_rectangle() {
+  auto world_x = [](double u) { return -(2.0 * u - 1.0) * 0.5; };  // at depth 1
+  return {rect_at(world_x(0.725), world_x(0.265), -0.3, 0.3, 1.0)};
+}
+
 }  // namespace
 
 TEST_CASE("render: the Cornell box from its official camera, against brute force", "[render]") {
@@ -327,9 +334,7 @@ TEST_CASE("render: supersampling averages a pixel that an edge crosses", "[rende
   // corners the covered share of a pixel is exactly what the edge leaves.
   const int W = 20, H = 20;
   const double th = 0.5;
-  auto world_x = [&](double u) { return -(2.0 * u - 1.0) * th; };  // at depth 1
-  const std::vector<hrad::InputFace> faces{
-      rect_at(world_x(0.725), world_x(0.265), -0.3, 0.3, 1.0)};
+  const std::vector<hrad::InputFace> faces = edge_rectangle();
   const hrad::EmbreeVisibility vis(faces);
   const hrad::Camera cam = forward_camera(th);
   const auto one = [](std::uint32_t, vec3, bool) { return vec3(1.0f); };
@@ -458,14 +463,12 @@ TEST_CASE("render: progress, cancellation, the default height and bad cameras", 
 }
 
 TEST_CASE("render: sample_limit clamps each sample before the pixel's mean", "[render]") {
-  // A face of radiance 1000 over the right half of column 14 (its edge at u = 0.725, as above),
+  // A face of radiance 1000 covering half of column 14 (its edge at u = 0.725, as above),
   // nothing beyond it (background 0.1): with the limit 1 the pixel is the mean of its clamped
   // samples, 0.5 · 1 + 0.5 · 0.1 exactly on the 8 × 8 stratum centres; without it, 500.05.
   const int W = 20, H = 20;
   const double th = 0.5;
-  auto world_x = [&](double u) { return -(2.0 * u - 1.0) * th; };
-  const std::vector<hrad::InputFace> faces{
-      rect_at(world_x(0.725), world_x(0.265), -0.3, 0.3, 1.0)};
+  const std::vector<hrad::InputFace> faces = edge_rectangle();
   const hrad::EmbreeVisibility vis(faces);
   const hrad::Camera cam = forward_camera(th);
   const auto bright = [](std::uint32_t, vec3, bool) { return vec3(1000.0f); };

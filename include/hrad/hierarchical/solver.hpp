@@ -133,8 +133,9 @@ struct HierarchicalOptions {
   /// patch whose plane lies between the two ends and which holds every crossing of the shaft:
   /// core/shaft.hpp, `blocks`) is wholly hidden: it is dropped without tracing a ray, where its
   /// rays would all have been blocked and refinement would have kept it a level to look for
-  /// light its rays missed. Taken only with a visibility policy whose faces occlude
-  /// (`Vis::faces_occlude`, EmbreeVisibility's).
+  /// light its rays missed. The first four roots met in the shaft are tried (all of them cost a
+  /// hall of 10⁵ faces twenty times its time). Taken only with a visibility policy whose faces
+  /// occlude (`Vis::faces_occlude`, EmbreeVisibility's).
   bool shaft_blocking = true;
   /// Each node's gathered irradiance is a linear field over it, not one value: every link adds,
   /// beside F·V·B_s, the gradient of its factor over the receiver (the least-squares plane
@@ -1877,11 +1878,12 @@ class HierarchicalSolver {
     const RootPatch<Color>& root = forest_.roots()[n.root];
     Accum h;
     AccumSlope hs{};
+    const auto frame = tangent_frame(glm::dvec3(root.normal));
     if (options_.linear_irradiance) {
       h = down + Accum(forest_.gathered()[i]);
       hs = {down_slope[0] + Accum(gathered_slope_[i][0]),
             down_slope[1] + Accum(gathered_slope_[i][1])};
-      limit_slope(n, root.normal, h, hs);
+      limit_slope(n, frame, h, hs);
     } else {
       h = Accum(Color(down) + forest_.gathered()[i]);  // in Color, as the constant basis always was
     }
@@ -1897,13 +1899,12 @@ class HierarchicalSolver {
     } else {
       Accum sum{};
       double area = 0.0;
-      const auto t = tangent_frame(glm::dvec3(root.normal));
       for (std::uint32_t k = 0; k < 4; ++k) {
         const std::uint32_t c = n.first_child + k;
         const double a = forest_.node(c).area;
         // The field at the child's centre is its mean over the child.
         const glm::dvec3 d = glm::dvec3(forest_.node(c).centre) - glm::dvec3(n.centre);
-        const Accum hc = h + hs[0] * glm::dot(d, t[0]) + hs[1] * glm::dot(d, t[1]);
+        const Accum hc = h + hs[0] * glm::dot(d, frame[0]) + hs[1] * glm::dot(d, frame[1]);
         sum += a * Accum(push_pull(c, hc, hs, change));
         area += a;
       }
@@ -1916,9 +1917,9 @@ class HierarchicalSolver {
   // Scales a channel's gradient down where the field h + g·(x − c) would fall below 0 at a corner
   // of node n (a steep fit from the sample points, or a sample behind a source's plane): it then
   // just reaches 0 there. The mean over the node, h, is kept, and so is the energy.
-  static void limit_slope(const PatchNode& n, const glm::vec3& normal, const Accum& h,
+  // `t`: the root's tangent_frame, the slopes' axes.
+  static void limit_slope(const PatchNode& n, const std::array<glm::dvec3, 2>& t, const Accum& h,
                           AccumSlope& g) {
-    const auto t = tangent_frame(glm::dvec3(normal));
     Accum lowest(0.0);
     for (std::uint32_t k = 0; k < n.count; ++k) {
       const glm::dvec3 d = glm::dvec3(n.corner[k]) - glm::dvec3(n.centre);
