@@ -78,6 +78,7 @@ bench: bench-deps build
 	    --benchmark_out=$(RESULTS)/kernels.json --benchmark_out_format=json
 	$(BUILD)/benchmarks/bench_tradeoff --quick
 	$(BUILD)/benchmarks/bench_clusters --quick
+	$(BUILD)/benchmarks/bench_link_budget --quick
 	$(PYTHON) benchmarks/plot_tradeoff.py $(RESULTS) --command "make bench"
 	$(PYTHON) benchmarks/plot_clusters.py $(RESULTS)/clusters_scaling.csv \
 	    --markdown $(RESULTS)/clusters_scaling.md
@@ -90,6 +91,7 @@ bench-full: bench-deps build
 	$(PYTHON) benchmarks/plot_tradeoff.py $(RESULTS) --plots benchmarks/plots \
 	    --markdown benchmarks/RESULTS.md --command "make bench-full"
 	$(BUILD)/benchmarks/bench_clusters
+	$(BUILD)/benchmarks/bench_link_budget
 	$(PYTHON) benchmarks/plot_clusters.py $(RESULTS)/clusters_scaling.csv \
 	    --plot benchmarks/plots/clusters_scaling.png --markdown $(RESULTS)/clusters_scaling.md
 

@@ -41,6 +41,10 @@ hrad_add_benchmark(bench_clusters clusters_scaling.cpp LIBS TBB::tbb)
 # independent reference beside hrad::PathReference.
 hrad_add_benchmark(bench_mitsuba_scene mitsuba_scene.cpp)
 
+# Where a solution's light goes wrong, link by link: the carried factors against area means, the
+# 2 × 2 cubature mean, ∫∫K·v by Monte Carlo with the source's mean B and with B where each source
+# point lies, and the light between pairs no link joins.
+hrad_add_benchmark(bench_link_budget link_budget.cpp LIBS TBB::tbb)
 # The kernels' per-call cost, with Google Benchmark (Debian's libbenchmark-dev, which make bench
 # installs); left out of a build without it.
 find_package(benchmark CONFIG QUIET)
