@@ -222,6 +222,10 @@ int main(int argc, char** argv) {
   solve->add_option("--visibility-samples", bo.hierarchical.visibility_samples,
                     "ray pairs per link")
       ->capture_default_str();
+  solve->add_option("--hidden-link-samples", bo.hierarchical.hidden_link_samples,
+                    "hierarchical: ray pairs with which a link whose rays were all blocked is "
+                    "sampled again before it is dropped (0: dropped at once)")
+      ->capture_default_str();
   solve->add_flag("--clusters,!--no-clusters", bo.hierarchical.clusters,
                   "hierarchical: start from a cluster hierarchy over the input faces (one link, "
                   "the whole scene to itself, opened where the light asks); --no-clusters links "
@@ -316,6 +320,8 @@ int main(int argc, char** argv) {
     if (o.max_iterations < 1) throw hrad::Error("--max-iterations must be at least 1");
     if (bo.hierarchical.visibility_samples < 1)
       throw hrad::Error("--visibility-samples must be at least 1");
+    if (bo.hierarchical.hidden_link_samples < 0)
+      throw hrad::Error("--hidden-link-samples must be 0 or more");
     if (bo.render.width < 1 || bo.render.height < 0 || bo.render.spp < 1)
       throw hrad::Error("--width and --spp must be at least 1, --height at least 0");
     if (bo.render.width > hrad::max_image_side || bo.render.height > hrad::max_image_side)

@@ -28,6 +28,8 @@ struct Statistics {
   std::uint64_t shadow_rays = 0;
   std::uint64_t shaft_culled = 0;  ///< patch links whose empty shaft spared their rays
   std::uint64_t shaft_blocked = 0;  ///< patch links dropped unrayed: one surface cut their shaft
+  std::uint64_t hidden_sampled = 0;  ///< patch links whose rays were all blocked, sampled again
+  std::uint64_t hidden_kept = 0;     ///< of those, the links kept: some new ray got through
   int iterations = 0;
   int rounds = 0;            ///< refinement rounds
   std::string status = "converged";

@@ -137,6 +137,19 @@ struct HierarchicalOptions {
   /// hall of 10⁵ faces twenty times its time). Taken only with a visibility policy whose faces
   /// occlude (`Vis::faces_occlude`, EmbreeVisibility's).
   bool shaft_blocking = true;
+  /// A patch link none of whose `visibility_samples` rays got through is dropped when the oracle
+  /// keeps it (and the children of such a link when they are all hidden too). With this many ray
+  /// pairs (> 0), it is first sampled again on pairs of its own, and kept with that estimate where
+  /// some get through. Refining the links whose rays see something and dropping those whose rays
+  /// see nothing is a biased rule: it loses on average the light the dropped links' rays missed,
+  /// little in a room (0.13 % of the light arriving on the Cornell box at ε 1e-5,
+  /// bench_link_budget) but most of the light through a small opening (46 % through a hole of
+  /// 6 % of a plate's side; 3.7 % with 64 pairs: tests/hierarchical/test_hidden_links.cpp). Off
+  /// (0) by default: where a solid stands on a surface, the second look finds the rays that slip
+  /// through the contact within the ray offset, and puts light under it (the Cornell box's balance
+  /// went from 0.01 % to 0.14 %, a box on a floor's leak from 0.93 % to 1.14 % of the lit floor's
+  /// irradiance: docs/decisions.md, "Hidden links sampled again").
+  int hidden_link_samples = 0;
   /// Each node's gathered irradiance is a linear field over it, not one value: every link adds,
   /// beside F·V·B_s, the gradient of its factor over the receiver (the least-squares plane
   /// through the estimator's deviations at its sample points), and push-pull hands each child
@@ -199,6 +212,10 @@ struct HierarchicalCounts {
   /// Patch links dropped without rays because one surface cut their whole shaft
   /// (HierarchicalOptions::shaft_blocking), over the solve.
   std::uint64_t shaft_blocked = 0;
+  /// Patch links whose rays were all blocked, sampled again before being dropped
+  /// (HierarchicalOptions::hidden_link_samples), and those of them kept, some rays having got
+  /// through, over the solve.
+  std::uint64_t hidden_sampled = 0, hidden_kept = 0;
   double time_link = 0.0, time_refine = 0.0, time_solve = 0.0;  ///< seconds
   std::size_t memory_bytes = 0;  ///< forest plus links (capacity, not just size)
 };
@@ -257,6 +274,7 @@ class HierarchicalSolver {
     merge_.groups = {};
     merge_.first_face = {};
     HRAD_CHECK_GE(options_.visibility_samples, 1);
+    HRAD_CHECK_GE(options_.hidden_link_samples, 0);
     HRAD_CHECK_GE(options_.cluster_separation, 1.0);
     HRAD_CHECK_GE(oracle_.min_area, 0.0);
     Bounds b;
@@ -726,6 +744,37 @@ class HierarchicalSolver {
     return tries == 0;
   }
   static constexpr int kBlockerTries = 4;
+
+  // Samples the visibility of the links `which` marks among the first n, whose rays were all
+  // blocked, again before they are dropped (HierarchicalOptions::hidden_link_samples): a link
+  // whose new pairs see something takes their estimate. Dropping a link because its rays saw
+  // nothing, where a link whose rays saw something is refined and sampled anew, is a biased
+  // stopping rule: it loses, on average, the light those rays missed (the light through a hole,
+  // test_hidden_links.cpp). With a second, independent estimate for every such link, whose mean
+  // is its visibility, the rule no longer loses light on average.
+  void resample_hidden(std::vector<Link>& links, const std::vector<std::uint8_t>& which,
+                       std::size_t n) {
+    if (options_.hidden_link_samples <= 0) return;
+    std::vector<std::uint32_t> rays(n, 0);
+    exec_.for_each(n, [&](std::size_t i) {
+      if (!which[i]) return;
+      Link& l = links[i];
+      const PatchNode& nr = forest_.node(l.receiver);
+      const PatchNode& ns = forest_.node(l.source);
+      const FrontPolygon front_r = front_of(nr, ns, normal_of(l.source));
+      const FrontPolygon front_s = front_of(ns, nr, normal_of(l.receiver));
+      const VisibilityEstimate v =
+          vis_.fraction(front_r.vertices(), front_s.vertices(), options_.hidden_link_samples,
+                        pair_seed(nr.key, ns.key, 0x68696464656e21ull));
+      rays[i] = v.shadow_rays;
+      if (v.visible_pairs > 0) l.visibility = typename Traits::Real(v.transfer_fraction());
+    });
+    for (std::size_t i = 0; i < n; ++i) {
+      counts_.shadow_rays += rays[i];
+      counts_.hidden_sampled += which[i];
+      counts_.hidden_kept += which[i] && links[i].visibility > 0.0f;
+    }
+  }
 
   // The link receiver ← source with its form factor and visibility, or false when it carries
   // nothing (not facing, zero factor, wholly hidden). `rays` receives the shadow rays traced,
@@ -1303,7 +1352,11 @@ class HierarchicalSolver {
       counts_.shaft_culled += culled[i] == 1;
       counts_.shaft_blocked += culled[i] == 2;
     }
-    if (hidden_parent)
+    if (hidden_parent) {
+      // The children of a hidden link, all hidden too, are sampled again before they are dropped
+      // (resample_hidden): had one of them seen light, the hidden ones would have been judged and
+      // sampled again, so dropping them unseen when none did loses light on average.
+      std::vector<std::uint8_t> again(pairs.size(), 0);
       for (std::size_t i = 0, j = 0; i < pairs.size(); i = j) {
         const std::uint32_t g = pairs[i].group;
         for (j = i + 1; j < pairs.size() && pairs[j].group == g;) ++j;
@@ -1312,8 +1365,16 @@ class HierarchicalSolver {
         for (std::size_t k = i; k < j; ++k)
           all_hidden = all_hidden && (!ok[k] || !(made[k].visibility > 0.0f));
         if (all_hidden)
-          for (std::size_t k = i; k < j; ++k) ok[k] = 0;
+          for (std::size_t k = i; k < j; ++k) again[k] = ok[k];
       }
+      // Links with a cluster end take their visibility from pairs across the clusters
+      // (cluster_visibility), not from the two polygons: dropped as they were.
+      for (std::size_t i = 0; i < pairs.size(); ++i)
+        if (again[i] && is_cluster_link(made[i])) again[i] = ok[i] = 0;
+      resample_hidden(made, again, pairs.size());
+      for (std::size_t i = 0; i < pairs.size(); ++i)
+        if (again[i] && !(made[i].visibility > 0.0f)) ok[i] = 0;
+    }
     for (std::size_t i = 0; i < pairs.size(); ++i)
       if (ok[i]) out.push_back(made[i]);
   }
@@ -1639,6 +1700,14 @@ class HierarchicalSolver {
         if (end < pending.size()) stopped = cancel(0.5 * double(end) / double(pending.size()));
       }
       if (options_.max_memory_bytes > 0) limit_pass(decision, pending, done.size());
+      if (options_.hidden_link_samples > 0) {
+        // A hidden link the oracle keeps would be dropped: sampled again first.
+        std::vector<std::uint8_t> again(judged, 0);
+        for (std::size_t i = 0; i < judged; ++i)
+          again[i] = decision[i] == Refine::keep && !(pending[i].visibility > 0.0f) &&
+                     !is_cluster_link(pending[i]);
+        resample_hidden(pending, again, judged);
+      }
       pairs.clear();
       hidden_parent.clear();
       // The kept links close up at the front of `pending` (a round's first pass holds every

@@ -32,6 +32,8 @@ Statistics statistics_of(const Solver& solver, const SolveResult& result) {
   st.shadow_rays = c.shadow_rays;
   st.shaft_culled = c.shaft_culled;
   st.shaft_blocked = c.shaft_blocked;
+  st.hidden_sampled = c.hidden_sampled;
+  st.hidden_kept = c.hidden_kept;
   st.iterations = result.iterations;
   st.rounds = result.rounds;
   st.status = to_string(result.status);

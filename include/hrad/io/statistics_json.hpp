@@ -33,6 +33,8 @@ inline nlohmann::json to_json(const Statistics& s) {
   j["shadow_rays"] = s.shadow_rays;
   j["shaft_culled"] = s.shaft_culled;
   j["shaft_blocked"] = s.shaft_blocked;
+  j["hidden_sampled"] = s.hidden_sampled;
+  j["hidden_kept"] = s.hidden_kept;
   j["iterations"] = s.iterations;
   j["rounds"] = s.rounds;
   j["status"] = s.status;

@@ -193,6 +193,8 @@ inline void check_bake_outputs(const BakeOptions& o) {
       o.progressive.max_shots < 1)
     throw Error("the iteration limit must be at least 1");
   if (o.hierarchical.visibility_samples < 1) throw Error("visibility_samples must be at least 1");
+  if (o.hierarchical.hidden_link_samples < 0)
+    throw Error("hidden_link_samples must be 0 (drop hidden links at once) or more");
   if (!(o.hierarchical.cluster_separation >= 1.0))
     throw Error("cluster_separation must be at least 1");
   if (o.classic.elements < 1 || o.progressive.elements < 1)
@@ -434,6 +436,7 @@ inline void record_options(const BakeOptions& o, double eps, Statistics& st) {
     m["tolerance"] = detail::number(o.hierarchical.tolerance);
     m["max_iterations"] = std::to_string(o.hierarchical.max_iterations);
     m["visibility_samples"] = std::to_string(o.hierarchical.visibility_samples);
+    m["hidden_link_samples"] = std::to_string(o.hierarchical.hidden_link_samples);
     m["clusters"] = o.hierarchical.clusters ? "on" : "off";
     m["merge"] = o.hierarchical.merge_coplanar ? "on" : "off";
     m["sampled_clusters"] = o.hierarchical.sampled_cluster_links ? "on" : "off";
