@@ -15,7 +15,8 @@ using glm::vec3;
 using hrad_test::grey_material;
 
 // A lamp [0, 1]² at z = 1 facing down, a floor [0, 1]² at z = 0 of n × n faces facing up, and
-// between them at z = 1/2 a black plate over [−1, 2]² with a square hole [a, b]².
+// between them at z = 1/2 a black plate over [−1, 2]² with a square hole [kHoleLo, kHoleHi]²
+// (0.06 wide: 6 % of the lamp's side).
 constexpr float kHoleLo = 0.47f, kHoleHi = 0.53f;
 
 std::vector<hrad::InputFace> hole_scene(int n) {
@@ -39,8 +40,8 @@ std::vector<hrad::InputFace> hole_scene(int n) {
 }
 
 // ∫ over the floor of the factor to the part of the lamp seen through the hole: from floor point
-// (x, y, 0) the hole projects onto the lamp's plane as [2a − x, 2b − x] × [2a − y, 2b − y], cut to
-// the lamp. Midpoint rule on m × m cells (the integrand is continuous, with kinks).
+// (x, y, 0) the hole [a, b]² projects onto the lamp's plane as [2a − x, 2b − x] × [2a − y, 2b − y],
+// cut to the lamp. Midpoint rule on m × m cells (the integrand is continuous, with kinks).
 double exact_through_hole(int m) {
   double sum = 0.0;
   for (int i = 0; i < m; ++i)

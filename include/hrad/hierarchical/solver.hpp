@@ -143,8 +143,8 @@ struct HierarchicalOptions {
   /// some get through. Refining the links whose rays see something and dropping those whose rays
   /// see nothing is a biased rule: it loses on average the light the dropped links' rays missed,
   /// little in a room (0.13 % of the light arriving on the Cornell box at ε 1e-5,
-  /// bench_link_budget) but most of the light through a small opening (46 % through a hole of
-  /// 6 % of a plate's side; 3.7 % with 64 pairs: tests/hierarchical/test_hidden_links.cpp). Off
+  /// bench_link_budget) but much of the light through a small opening (46 % through a hole 6 %
+  /// of the lamp's side wide; 3.7 % with 64 pairs: test_hidden_links.cpp). Off
   /// (0) by default: where a solid stands on a surface, the second look finds the rays that slip
   /// through the contact within the ray offset, and puts light under it (the Cornell box's balance
   /// went from 0.01 % to 0.14 %, a box on a floor's leak from 0.93 % to 1.14 % of the lit floor's
