@@ -134,6 +134,7 @@ if(TARGET hrad_cli)
       "--eps nan|--eps must be a positive number"
       "--max-iterations 0|--max-iterations must be at least 1"
       "--visibility-samples 0|--visibility-samples must be at least 1"
+      "--hidden-link-samples -1|--hidden-link-samples must be 0 or more"
       "--width 0|--width and --spp must be at least 1"
       "--height -1|--height at least 0"
       "--width 2000000 --render x.png|--width and --height must be at most 16384 pixels"
