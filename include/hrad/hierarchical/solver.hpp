@@ -750,8 +750,9 @@ class HierarchicalSolver {
   // whose new pairs see something takes their estimate. Dropping a link because its rays saw
   // nothing, where a link whose rays saw something is refined and sampled anew, is a biased
   // stopping rule: it loses, on average, the light those rays missed (the light through a hole,
-  // test_hidden_links.cpp). With a second, independent estimate for every such link, whose mean
-  // is its visibility, the rule no longer loses light on average.
+  // test_hidden_links.cpp). A second, independent estimate for every such link, whose mean is
+  // its visibility, takes most of that loss away: through the test's hole 46 % lost becomes 3.7 %
+  // with 64 pairs and 1.6 % with 1 024 (what remains is not this rule's).
   void resample_hidden(std::vector<Link>& links, const std::vector<std::uint8_t>& which,
                        std::size_t n) {
     if (options_.hidden_link_samples <= 0) return;
