@@ -527,6 +527,11 @@ int run_one(const std::string& scene_name, const std::string& method, double a, 
     hierarchical(hrad::BFOracle{});
   } else if (method == "hierarchical-f") {
     hierarchical(hrad::FOracle{});
+  } else if (method == "hierarchical-kernel-gradient") {
+    // The gradients of the kernel alone (HierarchicalOptions::visibility_gradient off).
+    hrad::HierarchicalOptions o;
+    o.visibility_gradient = false;
+    hierarchical(hrad::BFOracle{}, o);
   } else if (method == "hierarchical-constant") {
     // One irradiance value per node, no gradients (HierarchicalOptions::linear_irradiance off).
     hrad::HierarchicalOptions o;

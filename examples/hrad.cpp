@@ -250,6 +250,12 @@ int main(int argc, char** argv) {
                   "down to its children, and the leaves' gradients are shown; "
                   "--no-linear-irradiance keeps one value per element")
       ->capture_default_str();
+  solve->add_flag("--visibility-gradient,!--no-visibility-gradient",
+                  bo.hierarchical.visibility_gradient,
+                  "hierarchical, with linear irradiance: where a shadow boundary crosses a link, "
+                  "its gradient is that of the visible light, so the light falls on the side that "
+                  "sees the source; --no-visibility-gradient takes the form factor's alone")
+      ->capture_default_str();
   solve->add_option("--render", o.render, "image from the scene camera: OUT.exr (linear B/π) or "
                                           "OUT.png (tone-mapped); may be given more than once");
   solve->add_option("--reconstruction", o.reconstruction,

@@ -288,6 +288,62 @@ TEST_CASE("fraction: weighted by the kernel, a small patch over a long, half-hid
   }
 }
 
+TEST_CASE("fraction: the visibility's gradient over the first region, a strip half behind a wall",
+          "[fraction]") {
+  // The scene of the test above. From the square every point of the strip with x < 1 is seen and
+  // none beyond, so over the strip (x in [0, 2]) v is a step, whose least-squares plane falls by
+  // cov(x, v) / var(x) = (−1/4) / (1/3) = −3/4 per metre along x and not at all across it. Over
+  // the square v does not depend on where a ray starts (every point sees the near half): no
+  // slope, but for the noise of pairing each point with one strip point.
+  const hrad::InputFace square =
+      make_face(Rect{{0.08, 0.4, -0.02}, {0.04, 0, 0}, {0, 0, 0.04}});
+  const hrad::InputFace strip = make_face(Rect{{0, 0, -0.1}, {0, 0, 0.2}, {2, 0, 0}});
+  const std::vector<hrad::InputFace> faces = {
+      square, strip, make_face(Rect{{1, -0.01, -1}, {0, 0, 2}, {0, 1, 0}})};
+  const hrad::EmbreeVisibility vis(faces);
+  for (int n : {16, 256}) {
+    const int seeds = 64;
+    double mean_x = 0.0, worst_x = 0.0, worst_across = 0.0, worst_centre = 0.0, square_drop = 0.0;
+    for (int k = 0; k < seeds; ++k) {
+      const std::uint64_t seed = hrad::pair_seed(0, 1, std::uint64_t(k));
+      const auto e = vis.fraction(strip, square, n, seed);
+      REQUIRE(e.visible_pairs > 0);
+      REQUIRE(e.visible_pairs < std::uint32_t(n));
+      mean_x += e.gradient.x / seeds;
+      worst_x = std::max(worst_x, std::abs(double(e.gradient.x) + 0.75));
+      worst_across = std::max({worst_across, std::abs(double(e.gradient.y)),
+                               std::abs(double(e.gradient.z))});
+      worst_centre = std::max(worst_centre, double(glm::length(e.centre - vec3(1, 0, 0))));
+      // The same pairs seen from the square: the gradient is over the first region passed.
+      const auto back = vis.fraction(square, strip, n, seed);
+      CHECK(back.fraction == e.fraction);
+      CHECK(std::abs(back.gradient.y) < 1e-4f * glm::length(back.gradient) + 1e-6f);
+      CHECK(glm::length(back.centre - vec3(0.1f, 0.4f, 0.0f)) < 0.01f);
+      square_drop += double(glm::length(back.gradient)) * 0.04 / seeds;
+    }
+    CAPTURE(n, mean_x, worst_x, worst_across, worst_centre, square_drop);
+    // Measured: the mean −0.769 (16 pairs) and −0.749 (256); the worst estimate 0.18 and 0.007
+    // off along x, and 1.4 and 0.08 per metre across (over the strip's 20 cm, 0.27 and 0.015:
+    // every pair's v is exact, as the strata's edges fall on x = 1, but the jittered points'
+    // own spread correlates x with z a little); the centres within 0.10 and 0.006 of the strip's.
+    CHECK(std::abs(mean_x + 0.75) < 0.04);
+    CHECK(worst_x < (n == 16 ? 0.3 : 0.02));
+    CHECK(worst_across < (n == 16 ? 2.5 : 0.15));
+    CHECK(worst_centre < (n == 16 ? 0.15 : 0.01));
+    // Over the square the slope is noise: what it changes across the square's 4 cm, on average
+    // (measured 0.54 of V at 16 pairs, 0.14 at 256).
+    CHECK(square_drop < (n == 16 ? 0.8 : 0.25));
+  }
+  // Pairs that all agree give no gradient: the near half, all seen, and the far half, all hidden.
+  const auto near = vis.fraction(make_face(Rect{{0, 0, -0.1}, {0, 0, 0.2}, {1, 0, 0}}), square, 16, 7);
+  const auto far = vis.fraction(make_face(Rect{{1.01, 0, -0.1}, {0, 0, 0.2}, {0.99, 0, 0}}), square,
+                                16, 7);
+  CHECK(near.fraction == 1.0f);
+  CHECK(far.fraction == 0.0f);
+  CHECK(near.gradient == vec3(0.0f));
+  CHECK(far.gradient == vec3(0.0f));
+}
+
 TEST_CASE("fraction: no blocker gives exactly 1, a full blocker exactly 0", "[fraction]") {
   const auto open = squares_scene(Blocker::none);
   const auto closed = squares_scene(Blocker::full);

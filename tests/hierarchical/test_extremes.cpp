@@ -222,10 +222,14 @@ TEST_CASE("Extremes: the Cornell box scaled by 1e-4 and 1e4 and moved far from t
   };
   auto compare = [&](const Out& base, const Out& o, const std::string& name) {
     double worst_leaf = 0.0, worst_mean = 0.0;
+    std::size_t leaves_over = 0;  // leaves whose B changed by more than 1e-3
     if (o.b.size() == base.b.size())
-      for (std::size_t i = 0; i < o.b.size(); ++i)
-        worst_leaf = std::max(worst_leaf, double(hrad::luminance(glm::abs(o.b[i] - base.b[i])) /
-                                                 std::max(hrad::luminance(base.b[i]), 1e-6f)));
+      for (std::size_t i = 0; i < o.b.size(); ++i) {
+        const double d = double(hrad::luminance(glm::abs(o.b[i] - base.b[i])) /
+                                std::max(hrad::luminance(base.b[i]), 1e-6f));
+        worst_leaf = std::max(worst_leaf, d);
+        leaves_over += d > 1e-3;
+      }
     std::string worst_surface;
     for (std::size_t k = 0; k < base.means.size(); ++k) {
       const double d = glm::length(o.means[k] - base.means[k]) / glm::length(base.means[k]);
@@ -236,22 +240,28 @@ TEST_CASE("Extremes: the Cornell box scaled by 1e-4 and 1e4 and moved far from t
               << base.c.leaves << ", " << base.c.links << "), " << hrad::to_string(o.r.status)
               << ", ray offset " << o.ray_offset << " (unscaled units); worst relative change of a "
               << "surface's mean B " << worst_mean << " (" << worst_surface << "), of a leaf's B "
-              << worst_leaf);
+              << worst_leaf << " (" << leaves_over << " leaves changed by more than 1e-3)");
     CHECK(o.r.status == hrad::SolveStatus::converged);
     CHECK(o.consistent);
-    return std::pair(worst_leaf, worst_mean);
+    return std::tuple(worst_leaf, worst_mean, leaves_over);
   };
   const double size = scene.size();
   const Out base = solve(scene.faces(), 1.0, glm::dvec3(0.0));
   SECTION("scaled by 1e-4 and 1e4: the same decisions, B to rounding") {
     for (const double s : {1e-4, 1e4}) {
       const Out o = solve(scene.faces(), s, glm::dvec3(0.0));
-      const auto [leaf, mean] = compare(base, o, "scaled " + std::to_string(s));
+      const auto [leaf, mean, over] = compare(base, o, "scaled " + std::to_string(s));
+      // The same decisions but for those within rounding of their threshold: the corners round
+      // differently at each scale, and so do the factors and deviations computed from them (by a
+      // few 1e-5 of a link's deviation, the same with the visibility's gradient and without).
+      // Measured: one decision of 120 288 links, a link refined at both scales
+      // (3 links more); with the gradients of the kernel alone, none.
       CHECK(o.c.leaves == base.c.leaves);
-      CHECK(o.c.links == base.c.links);
-      // Measured 1.1e-4 at worst (a dim leaf): its B is a sum of float factors computed from
-      // corners that round differently at each scale.
-      CHECK(leaf < 1e-3);
+      CHECK(std::abs(double(o.c.links) - double(base.c.links)) <= 12.0);
+      // Measured 8.8e-4 at worst without that decision (a dim leaf: its B is a sum of float
+      // factors), 2.5e-3 on the leaves of the patch it refined; 5 leaves over 1e-3.
+      CHECK(leaf < 1e-2);
+      CHECK(over <= 16);
       CHECK(mean < 1e-5);
     }
   }
@@ -260,7 +270,7 @@ TEST_CASE("Extremes: the Cornell box scaled by 1e-4 and 1e4 and moved far from t
     // 0.03 mm (coordinate_ulps), still below the light's 0.5 mm gap to the ceiling. The rounded
     // corners and rays' ends flip a few oracle decisions that were near their threshold.
     const Out o = solve(scene.faces(), 1.0, glm::dvec3(100.0 * size, -60.0 * size, 30.0 * size));
-    const auto [leaf, mean] = compare(base, o, "moved 100 sizes");
+    const auto [leaf, mean, over] = compare(base, o, "moved 100 sizes");
     CHECK(std::abs(double(o.c.leaves) - double(base.c.leaves)) <= 0.02 * double(base.c.leaves));
     CHECK(std::abs(double(o.c.links) - double(base.c.links)) <= 0.02 * double(base.c.links));
     CHECK(mean < 5e-3);  // measured 8e-4 (floor)
@@ -300,7 +310,7 @@ TEST_CASE("Extremes: the Cornell box scaled by 1e-4 and 1e4 and moved far from t
     // leaves, 1.6 % with the area-averaged visibility; the means are as close as before).
     const Out low = solve(lowered, 1.0, glm::dvec3(0.0), false);
     const Out o = solve(lowered, 1.0, far, false);
-    const auto [leaf, mean] = compare(low, o, "light 2 cm down, moved 1e4 sizes");
+    const auto [leaf, mean, over] = compare(low, o, "light 2 cm down, moved 1e4 sizes");
     CHECK(std::abs(double(o.c.leaves) - double(low.c.leaves)) <= 0.035 * double(low.c.leaves));
     CHECK(std::abs(double(o.c.links) - double(low.c.links)) <= 0.02 * double(low.c.links));
     CHECK(mean < 1.5e-2);

@@ -4,7 +4,9 @@
 // irradiance at every point of a closed box of uniform emission (1 exactly), two perpendicular
 // squares sharing an edge and a small square over a large one (the point-to-square factors of
 // tests/support/closed_forms.hpp), and the Cornell box's leaves along its concave edges against
-// the Monte Carlo reference.
+// the Monte Carlo reference. Then the visibility's part of the gradient
+// (HierarchicalOptions::visibility_gradient) across a shadow boundary, against the closed-form
+// factor of the part of the lamp each point sees, and the oracles' split rule that goes with it.
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -16,7 +18,9 @@
 #include <catch2/catch.hpp>
 
 #include "hierarchical_test.hpp"
+#include "hrad/core/clip_polygon_to_halfspace.hpp"
 #include "hrad/embree/path_reference.hpp"
+#include "hrad/form_factor/point_polygon.hpp"
 #include "hrad/reconstruction/vertex_radiosity.hpp"
 #include "../support/closed_forms.hpp"
 
@@ -217,4 +221,131 @@ TEST_CASE("Linear irradiance: the Cornell box's leaves along its concave edges, 
                                                                                  << " linear");
   CHECK(worst[0] > 0.15);  // measured 0.24
   CHECK(worst[1] < 0.08);  // 0.064
+}
+
+namespace {
+
+// A small lamp [0.45, 0.55]² at z = 1 facing down over a floor [0, 1]² at z = 0 (ρ 0.5), and at
+// z = 1/2 a black plate whose edge x + 0.3·y = 0.65 runs obliquely across the floor's leaves.
+// From floor point p, lamp point l is seen when the segment's midpoint, at z = 1/2, is past the
+// edge: l.x + 0.3·l.y ≥ 1.3 − p.x − 0.3·p.y. So B(p) = 0.5·F(p → that part of the lamp), by the
+// closed-form point-to-polygon factor of the lamp clipped to that half-plane; a penumbra 0.13 wide.
+constexpr double kEdge = 0.65, kTilt = 0.3;
+
+std::vector<hrad::InputFace> shadow_scene() {
+  return {hrad::make_input_face({{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}}, 0),  // floor, up
+          hrad::make_input_face(
+              {{0.45f, 0.45f, 1}, {0.45f, 0.55f, 1}, {0.55f, 0.55f, 1}, {0.55f, 0.45f, 1}}, 1),
+          hrad::make_input_face({{0.1f, 0.1f, 0.5f},
+                                 {0.1f, 0.9f, 0.5f},
+                                 {float(kEdge - kTilt * 0.9), 0.9f, 0.5f},
+                                 {float(kEdge - kTilt * 0.1), 0.1f, 0.5f}},
+                                2)};  // the plate, facing down
+}
+
+double shadow_exact(double x, double y) {
+  const std::vector<glm::vec3> lamp = {
+      {0.45f, 0.45f, 1}, {0.45f, 0.55f, 1}, {0.55f, 0.55f, 1}, {0.55f, 0.45f, 1}};
+  const double t = 2.0 * kEdge - x - kTilt * y;  // seen where l.x + kTilt·l.y ≥ t
+  const auto seen = hrad::clip_polygon_to_halfspace<double>(lamp, glm::dvec3(t, 0.0, 1.0),
+                                                             glm::dvec3(1.0, kTilt, 0.0));
+  if (seen.size() < 3) return 0.0;
+  std::vector<glm::vec3> poly;
+  for (const glm::dvec3& v : seen) poly.push_back(glm::vec3(v));
+  return 0.5 * hrad::point_polygon_form_factor<double>(glm::dvec3(x, y, 0), glm::dvec3(0, 0, 1),
+                                                       poly);
+}
+
+}  // namespace
+
+TEST_CASE("Linear irradiance: a shadow boundary across the leaves, with the visibility's gradient",
+          "[hierarchical][linear][visibility]") {
+  const std::vector<hrad::InputFace> faces = shadow_scene();
+  const std::vector<hrad::Material> materials = {grey_material("floor", 0.5f),
+                                                 grey_material("lamp", 0.0f, 1.0f),
+                                                 grey_material("black", 0.0f)};
+  const hrad::EmbreeVisibility vis(faces);
+  // The reference's clip keeps the lamp's side the plate does not hide.
+  REQUIRE(shadow_exact(0.95, 0.5) > 0.0);
+  CHECK(shadow_exact(0.0, 0.5) == 0.0);
+  CHECK(shadow_exact(0.95, 0.5) ==
+        Approx(0.5 * hrad::point_polygon_form_factor<double>(
+                         glm::dvec3(0.95, 0.5, 0), glm::dvec3(0, 0, 1),
+                         std::vector<glm::vec3>{{0.45f, 0.45f, 1}, {0.45f, 0.55f, 1},
+                                                {0.55f, 0.55f, 1}, {0.55f, 0.45f, 1}})));
+  // The floor split to 8 × 8 leaves, whatever the links' deviations, each linked to the lamp
+  // on its own: the same hierarchy with the visibility's gradient and without.
+  UniformOracle oracle;
+  oracle.max_area = 0.02;
+  struct Measured {
+    double linear = 0, smooth = 0, power = 0;
+    std::size_t leaves = 0;
+  };
+  auto measure = [&](bool gradient) {
+    hrad::HierarchicalOptions o;
+    o.clusters = false;
+    o.visibility_gradient = gradient;
+    hrad::HierarchicalSolver<hrad::DefaultTraits, UniformOracle, hrad::PointPolygonEstimator,
+                             hrad::EmbreeVisibility>
+        s(faces, materials, vis, oracle, o);
+    REQUIRE(s.solve().status == hrad::SolveStatus::converged);
+    const hrad::VertexRadiosity<> smooth(s.forest(), faces);
+    const hrad::RootIndex root = s.forest().root_of_face(hrad::FaceIndex(0), false);
+    Measured m;
+    m.leaves = s.counts().leaves;
+    s.forest().for_each_leaf([&](std::uint32_t i) {
+      if (s.forest().node(i).root == root.value())
+        m.power += double(s.forest().node(i).area) * double(s.forest().radiosity()[i].x);
+    });
+    // Relative RMS over the points of a 64 × 64 grid in the band |x + 0.3·y − 0.65| < 0.2.
+    double dl = 0, ds = 0, r2 = 0;
+    const int n = 64;
+    for (int i = 0; i < n; ++i)
+      for (int j = 0; j < n; ++j) {
+        const double x = (i + 0.5) / n, y = (j + 0.5) / n;
+        if (std::abs(x + kTilt * y - kEdge) > 0.2) continue;
+        const glm::vec3 p(float(x), float(y), 0.0f);
+        const double b = shadow_exact(x, y);
+        dl += std::pow(double(s.forest().linear_radiosity(s.forest().locate(root, p), p).x) - b, 2);
+        ds += std::pow(double(smooth.at(root, p).x) - b, 2);
+        r2 += b * b;
+      }
+    m.linear = std::sqrt(dl / r2);
+    m.smooth = std::sqrt(ds / r2);
+    return m;
+  };
+  const Measured off = measure(false), on = measure(true);
+  WARN("shadow boundary across 8 x 8 leaves, relative RMS in the band: leaves' own fields "
+       << off.linear << " (kernel's gradient) against " << on.linear
+       << " (with the visibility's); smooth " << off.smooth << " against " << on.smooth);
+  CHECK(on.leaves == off.leaves);
+  // The links carry the same F·V either way: the gradient moves light within a node, never
+  // between the floor and the rest.
+  CHECK(on.power == Approx(off.power).epsilon(1e-5));
+  // Measured: the leaves' own fields 0.248 → 0.167, the smooth display 0.241 → 0.174 (16 ray
+  // pairs a link: the fit's noise is what keeps the first from falling further).
+  CHECK(on.linear < 0.75 * off.linear);
+  CHECK(on.smooth < 0.8 * off.smooth);
+}
+
+TEST_CASE("The oracles split the larger side of a link a shadow crosses, whatever its variation",
+          "[hierarchical][oracle]") {
+  // Its variation holds the visibility's across the receiver (HierarchicalOptions::
+  // visibility_gradient), often more than F where V is small; the rule that splits the receiver
+  // first when the variation passes F is for an unshadowed receiver by a concave edge.
+  hrad::LinkState l;
+  l.form_factor = 0.1;
+  l.variation = 0.3;
+  l.receiver_area = 1.0;
+  l.source_area = 4.0;
+  l.receiver_splittable = l.source_splittable = true;
+  l.visibility = 1.0;
+  CHECK(hrad::split_for_error(l) == hrad::Refine::receiver);
+  l.visibility = 0.4;
+  CHECK(hrad::split_for_error(l) == hrad::Refine::source);
+  l.source_area = 0.5;
+  CHECK(hrad::split_for_error(l) == hrad::Refine::receiver);
+  l.source_splittable = false;
+  l.source_area = 4.0;
+  CHECK(hrad::split_for_error(l) == hrad::Refine::receiver);
 }

@@ -30,6 +30,15 @@ struct VisibilityEstimate {
   /// estimate it. Exactly 0 when no pair sees the other and 1 when every pair does, strictly
   /// between otherwise.
   float weighted = -1.0f;
+  /// How the visibility changes across region a (the first region as the caller passed it, the
+  /// receiver of a link): the least-squares plane v(x) ≈ v̄ + gradient·(x − centre) through the
+  /// pairs' points on a, each pair's v 0 or 1, `centre` the mean of those points and `gradient`
+  /// per unit length, in a's plane. It says on which side of a receiver a shadow boundary lies,
+  /// which one fraction cannot. Zero when every pair agrees, when the pairs do not show a slope
+  /// beyond their noise (EmbreeVisibility::kGradientSignificance), or when the policy does not
+  /// estimate it.
+  glm::vec3 gradient{0.0f};
+  glm::vec3 centre{0.0f};
 
   /// What a link carries: F_unoccluded · V is the occluded factor when V is the kernel-weighted
   /// visibility, ∫∫K·v / ∫∫K; the area average is that only where K varies little across the pair.

@@ -24,6 +24,7 @@
 #include "hrad/core/bounds.hpp"
 #include "hrad/core/check.hpp"
 #include "hrad/core/error.hpp"
+#include "hrad/core/hemisphere.hpp"
 #include "hrad/core/input_face.hpp"
 #include "hrad/core/polygon.hpp"
 #include "hrad/core/random.hpp"
@@ -228,16 +229,22 @@ class EmbreeVisibility {
   /// steps of 1/samples did. A pair's distance counts as at least a tenth of the smaller region's
   /// radius, so that no single pair near a shared edge takes all the weight.
   ///
+  /// `gradient` and `centre` are the least-squares plane of the pairs' visibilities (0 or 1) over
+  /// their points on the first region as passed (VisibilityEstimate::gradient), fitted in the same
+  /// pass, no ray more; kept where its F statistic passes kGradientSignificance.
+  ///
   /// Every random number comes from one Pcg32 seeded with `seed` (pair_seed(i, j) for elements i
   /// and j), so the result depends only on (a, b, samples, seed): the same on any thread, any
   /// thread count. Symmetric: the regions are first put in a canonical order (lexicographic on
-  /// their corners), so fraction(a, b, n, s) == fraction(b, a, n, s) exactly.
+  /// their corners), so fraction(a, b, n, s) == fraction(b, a, n, s) exactly, but for the gradient
+  /// and centre, which are over a in the one and over b in the other.
   ///
   /// Cost: `samples` rays plus O(samples) work and two allocations. samples > 0.
   VisibilityEstimate fraction(std::span<const glm::vec3> a, std::span<const glm::vec3> b,
                               int samples, std::uint64_t seed) const {
     HRAD_CHECK_GT(samples, 0);
-    if (polygon_less(b, a)) std::swap(a, b);
+    const bool swapped = polygon_less(b, a);  // the caller's a is then b here
+    if (swapped) std::swap(a, b);
     const RegionSampler sa(a), sb(b);
     const auto n = static_cast<std::uint32_t>(samples);
     Pcg32 rng(seed);
@@ -281,10 +288,30 @@ class EmbreeVisibility {
     };
     const double near = 0.1 * std::min(radius(a), radius(b)), near2 = near * near;
     double kernel = 0.0, kernel_visible = 0.0;  // Σ K_i and Σ K_i·v_i
+    // The plane fit of v over the caller's first region (VisibilityEstimate::gradient), as sums
+    // over its points' coordinates in its tangent frame, about its first corner.
+    const std::span<const glm::vec3> fit_region = swapped ? b : a;
+    const std::span<const glm::vec3> fit_points = swapped ? pb : pa;
+    const glm::dvec3 fit_origin(fit_region[0]);
+    const auto fit_frame = tangent_frame(swapped ? nb : na);
+    double su[2] = {}, suu[3] = {}, sv = 0.0, svu[2] = {};
+    glm::dvec3 sx(0.0);
     for (std::uint32_t i = 0; i < n; ++i) {
       const Segment s = segment_visible(pa[i], pb[i]);
       e.shadow_rays += s != Segment::too_short;
       e.visible_pairs += s != Segment::occluded;
+      const glm::dvec3 x = glm::dvec3(fit_points[i]) - fit_origin;
+      const double u0 = glm::dot(x, fit_frame[0]), u1 = glm::dot(x, fit_frame[1]);
+      const double vi = s != Segment::occluded ? 1.0 : 0.0;
+      sx += x;
+      su[0] += u0;
+      su[1] += u1;
+      suu[0] += u0 * u0;
+      suu[1] += u0 * u1;
+      suu[2] += u1 * u1;
+      sv += vi;
+      svu[0] += vi * u0;
+      svu[1] += vi * u1;
       const glm::dvec3 d = glm::dvec3(pb[i]) - glm::dvec3(pa[i]);
       const double d2 = std::max(glm::dot(d, d), near2);
       if (!(d2 > 0.0)) continue;
@@ -298,8 +325,38 @@ class EmbreeVisibility {
     else  // strictly inside (0, 1), as the pairs say the visibility is partial
       e.weighted =
           float(std::clamp(std::round(1024.0 * kernel_visible / kernel), 1.0, 1023.0) / 1024.0);
+    const double m = double(n), mu[2] = {su[0] / m, su[1] / m};
+    e.centre = glm::vec3(fit_origin + sx / m);
+    if (e.visible_pairs > 0 && e.visible_pairs < n) {
+      // The normal equations of v − v̄ = g·(u − ū), centred: C g = c.
+      const double c00 = suu[0] / m - mu[0] * mu[0], c01 = suu[1] / m - mu[0] * mu[1],
+                   c11 = suu[2] / m - mu[1] * mu[1];
+      const double r0 = svu[0] / m - sv / m * mu[0], r1 = svu[1] / m - sv / m * mu[1];
+      const double det = c00 * c11 - c01 * c01;
+      // Stratified points spread over the region; a degenerate spread (a sliver, or no plane:
+      // the frame is then NaN and so is det) gives no slope.
+      if (det > 1e-6 * (c00 + c11) * (c00 + c11)) {
+        const double g0 = (c11 * r0 - c01 * r1) / det, g1 = (c00 * r1 - c01 * r0) / det;
+        // Kept only where the pairs show it: one ray per point, each to its own point of the
+        // other region, makes the fit noisy (over a receiver that sees half of a source from
+        // everywhere, a slope of 0.5 of V across it at 16 pairs, all noise). The test is the
+        // fit's F statistic: 2F = (n − 3)·explained / residual variance, about χ² with 2
+        // degrees of freedom when v does not depend on x, and above 6 only 5 % of the time.
+        // Measured on the study scenes the pictures are the same with it and without (within
+        // 0.05 points), but without it the Cornell box's floor leaves along the back wall were
+        // up to 18 % off the reference, against 4.7 % with it (test_linear_irradiance.cpp).
+        const double p = sv / m, explained = g0 * r0 + g1 * r1;
+        const double residual = std::max(p * (1.0 - p) - explained, 0.0);
+        if (n > 3 && (m - 3.0) * explained >= kGradientSignificance * residual)
+          e.gradient = glm::vec3(g0 * fit_frame[0] + g1 * fit_frame[1]);
+      }
+    }
     return e;
   }
+
+  /// The least 2F statistic of the visibility's plane fit (VisibilityEstimate::gradient) kept:
+  /// the 95th percentile of χ² with 2 degrees of freedom.
+  static constexpr double kGradientSignificance = 6.0;
 
   /// fraction() between two input faces.
   VisibilityEstimate fraction(const InputFace& a, const InputFace& b, int samples,

@@ -161,6 +161,15 @@ struct HierarchicalOptions {
   /// edge were that excess. The leaves' gradients are the forest's slopes (PatchForest::slope),
   /// which the reconstructions show. Off: one value per node, as in Hanrahan et al. 1991.
   bool linear_irradiance = true;
+  /// With linear irradiance, the gradient a patch link gives its receiver is that of F·V, not
+  /// of F alone, where a shadow boundary crosses the link (some of its rays blocked): the
+  /// visibility's plane fit over the receiver's ray origins (VisibilityEstimate::gradient) scales
+  /// each deviation, so the light falls on the side that sees the source. The link's value stays
+  /// F·V. The oracle sees the same deviations, so it takes that variation as the link's error.
+  /// On the study scenes at the default ε the pictures' error falls from 1.94 % to 1.52 %
+  /// (Cornell box) and 2.90 % to 2.19 % (furnished room), with the oracles' split rule for
+  /// shadowed links (split_for_error; docs/decisions.md, "The visibility's gradient").
+  bool visibility_gradient = true;
   /// Start from a cluster hierarchy over the root patches (one link, the root cluster to itself),
   /// so that the cost follows what the light needs rather than the square of the face count
   /// (Smits, Arvo, Greenberg 1994; Sillion 1995). Off: link every pair of root patches, O(k²),
@@ -820,8 +829,32 @@ class HierarchicalSolver {
     // visibility (VisibilityEstimate::transfer_fraction): a small patch beside a large one sees
     // most of its light from the large one's near part, and the area average misses that.
     out = {r, s, typename Traits::Real(f.value), typename Traits::Real(v.transfer_fraction())};
-    out.set_deviation(f);
+    if (options_.linear_irradiance && options_.visibility_gradient) {
+      FormFactorEstimate fv = f;
+      with_visibility(r, v, fv);
+      out.set_deviation(fv);
+    } else {
+      out.set_deviation(f);
+    }
     return true;
+  }
+
+  // Makes a link's deviations those of F·V rather than F (HierarchicalOptions::
+  // visibility_gradient): at each of the receiver's sample points q_k, the transport is
+  // (F + d_k)·V_k with V_k the visibility's plane fit there (clamped to [0, 1]), and the gather
+  // weighs the deviation by V, so d_k becomes (F + d_k)·V_k / V − F.
+  void with_visibility(std::uint32_t r, const VisibilityEstimate& v, FormFactorEstimate& f) const {
+    const double vis = v.transfer_fraction();
+    if (!(vis > 0.0 && vis < 1.0) || v.gradient == glm::vec3(0.0f)) return;
+    const glm::dvec3 g(v.gradient), o(v.centre);
+    const ReceiverPoints q = receiver_points(r);
+    f.variation = 0.0;
+    for (std::uint32_t k = 0; k < q.count; ++k) {
+      const double vk = std::clamp(vis + glm::dot(g, glm::dvec3(q.point[k]) - o), 0.0, 1.0);
+      f.deviation[k] = (f.value + f.deviation[k]) * vk / vis - f.value;
+      f.variation += f.deviation[k] * f.deviation[k];
+    }
+    f.variation = std::sqrt(f.variation);
   }
 
   // The link receiver ← source where either is a cluster (the solver's comment, "Cluster links"),
