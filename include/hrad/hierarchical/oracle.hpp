@@ -89,13 +89,15 @@ inline Refine split_larger(const LinkState& l) {
 
 /// Splits the receiver when the factor varies over it by more than its value (one value cannot
 /// stand for it, and splitting the source would not help: the receiver's corners near a shared edge
-/// see far more of the source than its centre), else the larger side; see split_larger. A link a
-/// shadow boundary crosses splits the larger side whatever its variation: which part of the source
-/// is hidden changes over the receiver, and which part of the receiver is in shadow over the source
+/// see far more of the source than its centre), else the larger side; see split_larger. A link
+/// some of whose rays were blocked (V < 1: a shadow boundary crosses it, or it may be mostly
+/// hidden) splits the larger side whatever its variation: which part of the source is hidden
+/// changes over the receiver, and which part of the receiver is in shadow over the source
 /// (Hanrahan et al. 1991, §4), and its variation holds the visibility's across the receiver too
 /// (HierarchicalOptions::visibility_gradient), which is often more than F where V is small. Always
-/// splitting the receiver there left the sources coarse: the links a shadow crosses carried 9 to 12 %
-/// less than ∫∫K·v·B(y) (bench_link_budget), and the pictures were 2 % too dark.
+/// splitting the receiver there left the sources coarse: the links a shadow crosses carried 9 to
+/// 12 % less than ∫∫K·v·B(y) (bench_link_budget), and the furnished room's picture was 2 % too
+/// dark (1 % with this rule).
 inline Refine split_for_error(const LinkState& l) {
   if (l.variation > l.form_factor && !l.partially_visible() && l.receiver_splittable)
     return Refine::receiver;
