@@ -254,12 +254,13 @@ TEST_CASE("Extremes: the Cornell box scaled by 1e-4 and 1e4 and moved far from t
       // The same decisions but for those within rounding of their threshold: the corners round
       // differently at each scale, and so do the factors and deviations computed from them (by a
       // few 1e-5 of a link's deviation, the same with the visibility's gradient and without).
-      // Measured: one decision of 120 288 links, a link refined at both scales
+      // Measured: one decision of 119 583 links, a link refined at both scales
       // (3 links more); with the gradients of the kernel alone, none.
       CHECK(o.c.leaves == base.c.leaves);
       CHECK(std::abs(double(o.c.links) - double(base.c.links)) <= 12.0);
-      // Measured 8.8e-4 at worst without that decision (a dim leaf: its B is a sum of float
-      // factors), 2.5e-3 on the leaves of the patch it refined; 5 leaves over 1e-3.
+      // Measured 8.8e-4 at worst with the kernel's gradients alone (a dim leaf: its B is a sum
+      // of float factors); now 2.3e-3 on the leaves of the patch that decision refined, and 5
+      // leaves over 1e-3.
       CHECK(leaf < 1e-2);
       CHECK(over <= 16);
       CHECK(mean < 1e-5);
