@@ -32,8 +32,8 @@ struct VisibilityEstimate {
   float weighted = -1.0f;
   /// How the visibility changes across region a (the first region as the caller passed it, the
   /// receiver of a link): the least-squares plane v(x) ≈ v̄ + gradient·(x − centre) through the
-  /// pairs' points on a, each pair's v 0 or 1, `centre` the mean of those points and `gradient`
-  /// per unit length, in a's plane. It says on which side of a receiver a shadow boundary lies,
+  /// pairs' points on a, each pair's v 0 or 1, `centre` the mean of those points (left 0 for a
+  /// single pair) and `gradient` per unit length, in a's plane. It says on which side of a receiver a shadow boundary lies,
   /// which one fraction cannot. Zero when every pair agrees, when the pairs do not show a slope
   /// beyond their noise (EmbreeVisibility::kGradientSignificance), or when the policy does not
   /// estimate it.

@@ -289,12 +289,13 @@ class EmbreeVisibility {
     const double near = 0.1 * std::min(radius(a), radius(b)), near2 = near * near;
     double kernel = 0.0, kernel_visible = 0.0;  // Σ K_i and Σ K_i·v_i
     // The plane fit of v over the caller's first region (VisibilityEstimate::gradient), as sums
-    // over its points' coordinates in its tangent frame, about its first corner.
+    // over its points about its first corner (their mean, and the second moments in its tangent
+    // frame); Σv is visible_pairs.
     const std::span<const glm::vec3> fit_region = swapped ? b : a;
     const std::span<const glm::vec3> fit_points = swapped ? pb : pa;
     const glm::dvec3 fit_origin(fit_region[0]);
     const auto fit_frame = tangent_frame(swapped ? nb : na);
-    double su[2] = {}, suu[3] = {}, sv = 0.0, svu[2] = {};
+    double suu[3] = {}, svu[2] = {};
     glm::dvec3 sx(0.0);
     for (std::uint32_t i = 0; i < n; ++i) {
       const Segment s = segment_visible(pa[i], pb[i]);
@@ -304,12 +305,9 @@ class EmbreeVisibility {
       const double u0 = glm::dot(x, fit_frame[0]), u1 = glm::dot(x, fit_frame[1]);
       const double vi = s != Segment::occluded ? 1.0 : 0.0;
       sx += x;
-      su[0] += u0;
-      su[1] += u1;
       suu[0] += u0 * u0;
       suu[1] += u0 * u1;
       suu[2] += u1 * u1;
-      sv += vi;
       svu[0] += vi * u0;
       svu[1] += vi * u1;
       const glm::dvec3 d = glm::dvec3(pb[i]) - glm::dvec3(pa[i]);
@@ -325,13 +323,14 @@ class EmbreeVisibility {
     else  // strictly inside (0, 1), as the pairs say the visibility is partial
       e.weighted =
           float(std::clamp(std::round(1024.0 * kernel_visible / kernel), 1.0, 1023.0) / 1024.0);
-    const double m = double(n), mu[2] = {su[0] / m, su[1] / m};
+    const double m = double(n), p = double(e.visible_pairs) / m;
+    const double mu[2] = {glm::dot(sx, fit_frame[0]) / m, glm::dot(sx, fit_frame[1]) / m};
     e.centre = glm::vec3(fit_origin + sx / m);
     if (e.visible_pairs > 0 && e.visible_pairs < n) {
       // The normal equations of v − v̄ = g·(u − ū), centred: C g = c.
       const double c00 = suu[0] / m - mu[0] * mu[0], c01 = suu[1] / m - mu[0] * mu[1],
                    c11 = suu[2] / m - mu[1] * mu[1];
-      const double r0 = svu[0] / m - sv / m * mu[0], r1 = svu[1] / m - sv / m * mu[1];
+      const double r0 = svu[0] / m - p * mu[0], r1 = svu[1] / m - p * mu[1];
       const double det = c00 * c11 - c01 * c01;
       // Stratified points spread over the region; a degenerate spread (a sliver, or no plane:
       // the frame is then NaN and so is det) gives no slope.
@@ -345,7 +344,7 @@ class EmbreeVisibility {
         // Measured on the study scenes the pictures are the same with it and without (within
         // 0.05 points), but without it the Cornell box's floor leaves along the back wall were
         // up to 18 % off the reference, against 4.7 % with it (test_linear_irradiance.cpp).
-        const double p = sv / m, explained = g0 * r0 + g1 * r1;
+        const double explained = g0 * r0 + g1 * r1;
         const double residual = std::max(p * (1.0 - p) - explained, 0.0);
         if (n > 3 && (m - 3.0) * explained >= kGradientSignificance * residual)
           e.gradient = glm::vec3(g0 * fit_frame[0] + g1 * fit_frame[1]);
