@@ -5,7 +5,8 @@
 //   bench_tradeoff --run SCENE METHOD A B [--quick] [--out DIR] [--images DIR]
 //     one configuration; METHOD hierarchical, hierarchical-f, hierarchical-constant,
 //     hierarchical-clusters, hierarchical-roots, classic, progressive; --images writes its
-//     pictures (smooth and constant), the reference's and their differences as PNG
+//     pictures (smooth and constant), the reference's and their differences as PNG;
+//     --interpolation linear|cubic and --mean-sweeps N set the smooth display's options
 //
 // For each scene (the Cornell box, a furnished room, an open yard: tests/support/scenes.hpp):
 // 1. the reference: B at area-stratified surface points and at the scene camera's pixel centres,
@@ -381,6 +382,11 @@ struct PictureOutput {
 };
 PictureOutput g_images;
 
+// --interpolation linear|cubic: how the smooth display fills a leaf from its corners
+// (ReconstructionOptions::interpolation); --mean-sweeps N: how many sweeps take its corners
+// towards the leaves' means (ReconstructionOptions::mean_sweeps).
+hrad::ReconstructionOptions g_smooth;
+
 // PATH.png and PATH.exr (the picture; the EXR for mitsuba_reference.py --image),
 // PATH_reference.png (same exposure), PATH_difference.png (the relative luminance difference of
 // each counted pixel, red where the picture is too bright, blue where too dark, full at ±20 %;
@@ -428,7 +434,7 @@ template <class Forest>
 void measure(Row& row, const hrad::Scene& scene, const hrad::EmbreeVisibility& vis, const Forest& forest,
              const Reference& ref, const hrad::Enclosure& enclosure,
              std::span<const hrad::LeafEnclosure> enclosed) {
-  const hrad::VertexRadiosity<> smooth(forest, scene.faces(), {}, enclosed);
+  const hrad::VertexRadiosity<> smooth(forest, scene.faces(), g_smooth, enclosed);
   // The solution as a baker samples it (enclosure_aware_sampler): a point inside a solid, such
   // as the floor under a block, gets no light (the reference gives it none either).
   const auto smooth_at = hrad::enclosure_aware_sampler(
@@ -671,11 +677,23 @@ int main(int argc, char** argv) {
       for (std::string s; std::getline(ss, s, ',');) scenes.push_back(s);
     } else if (a == "--images" && i + 1 < argc) {
       g_images.dir = argv[++i];
+    } else if (a == "--interpolation" && i + 1 < argc) {
+      const std::string v = argv[++i];
+      if (v != "linear" && v != "cubic") {
+        std::fprintf(stderr, "%s: --interpolation takes linear or cubic, not '%s'\n", argv[0],
+                     v.c_str());
+        return 2;
+      }
+      g_smooth.interpolation = v == "cubic" ? hrad::ReconstructionOptions::Interpolation::cubic
+                                            : hrad::ReconstructionOptions::Interpolation::linear;
+    } else if (a == "--mean-sweeps" && i + 1 < argc) {
+      g_smooth.mean_sweeps = std::max(0, std::atoi(argv[++i]));
     } else if (a == "--run" && i + 4 < argc) {
       for (int k = 0; k < 4; ++k) run_args.push_back(argv[++i]);
     } else {
       std::fprintf(stderr, "usage: %s [--quick] [--out DIR] [--scenes a,b,c] [--references-only]\n"
-                           "       %s --run SCENE METHOD A B [--quick] [--out DIR] [--images DIR]\n",
+                           "       %s --run SCENE METHOD A B [--quick] [--out DIR] [--images DIR]\n"
+                           "       [--interpolation linear|cubic] [--mean-sweeps N]\n",
                    argv[0], argv[0]);
       return 2;
     }

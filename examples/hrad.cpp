@@ -40,6 +40,7 @@ struct Options {
   std::string method = hrad::to_string(hrad::BakeOptions{}.method);
   std::string oracle = hrad::to_string(hrad::BakeOptions{}.oracle);
   std::string reconstruction = hrad::to_string(hrad::BakeOptions{}.reconstruction);
+  std::string interpolation = "cubic";
   double eps = 0.0;  // 0: the oracle's default
   double tolerance = hrad::HierarchicalOptions{}.tolerance;
   int max_iterations = hrad::HierarchicalOptions{}.max_iterations;
@@ -262,6 +263,11 @@ int main(int argc, char** argv) {
                     "images: smooth (corner radiosities interpolated over each element) or "
                     "constant (each element flat)")
       ->capture_default_str();
+  solve->add_option("--interpolation", o.interpolation,
+                    "smooth: how an element is filled from its corners: cubic (a C1 patch from "
+                    "the corners' values and gradients) or linear (Gouraud: bilinear, kinks at "
+                    "every element edge)")
+      ->capture_default_str();
   solve->add_option("--crease", bo.smoothing.crease_degrees,
                     "smooth: normals further apart than this many degrees are not smoothed across")
       ->capture_default_str();
@@ -308,6 +314,11 @@ int main(int argc, char** argv) {
       throw hrad::Error("--reconstruction " + o.reconstruction + ": unknown (smooth or constant)");
     bo.reconstruction = o.reconstruction == "smooth" ? hrad::ReconstructionKind::smooth
                                                      : hrad::ReconstructionKind::constant;
+    if (o.interpolation != "cubic" && o.interpolation != "linear")
+      throw hrad::Error("--interpolation " + o.interpolation + ": unknown (cubic or linear)");
+    bo.smoothing.interpolation = o.interpolation == "cubic"
+                                     ? hrad::ReconstructionOptions::Interpolation::cubic
+                                     : hrad::ReconstructionOptions::Interpolation::linear;
     if (o.elements < 1) throw hrad::Error("--elements must be at least 1");
     if (!(bo.smoothing.crease_degrees >= 0.0 && bo.smoothing.crease_degrees <= 180.0))
       throw hrad::Error("--crease must be between 0 and 180 degrees");

@@ -47,19 +47,25 @@ hrad::Scene two_quads(const std::vector<glm::vec3>& receiver, const std::vector<
 }
 
 struct PointErrors {
-  double constant = 0, linear = 0, smooth = 0;  // relative RMS over the points
+  // Relative RMS over the points: constant elements, the leaves' own linear fields, the smooth
+  // display with Gouraud's interpolation and with the cubic patches.
+  double constant = 0, linear = 0, smooth = 0, cubic = 0;
   std::size_t leaves = 0, links = 0;
 };
 
 // The receiver's (root 0's) B at an n × n grid of points of the unit square [0, 1]² at z = 0
 // against 0.5 · exact(x, y): constant elements, each leaf's own linear field, and the smooth
-// reconstruction.
+// reconstruction with either interpolation.
 template <class Solver>
 PointErrors point_errors(const Solver& s, const hrad::Scene& scene,
                          const std::function<double(double, double)>& exact, int n = 48) {
-  const hrad::VertexRadiosity<> smooth(s.forest(), scene.faces());
+  hrad::ReconstructionOptions gouraud, cubic;
+  gouraud.interpolation = hrad::ReconstructionOptions::Interpolation::linear;
+  cubic.interpolation = hrad::ReconstructionOptions::Interpolation::cubic;
+  const hrad::VertexRadiosity<> smooth(s.forest(), scene.faces(), gouraud);
+  const hrad::VertexRadiosity<> patches(s.forest(), scene.faces(), cubic);
   const hrad::RootIndex root(0);
-  double dc = 0, dl = 0, ds = 0, r2 = 0;
+  double dc = 0, dl = 0, ds = 0, dp = 0, r2 = 0;
   for (int i = 0; i < n; ++i)
     for (int j = 0; j < n; ++j) {
       const double x = (i + 0.5) / n, y = (j + 0.5) / n;
@@ -69,10 +75,11 @@ PointErrors point_errors(const Solver& s, const hrad::Scene& scene,
       dc += std::pow(double(s.forest().radiosity()[leaf].x) - b, 2);
       dl += std::pow(double(s.forest().linear_radiosity(leaf, p).x) - b, 2);
       ds += std::pow(double(smooth.at(root, p).x) - b, 2);
+      dp += std::pow(double(patches.at(root, p).x) - b, 2);
       r2 += b * b;
     }
-  return {std::sqrt(dc / r2), std::sqrt(dl / r2), std::sqrt(ds / r2), s.counts().leaves,
-          s.counts().links};
+  return {std::sqrt(dc / r2), std::sqrt(dl / r2), std::sqrt(ds / r2), std::sqrt(dp / r2),
+          s.counts().leaves, s.counts().links};
 }
 
 // point_errors of the F-oracle's solution at `eps` (independent of B, so the same hierarchy
@@ -157,12 +164,14 @@ TEST_CASE("Linear irradiance: two perpendicular squares sharing an edge, against
   WARN("perpendicular squares, " << e[1].leaves << " leaves: relative RMS constant "
                                  << e[0].constant << " / " << e[1].constant << ", own linear "
                                  << e[1].linear << ", smooth " << e[0].smooth << " / "
-                                 << e[1].smooth << " (off / on)");
+                                 << e[1].smooth << " (off / on), cubic " << e[0].cubic << " / "
+                                 << e[1].cubic);
   CHECK(e[0].leaves == e[1].leaves);
   CHECK(e[0].links == e[1].links);
   // The degree rises, the error falls: the leaves' own fields, then the smooth display of them.
   CHECK(e[1].linear < 0.7 * e[1].constant);  // measured 0.050 against 0.086
-  CHECK(e[1].smooth < 0.6 * e[0].smooth);    // 0.049 against 0.101
+  CHECK(e[1].smooth < 0.6 * e[0].smooth);    // 0.043 against 0.084
+  CHECK(e[1].cubic < 0.6 * e[0].cubic);      // 0.050 against 0.090
   CHECK(e[1].linear < 0.06);
 }
 
@@ -181,10 +190,17 @@ TEST_CASE("Linear irradiance: a small square over a large parallel one, against 
   WARN("small square over a large one, " << e[1].leaves << " leaves: relative RMS constant "
                                          << e[0].constant << " / " << e[1].constant
                                          << ", own linear " << e[1].linear << ", smooth "
-                                         << e[0].smooth << " / " << e[1].smooth << " (off / on)");
+                                         << e[0].smooth << " / " << e[1].smooth
+                                         << " (off / on), cubic " << e[0].cubic << " / "
+                                         << e[1].cubic);
   CHECK(e[0].leaves == e[1].leaves);
   CHECK(e[1].linear < 0.2 * e[1].constant);  // measured 0.0099 against 0.083
-  CHECK(e[1].smooth < 0.2 * e[0].smooth);    // 0.0079 against 0.092
+  // The smooth display without the gradients is far better than it was (9.2 %) since the
+  // corners keep the leaves' means (ReconstructionOptions::mean_sweeps), so the gradients gain
+  // less there than they did (0.0079 against 0.092).
+  CHECK(e[1].smooth < 0.7 * e[0].smooth);    // 0.0088 against 0.0154
+  CHECK(e[1].cubic < 0.7 * e[0].cubic);      // 0.0090 against 0.0172
+  CHECK(e[1].cubic < e[1].linear);           // the display beats the leaves it shows: 0.0099
 }
 
 TEST_CASE("Linear irradiance: the Cornell box's leaves along its concave edges, against the "
@@ -322,10 +338,13 @@ TEST_CASE("Linear irradiance: a shadow boundary across the leaves, with the visi
   // The links carry the same F·V either way: the gradient moves light within a node, never
   // between the floor and the rest.
   CHECK(on.power == Approx(off.power).epsilon(1e-5));
-  // Measured: the leaves' own fields 0.248 → 0.167, the smooth display 0.241 → 0.174 (16 ray
-  // pairs a link: the fit's noise is what keeps the first from falling further).
+  // Measured: the leaves' own fields 0.248 → 0.176 (16 ray pairs a link: the fit's noise is
+  // what keeps them from falling further), the smooth display 0.180 → 0.149. The display keeps
+  // the leaves' means (ReconstructionOptions::mean_sweeps), which took it from 0.241 and 0.174
+  // without the gradient and with it, and it is closer than the leaves it shows.
   CHECK(on.linear < 0.75 * off.linear);
-  CHECK(on.smooth < 0.8 * off.smooth);
+  CHECK(on.smooth < 0.9 * off.smooth);
+  CHECK(on.smooth < on.linear);
 }
 
 TEST_CASE("The oracles split the larger side of a link a shadow crosses, whatever its variation",

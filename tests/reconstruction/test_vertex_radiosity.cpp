@@ -1,7 +1,9 @@
-// Tests of the smooth reconstruction (reconstruction/vertex_radiosity.hpp): a linear field is
-// reproduced exactly on a mesh with T-vertices, within a face and across faces; the reconstructed
-// surface is continuous for any field (no cracks at T-vertices); a constant field stays constant;
-// and nothing is smoothed across a crease or between materials.
+// Tests of the smooth reconstruction (reconstruction/vertex_radiosity.hpp), with both
+// interpolations: a linear field is reproduced exactly on a mesh with T-vertices, within a face
+// and across faces; the reconstructed surface is continuous for any field (no cracks at
+// T-vertices, nor between quads and triangles); a constant field stays constant; and nothing is
+// smoothed across a crease or between materials. The cubic interpolation is C¹ across the edges
+// of equal leaves (Gouraud's has kinks there), and shows a smooth closed-form field as closely.
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -52,10 +54,19 @@ void refine(Forest& f) {
 
 double linear(const glm::vec3& p) { return 1.0 + 2.0 * p.x + 3.0 * p.y; }
 
+using Interpolation = hrad::ReconstructionOptions::Interpolation;
+const char* name(Interpolation i) { return i == Interpolation::cubic ? "cubic" : "linear"; }
+hrad::ReconstructionOptions with(Interpolation i) {
+  hrad::ReconstructionOptions o;
+  o.interpolation = i;
+  return o;
+}
+
 }  // namespace
 
 TEST_CASE("Reconstruction reproduces a linear field exactly, T-vertices and boundaries included",
           "[reconstruction]") {
+  for (const Interpolation interpolation : {Interpolation::linear, Interpolation::cubic})
   for (const std::uint32_t wall_material : {0u, 1u}) {
     const auto faces = scene(wall_material);
     Forest f(faces, materials);
@@ -64,7 +75,7 @@ TEST_CASE("Reconstruction reproduces a linear field exactly, T-vertices and boun
       const bool wall = f.node(i).root == 4;
       f.radiosity()[i] = glm::vec3(float(wall ? 100.0 : linear(f.node(i).centre)));
     });
-    const hrad::VertexRadiosity<> r(f, faces);
+    const hrad::VertexRadiosity<> r(f, faces, with(interpolation));
     hrad::Pcg32 rng(7);
     double worst = 0.0;
     for (std::uint32_t root = 0; root < 4; ++root) {
@@ -75,7 +86,8 @@ TEST_CASE("Reconstruction reproduces a linear field exactly, T-vertices and boun
         worst = std::max(worst, std::abs(double(r.at(hrad::RootIndex(root), p).x) - linear(p)) / linear(p));
       }
     }
-    WARN("linear field over 4 faces with T-vertices (wall material " << wall_material
+    WARN(name(interpolation) << ": linear field over 4 faces with T-vertices (wall material "
+                             << wall_material
                                                                       << "): worst relative error "
                                                                       << worst);
     CHECK(worst < 1e-5);  // the wall (B = 100, across a 90-degree crease) never bleeds in
@@ -99,7 +111,8 @@ TEST_CASE("Reconstruction from the leaves' own gradients reproduces a linear fie
     f.slope()[i] = wall ? Forest::Slope{}
                         : Forest::Slope{glm::vec3(glm::dot(g, t[0])), glm::vec3(glm::dot(g, t[1]))};
   });
-  const hrad::VertexRadiosity<> r(f, faces);
+  for (const Interpolation interpolation : {Interpolation::linear, Interpolation::cubic}) {
+  const hrad::VertexRadiosity<> r(f, faces, with(interpolation));
   hrad::Pcg32 rng(11);
   double worst = 0.0, worst_own = 0.0;
   for (std::uint32_t root = 0; root < 4; ++root) {
@@ -115,11 +128,11 @@ TEST_CASE("Reconstruction from the leaves' own gradients reproduces a linear fie
                            std::abs(double(f.linear_radiosity(leaf, p).x) - linear(p)) / linear(p));
     }
   }
-  WARN("linear field from the leaves' gradients: worst relative error " << worst
-                                                                         << ", of a leaf's own field "
-                                                                         << worst_own);
+  WARN(name(interpolation) << ": linear field from the leaves' gradients: worst relative error "
+                           << worst << ", of a leaf's own field " << worst_own);
   CHECK(worst < 1e-5);
   CHECK(worst_own < 1e-5);
+  }
   // Without the gradients the same leaves show their constant values: off by up to half a leaf's
   // change (the largest leaf, 1 x 1, changes by 5 across).
   f.enable_slopes(false);
@@ -134,12 +147,20 @@ TEST_CASE("Reconstruction from the leaves' own gradients reproduces a linear fie
 }
 
 TEST_CASE("Reconstruction is continuous across T-vertices for any field", "[reconstruction]") {
+  // Random B, and random gradients too (the cubic patches take them at the corners).
+  for (const Interpolation interpolation : {Interpolation::linear, Interpolation::cubic})
+  for (const bool slopes : {false, true}) {
   const auto faces = scene(1);
   Forest f(faces, materials);
   refine(f);
+  f.enable_slopes(slopes);
   hrad::Pcg32 rng(11);
-  f.for_each_leaf([&](std::uint32_t i) { f.radiosity()[i] = glm::vec3(rng.uniform_float()); });
-  const hrad::VertexRadiosity<> r(f, faces);
+  f.for_each_leaf([&](std::uint32_t i) {
+    f.radiosity()[i] = glm::vec3(rng.uniform_float());
+    if (slopes)
+      f.slope()[i] = {glm::vec3(rng.uniform_float() - 0.5f), glm::vec3(rng.uniform_float() - 0.5f)};
+  });
+  const hrad::VertexRadiosity<> r(f, faces, with(interpolation));
   // Every point on the boundary of a floor leaf, interpolated by each floor leaf whose boundary
   // holds it, gives one value.
   std::vector<std::uint32_t> floor;
@@ -170,9 +191,11 @@ TEST_CASE("Reconstruction is continuous across T-vertices for any field", "[reco
         }
       }
   }
-  WARN("continuity: " << pairs << " pairs of leaves sharing a boundary point; worst jump " << worst);
+  WARN(name(interpolation) << (slopes ? ", with gradients" : "") << ": continuity: " << pairs
+                           << " pairs of leaves sharing a boundary point; worst jump " << worst);
   CHECK(pairs > 100);
   CHECK(worst < 1e-6);
+  }
 }
 
 TEST_CASE("Reconstruction keeps a constant field constant", "[reconstruction]") {
@@ -303,5 +326,230 @@ TEST_CASE("Reconstruction with progress: the same corners, shares rising to 1, a
     CAPTURE(stop_at);
     CHECK_FALSE(stopped.has_value());
     CHECK(calls == stop_at + 1);  // asked no more after it said to stop
+  }
+}
+
+namespace {
+
+// The leaves of the floor (roots 0 to 3) of `f` that share a whole edge, with its ends.
+struct SharedEdge {
+  std::uint32_t a, b;
+  glm::vec3 p, q;
+};
+std::vector<SharedEdge> shared_edges(const Forest& f, std::uint32_t roots) {
+  std::vector<std::uint32_t> leaves;
+  f.for_each_leaf([&](std::uint32_t i) {
+    if (f.node(i).root < roots) leaves.push_back(i);
+  });
+  std::vector<SharedEdge> out;
+  for (std::size_t x = 0; x < leaves.size(); ++x)
+    for (std::size_t y = x + 1; y < leaves.size(); ++y) {
+      const hrad::PatchNode &m = f.node(leaves[x]), &n = f.node(leaves[y]);
+      std::vector<glm::vec3> common;
+      for (std::uint32_t k = 0; k < m.count; ++k)
+        for (std::uint32_t c = 0; c < n.count; ++c)
+          if (m.corner[k] == n.corner[c]) common.push_back(m.corner[k]);
+      if (common.size() == 2) out.push_back({leaves[x], leaves[y], common[0], common[1]});
+    }
+  return out;
+}
+
+// A smooth bump, as the light of a lamp over a floor, and its gradient.
+double bump(const glm::dvec3& p) {
+  const double r2 = (p.x - 0.8) * (p.x - 0.8) + (p.y - 1.1) * (p.y - 1.1);
+  return 1.0 / ((1.0 + r2 / 0.5) * (1.0 + r2 / 0.5));
+}
+glm::dvec3 bump_gradient(const glm::dvec3& p) {
+  const double r2 = (p.x - 0.8) * (p.x - 0.8) + (p.y - 1.1) * (p.y - 1.1);
+  const double d = -2.0 / std::pow(1.0 + r2 / 0.5, 3) / 0.5;  // d bump / d r2
+  return {d * 2.0 * (p.x - 0.8), d * 2.0 * (p.y - 1.1), 0.0};
+}
+
+}  // namespace
+
+TEST_CASE("Cubic reconstruction is C1 across the edges of equal leaves: Gouraud's has kinks",
+          "[reconstruction][cubic]") {
+  // Random B in [0.5, 1.5] and random gradients (or none: the fits' then), so that nothing is
+  // clamped at 0; the derivative across each whole edge two floor leaves share, one-sided from
+  // either leaf over 1/1000 of the edge.
+  for (const bool slopes : {false, true}) {
+    const auto faces = scene(1);
+    Forest f(faces, materials);
+    refine(f);
+    f.enable_slopes(slopes);
+    hrad::Pcg32 rng(21);
+    f.for_each_leaf([&](std::uint32_t i) {
+      f.radiosity()[i] = glm::vec3(0.5f + rng.uniform_float());
+      if (slopes)
+        f.slope()[i] = {glm::vec3(rng.uniform_float() - 0.5f),
+                        glm::vec3(rng.uniform_float() - 0.5f)};
+    });
+    const auto edges = shared_edges(f, 4);
+    REQUIRE(edges.size() > 20);
+    double kink[2] = {0.0, 0.0}, steepest = 0.0;
+    for (const Interpolation interpolation : {Interpolation::linear, Interpolation::cubic}) {
+      const hrad::VertexRadiosity<> r(f, faces, with(interpolation));
+      for (const SharedEdge& e : edges) {
+        const glm::vec3 along = e.q - e.p;
+        // In the floor's plane, across the edge, towards b's centre.
+        glm::vec3 across = glm::normalize(glm::cross(glm::vec3(0, 0, 1), along));
+        if (glm::dot(across, f.node(e.b).centre - e.p) < 0.0f) across = -across;
+        const float h = 1e-3f * glm::length(along);
+        for (const float t : {0.2f, 0.5f, 0.8f}) {
+          const glm::vec3 p = e.p + t * along;
+          const double in_a = (double(r.value(e.a, p).x) - double(r.value(e.a, p - h * across).x)) / h;
+          const double in_b = (double(r.value(e.b, p + h * across).x) - double(r.value(e.b, p).x)) / h;
+          kink[interpolation == Interpolation::cubic] =
+              std::max(kink[interpolation == Interpolation::cubic], std::abs(in_a - in_b));
+          steepest = std::max({steepest, std::abs(in_a), std::abs(in_b)});
+        }
+      }
+    }
+    WARN((slopes ? "with" : "without") << " the leaves' gradients, " << edges.size()
+                                       << " shared edges: largest jump of the derivative across "
+                                       << "them, linear " << kink[0] << ", cubic " << kink[1]
+                                       << " (steepest derivative " << steepest << ")");
+    CHECK(kink[0] > 0.2 * steepest);
+    CHECK(kink[1] < 0.01 * steepest);
+  }
+}
+
+TEST_CASE("Cubic reconstruction: quads and triangles meet without a crack, T-vertices included",
+          "[reconstruction][cubic]") {
+  // A unit quad and a triangle sharing its edge x = 1, cut to depths 2 and 1: the quad's edge
+  // has three T-vertices, the triangle's one.
+  std::vector<hrad::InputFace> faces = {
+      hrad::make_input_face({{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}}, 0),
+      hrad::make_input_face({{1, 0, 0}, {2, 0.5f, 0}, {1, 1, 0}}, 0)};
+  Forest f(faces, materials);
+  for (std::uint32_t c = f.subdivide(0), k = 0; k < 4; ++k) f.subdivide(c + k);
+  f.subdivide(1);
+  f.enable_slopes();
+  hrad::Pcg32 rng(17);
+  f.for_each_leaf([&](std::uint32_t i) {
+    f.radiosity()[i] = glm::vec3(0.5f + rng.uniform_float());
+    f.slope()[i] = {glm::vec3(rng.uniform_float() - 0.5f), glm::vec3(rng.uniform_float() - 0.5f)};
+  });
+  const hrad::VertexRadiosity<> r(f, faces, with(Interpolation::cubic));
+  std::vector<std::uint32_t> leaves;
+  f.for_each_leaf([&](std::uint32_t i) { leaves.push_back(i); });
+  auto on_boundary = [&](const hrad::PatchNode& n, const glm::vec3& p) {
+    for (std::uint32_t k = 0; k < n.count; ++k) {
+      const glm::vec3 a = n.corner[k], ab = n.corner[(k + 1) % n.count] - a;
+      const float t = glm::dot(p - a, ab) / glm::dot(ab, ab);
+      if (t >= -1e-6f && t <= 1.0f + 1e-6f && glm::length(a + t * ab - p) < 1e-6f) return true;
+    }
+    return false;
+  };
+  double worst = 0.0;
+  std::size_t pairs = 0, across_faces = 0;
+  for (const std::uint32_t i : leaves) {
+    const auto& n = f.node(i);
+    for (std::uint32_t k = 0; k < n.count; ++k)
+      for (const float t : {0.0f, 0.2f, 0.5f, 0.7f}) {
+        const glm::vec3 p = n.corner[k] + t * (n.corner[(k + 1) % n.count] - n.corner[k]);
+        for (const std::uint32_t j : leaves) {
+          if (j == i || !on_boundary(f.node(j), p)) continue;
+          worst = std::max(worst, std::abs(double(r.value(j, p).x) - double(r.value(i, p).x)));
+          ++pairs;
+          across_faces += f.node(j).root != n.root;
+        }
+      }
+  }
+  WARN("quads and triangles: " << pairs << " pairs sharing a boundary point (" << across_faces
+                               << " across the two faces); worst jump " << worst);
+  CHECK(across_faces >= 10);
+  CHECK(worst < 1e-6);
+}
+
+TEST_CASE("Reconstruction of a smooth closed-form field: the leaves' means kept, the cubic closest",
+          "[reconstruction][cubic]") {
+  // A bump like a lamp's light over the floor, on leaves of 1/8 (two faces) and 1/4 (the other
+  // two, T-vertices between): each leaf's B the field's mean over it (Gauss-Legendre 4 × 4), its
+  // gradient the field's at its centre (as the solver's linear irradiance gives), or none (the
+  // corner fits'). Relative RMS error over the floor against the field itself, and of the
+  // display's mean over each leaf (the same quadrature) against the leaf's B, with the mean
+  // sweeps (ReconstructionOptions::mean_sweeps, 2) and without.
+  const auto faces = scene(1);
+  Forest f(faces, materials);
+  auto split_all = [&](std::uint32_t node, int depth, auto&& self) -> void {
+    if (depth == 0) return;
+    const std::uint32_t c = f.subdivide(node);
+    for (std::uint32_t k = 0; k < 4; ++k) self(c + k, depth - 1, self);
+  };
+  for (std::uint32_t root = 0; root < 4; ++root) split_all(root, root < 2 ? 3 : 2, split_all);
+  const double g[4] = {-0.8611363115940526, -0.3399810435848563, 0.3399810435848563,
+                       0.8611363115940526};
+  const double w[4] = {0.3478548451374538, 0.6521451548625461, 0.6521451548625461,
+                       0.3478548451374538};
+  // The mean over leaf n of field(p), by the 4 × 4 Gauss-Legendre rule (exact for bicubics).
+  auto mean_over = [&](const hrad::PatchNode& n, auto&& field) {
+    const glm::dvec3 c0(n.corner[0]), du = glm::dvec3(n.corner[1]) - c0,
+                     dv = glm::dvec3(n.corner[3]) - c0;
+    double mean = 0.0;
+    for (int a = 0; a < 4; ++a)
+      for (int b = 0; b < 4; ++b)
+        mean += 0.25 * w[a] * w[b] * field(c0 + 0.5 * (1 + g[a]) * du + 0.5 * (1 + g[b]) * dv);
+    return mean;
+  };
+  for (const bool slopes : {true, false}) {
+    f.enable_slopes(slopes);
+    f.for_each_leaf([&](std::uint32_t i) {
+      const hrad::PatchNode& n = f.node(i);
+      if (n.root == 4) return;
+      f.radiosity()[i] = glm::vec3(float(mean_over(n, bump)));
+      if (!slopes) return;
+      const auto t = hrad::tangent_frame(f.root_of(i).normal);
+      const glm::dvec3 grad = bump_gradient(glm::dvec3(n.centre));
+      f.slope()[i] = {glm::vec3(float(glm::dot(grad, glm::dvec3(t[0])))),
+                      glm::vec3(float(glm::dot(grad, glm::dvec3(t[1]))))};
+    });
+    double error[2][2] = {}, off_mean[2][2] = {};  // [cubic][sweeps > 0]
+    for (const Interpolation interpolation : {Interpolation::linear, Interpolation::cubic})
+      for (const int sweeps : {0, 2}) {
+        hrad::ReconstructionOptions o = with(interpolation);
+        o.mean_sweeps = sweeps;
+        const hrad::VertexRadiosity<> r(f, faces, o);
+        hrad::Pcg32 rng(29);
+        double e2 = 0.0, n2 = 0.0;
+        for (int s = 0; s < 4000; ++s) {
+          const glm::vec3 p(2.0f * rng.uniform_float(), 2.0f * rng.uniform_float(), 0.0f);
+          const std::uint32_t root = p.x < 1.0f ? (p.y < 1.0f ? 0u : 1u) : (p.y < 1.0f ? 2u : 3u);
+          const double d = double(r.at(hrad::RootIndex(root), p).x) - bump(glm::dvec3(p));
+          e2 += d * d;
+          n2 += bump(glm::dvec3(p)) * bump(glm::dvec3(p));
+        }
+        double m2 = 0.0;
+        std::size_t leaves = 0;
+        f.for_each_leaf([&](std::uint32_t i) {
+          if (f.node(i).root == 4) return;
+          const double shown = mean_over(f.node(i), [&](const glm::dvec3& p) {
+            return double(r.value(i, glm::vec3(p)).x);
+          });
+          m2 += std::pow(shown / double(f.radiosity()[i].x) - 1.0, 2);
+          ++leaves;
+        });
+        const bool c = interpolation == Interpolation::cubic;
+        error[c][sweeps > 0] = std::sqrt(e2 / n2);
+        off_mean[c][sweeps > 0] = std::sqrt(m2 / double(leaves));
+      }
+    WARN((slopes ? "with" : "without")
+         << " the leaves' gradients: relative RMS error, without / with the mean sweeps: linear "
+         << error[0][0] << " / " << error[0][1] << ", cubic " << error[1][0] << " / "
+         << error[1][1] << "; of the leaves' means: linear " << off_mean[0][0] << " / "
+         << off_mean[0][1] << ", cubic " << off_mean[1][0] << " / " << off_mean[1][1]);
+    // The corners are off by the curvature (the mean of the leaves' linear fields at a corner,
+    // or the fit's), by −k·h²/6 for curvature k on leaves of side h, and the display with them;
+    // Gouraud's interpolation bends the other way inside a leaf and hides some of it, the cubic
+    // does not. The sweeps take the corners back towards what the leaves' means say (two of
+    // them: measured 0.61 % → 0.23 % and 1.15 % → 0.29 % with the gradients, 7.6 % → 1.3 %
+    // without).
+    for (const int c : {0, 1}) CHECK(off_mean[c][1] < 0.4 * off_mean[c][0]);
+    if (slopes) {
+      CHECK(error[1][1] < 0.7 * error[1][0]);  // measured 0.60 % against 1.21 %
+      CHECK(error[1][1] < 0.75 * error[0][1]);  // against Gouraud's 0.98 %
+    } else {
+      for (const int c : {0, 1}) CHECK(error[c][1] < 0.25 * error[c][0]);  // 1.7 % against 10 %
+    }
   }
 }

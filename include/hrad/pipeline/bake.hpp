@@ -106,7 +106,7 @@ inline constexpr int max_image_side = 16384;
 /// | camera             | 0                   | which scene camera the images see from          |
 /// | render             | RenderOptions       | width, height (0: the camera's aspect), spp     |
 /// | reconstruction     | smooth              | how images, glTF and lightmaps see the solution |
-/// | smoothing          | ReconstructionOptions | smooth: the crease angle                      |
+/// | smoothing          | ReconstructionOptions | smooth: crease angle, interpolation (cubic)   |
 /// | gltf               | none                | .gltf or .glb: the leaves with B per vertex     |
 /// | gltf_options       | GltfExportOptions   | exposure of COLOR_0                             |
 /// | lightmaps          | none                | directory: an EXR per mesh with TEXCOORD_1      |
@@ -461,6 +461,8 @@ inline void record_options(const BakeOptions& o, double eps, Statistics& st) {
   if (o.method != Method::hierarchical)
     m["hemisphere_rays"] = std::to_string(o.hemisphere_rays);
   m["reconstruction"] = to_string(o.reconstruction);
+  m["interpolation"] =
+      o.smoothing.interpolation == ReconstructionOptions::Interpolation::cubic ? "cubic" : "linear";
   m["crease"] = detail::number(o.smoothing.crease_degrees);
   m["width"] = std::to_string(o.render.width);
   m["height"] = std::to_string(o.render.height);
