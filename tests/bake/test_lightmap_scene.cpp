@@ -200,19 +200,21 @@ TEST_CASE("Lightmaps on a wall standing on a floor: no light or shadow leaks, pa
   REQUIRE(n_under > 100);
   REQUIRE(n_beside > 100);
   // No light under the box: the floor there is inside a closed solid. Without the enclosure test
-  // the smooth fits and the leaves the box's edge crosses bring light in (measured 0.036 W/m²,
-  // a ninth of the lit floor), which this check would catch.
+  // the smooth fits and the leaves the box's edge crosses bring light in (measured 0.015 W/m²,
+  // a twentieth of the lit floor), which this check would catch.
   CHECK(under_max < 1e-3 * lit_max);
   CHECK(leaky_under_max > 1e-3 * lit_max);
   // No shadow beside it: the texels within 3 texels of the box are as bright as the exact
-  // radiosity there on average (measured +0.44%; −2.3% without the enclosure test, the darkness
-  // of the leaves under the box smoothed into their neighbours), and each within 12% (measured
-  // 8.1%: the bilinear reconstruction over leaves 1.6 texels wide in the box's penumbra).
+  // radiosity there on average (measured +0.89%, +0.74% with Gouraud's interpolation; +2.7%
+  // without the enclosure test, the leaves under the box, which hold no light, smoothed into
+  // their neighbours), and each within 12% (measured 9.3%: the reconstruction over leaves 1.6
+  // texels wide in the box's penumbra).
   CHECK(std::abs(beside_bias) < 0.02);
   CHECK(std::abs(beside_bias) < std::abs(beside_leaky_bias));
   CHECK(beside_worst < 0.12);
-  // The open floor: relative RMS error 0.84% at ε 2e-6 (2.8% with one irradiance value per
-  // element, HierarchicalOptions::linear_irradiance off).
+  // The open floor: relative RMS error 0.74% at ε 2e-6 (0.69% with Gouraud's interpolation;
+  // 2.8% with one irradiance value per element, HierarchicalOptions::linear_irradiance off, when
+  // that was measured).
   CHECK(open_rms < 0.02);
   CHECK(consistency < 0.05 * lit_max);
 
