@@ -38,18 +38,30 @@ std::vector<hrad::InputFace> scene(std::uint32_t wall_material) {
 const std::vector<hrad::Material> materials = {{"a", glm::vec3(0.5f), glm::vec3(0.0f), false},
                                                {"b", glm::vec3(0.5f), glm::vec3(0.0f), false}};
 
+// Splits node into quadrants `depth` times over.
+void split_all(Forest& f, std::uint32_t node, int depth) {
+  if (depth == 0) return;
+  const std::uint32_t c = f.subdivide(node);
+  for (std::uint32_t k = 0; k < 4; ++k) split_all(f, c + k, depth - 1);
+}
+
 // Subdivides unevenly: root 0 to depth 2, root 1 to depth 1, one child of root 2 twice more, root
 // 3 and the wall left whole, so quadtrees of different depths meet within the floor.
 void refine(Forest& f) {
-  auto split_all = [&](std::uint32_t node, int depth, auto&& self) -> void {
-    if (depth == 0) return;
-    const std::uint32_t c = f.subdivide(node);
-    for (std::uint32_t k = 0; k < 4; ++k) self(c + k, depth - 1, self);
-  };
-  split_all(0, 2, split_all);
-  split_all(1, 1, split_all);
+  split_all(f, 0, 2);
+  split_all(f, 1, 1);
   const std::uint32_t c = f.subdivide(2);
-  split_all(c + 1, 2, split_all);
+  split_all(f, c + 1, 2);
+}
+
+// Whether p lies on the boundary of leaf n (a triangle or a quad).
+bool on_boundary(const hrad::PatchNode& n, const glm::vec3& p) {
+  for (std::uint32_t k = 0; k < n.count; ++k) {
+    const glm::vec3 a = n.corner[k], ab = n.corner[(k + 1) % n.count] - a;
+    const float t = glm::dot(p - a, ab) / glm::dot(ab, ab);
+    if (t >= -1e-6f && t <= 1.0f + 1e-6f && glm::length(a + t * ab - p) < 1e-6f) return true;
+  }
+  return false;
 }
 
 double linear(const glm::vec3& p) { return 1.0 + 2.0 * p.x + 3.0 * p.y; }
@@ -167,15 +179,6 @@ TEST_CASE("Reconstruction is continuous across T-vertices for any field", "[reco
   f.for_each_leaf([&](std::uint32_t i) {
     if (f.node(i).root < 4) floor.push_back(i);
   });
-  auto on_boundary = [&](const hrad::PatchNode& n, const glm::vec3& p) {
-    for (std::uint32_t k = 0; k < 4; ++k) {
-      const glm::vec3 a = n.corner[k], b = n.corner[(k + 1) % 4];
-      const glm::vec3 ab = b - a;
-      const float t = glm::dot(p - a, ab) / glm::dot(ab, ab);
-      if (t >= -1e-6f && t <= 1.0f + 1e-6f && glm::length(a + t * ab - p) < 1e-6f) return true;
-    }
-    return false;
-  };
   double worst = 0.0;
   std::size_t pairs = 0;
   for (const std::uint32_t i : floor) {
@@ -285,12 +288,7 @@ TEST_CASE("Reconstruction with progress: the same corners, shares rising to 1, a
   // T-vertex walk in three steps, and a random field.
   const auto faces = scene(1);
   Forest f(faces, materials);
-  auto split_all = [&](std::uint32_t node, int depth, auto&& self) -> void {
-    if (depth == 0) return;
-    const std::uint32_t c = f.subdivide(node);
-    for (std::uint32_t k = 0; k < 4; ++k) self(c + k, depth - 1, self);
-  };
-  for (std::uint32_t root = 0; root < 4; ++root) split_all(root, root < 2 ? 7 : 6, split_all);
+  for (std::uint32_t root = 0; root < 4; ++root) split_all(f, root, root < 2 ? 7 : 6);
   hrad::Pcg32 rng(11);
   std::size_t leaves = 0;
   f.for_each_leaf([&](std::uint32_t i) {
@@ -433,14 +431,6 @@ TEST_CASE("Cubic reconstruction: quads and triangles meet without a crack, T-ver
   const hrad::VertexRadiosity<> r(f, faces, with(Interpolation::cubic));
   std::vector<std::uint32_t> leaves;
   f.for_each_leaf([&](std::uint32_t i) { leaves.push_back(i); });
-  auto on_boundary = [&](const hrad::PatchNode& n, const glm::vec3& p) {
-    for (std::uint32_t k = 0; k < n.count; ++k) {
-      const glm::vec3 a = n.corner[k], ab = n.corner[(k + 1) % n.count] - a;
-      const float t = glm::dot(p - a, ab) / glm::dot(ab, ab);
-      if (t >= -1e-6f && t <= 1.0f + 1e-6f && glm::length(a + t * ab - p) < 1e-6f) return true;
-    }
-    return false;
-  };
   double worst = 0.0;
   std::size_t pairs = 0, across_faces = 0;
   for (const std::uint32_t i : leaves) {
@@ -472,12 +462,7 @@ TEST_CASE("Reconstruction of a smooth closed-form field: the leaves' means kept,
   // sweeps (ReconstructionOptions::mean_sweeps, 2) and without.
   const auto faces = scene(1);
   Forest f(faces, materials);
-  auto split_all = [&](std::uint32_t node, int depth, auto&& self) -> void {
-    if (depth == 0) return;
-    const std::uint32_t c = f.subdivide(node);
-    for (std::uint32_t k = 0; k < 4; ++k) self(c + k, depth - 1, self);
-  };
-  for (std::uint32_t root = 0; root < 4; ++root) split_all(root, root < 2 ? 3 : 2, split_all);
+  for (std::uint32_t root = 0; root < 4; ++root) split_all(f, root, root < 2 ? 3 : 2);
   const double g[4] = {-0.8611363115940526, -0.3399810435848563, 0.3399810435848563,
                        0.8611363115940526};
   const double w[4] = {0.3478548451374538, 0.6521451548625461, 0.6521451548625461,
