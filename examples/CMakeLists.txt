@@ -110,6 +110,7 @@ if(TARGET hrad_cli)
       "--method magic|--method magic: unknown"
       "--elements 0|--elements must be at least 1"
       "--reconstruction cubic|--reconstruction cubic: unknown"
+      "--interpolation quadratic|--interpolation quadratic: unknown"
       "--crease 200|--crease must be between 0 and 180"
       "--hemicube 1|--hemicube must be between 2 and 4096"
       "--hemisphere-rays 0|--hemisphere-rays must be at least 1"
