@@ -3,9 +3,10 @@
 //
 //   bench_tradeoff [--quick] [--out DIR] [--scenes a,b,c] [--references-only]
 //   bench_tradeoff --run SCENE METHOD A B [--quick] [--out DIR] [--images DIR]
-//     one configuration; METHOD hierarchical, hierarchical-f, hierarchical-constant,
-//     hierarchical-clusters, hierarchical-roots, classic, progressive; --images writes its
-//     pictures (smooth and constant), the reference's and their differences as PNG;
+//     one configuration; METHOD hierarchical, hierarchical-f, hierarchical-basis-error,
+//     hierarchical-constant, hierarchical-clusters, hierarchical-roots, classic, progressive;
+//     --images writes its pictures (smooth and constant), the reference's and their differences
+//     as PNG;
 //     --interpolation linear|cubic and --mean-sweeps N set the smooth display's options
 //
 // For each scene (the Cornell box, a furnished room, an open yard: tests/support/scenes.hpp):
@@ -537,6 +538,12 @@ int run_one(const std::string& scene_name, const std::string& method, double a, 
     // The gradients of the kernel alone (HierarchicalOptions::visibility_gradient off).
     hrad::HierarchicalOptions o;
     o.visibility_gradient = false;
+    hierarchical(hrad::BFOracle{}, o);
+  } else if (method == "hierarchical-basis-error") {
+    // The oracle sees what the linear field leaves of each link's deviations
+    // (HierarchicalOptions::basis_error).
+    hrad::HierarchicalOptions o;
+    o.basis_error = true;
     hierarchical(hrad::BFOracle{}, o);
   } else if (method == "hierarchical-constant") {
     // One irradiance value per node, no gradients (HierarchicalOptions::linear_irradiance off).

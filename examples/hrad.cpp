@@ -257,6 +257,11 @@ int main(int argc, char** argv) {
                   "its gradient is that of the visible light, so the light falls on the side that "
                   "sees the source; --no-visibility-gradient takes the form factor's alone")
       ->capture_default_str();
+  solve->add_flag("--basis-error,!--no-basis-error", bo.hierarchical.basis_error,
+                  "hierarchical, with linear irradiance: the oracle judges a link by what an "
+                  "element's linear field leaves of its variation (coarser; no better on the "
+                  "study scenes); --no-basis-error by all of it")
+      ->capture_default_str();
   solve->add_option("--render", o.render, "image from the scene camera: OUT.exr (linear B/π) or "
                                           "OUT.png (tone-mapped); may be given more than once");
   solve->add_option("--reconstruction", o.reconstruction,

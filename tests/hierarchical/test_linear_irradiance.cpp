@@ -28,9 +28,13 @@ using namespace hrad_test;
 
 namespace {
 
+// Linear irradiance on or off at the same hierarchy: the oracle judges the links by their whole
+// deviations either way (HierarchicalOptions::basis_error off; "The oracle judges what the
+// linear field leaves" below measures it on).
 hrad::HierarchicalOptions linear_option(bool on) {
   hrad::HierarchicalOptions o;
   o.linear_irradiance = on;
+  o.basis_error = false;
   return o;
 }
 
@@ -345,6 +349,94 @@ TEST_CASE("Linear irradiance: a shadow boundary across the leaves, with the visi
   CHECK(on.linear < 0.75 * off.linear);
   CHECK(on.smooth < 0.9 * off.smooth);
   CHECK(on.smooth < on.linear);
+}
+
+TEST_CASE("Linear irradiance: the oracle judges what the linear field leaves of a link",
+          "[hierarchical][linear]") {
+  // With the receiver's field linear, the part of a link's deviations that is their plane is
+  // carried exactly, and only the rest is the link's error (HierarchicalOptions::basis_error).
+  // The F-oracle over a sweep of eps, the oracle seeing the rest or every deviation, on the two
+  // closed forms above; the leaves' own linear fields against the exact B. Where the kernel is
+  // smooth and its gradient large (the perpendicular squares) the rest reaches a lower error
+  // with far fewer links; over the small square, whose peak the plane does not hold, the two
+  // curves are alike.
+  struct Case {
+    const char* name;
+    hrad::Scene scene;
+    std::function<double(double, double)> exact;
+  };
+  const float lo_x = 0.125f, hi_x = 0.375f, lo_y = 0.475f, hi_y = 0.725f, h = 0.3f;
+  std::vector<Case> cases;
+  cases.push_back({"perpendicular squares",
+                   two_quads({{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}},
+                             {{0, 0, 0}, {0, 0, 1}, {1, 0, 1}, {1, 0, 0}}),
+                   [](double x, double y) {
+                     return closed_form::perpendicular_element(x, 1.0, y) +
+                            closed_form::perpendicular_element(1.0 - x, 1.0, y);
+                   }});
+  cases.push_back({"small square over a large one",
+                   two_quads({{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}},
+                             {{lo_x, lo_y, h}, {lo_x, hi_y, h}, {hi_x, hi_y, h}, {hi_x, lo_y, h}}),
+                   [&](double x, double y) {
+                     return closed_form::parallel_rectangle(x, y, lo_x, hi_x, lo_y, hi_y, h);
+                   }});
+  const hrad::Unoccluded vis;
+  for (const Case& c : cases) {
+    std::array<std::vector<PointErrors>, 2> curve;
+    for (const bool basis : {false, true})
+      for (const double eps : {1e-3, 3e-4, 1e-4, 3e-5, 1e-5}) {
+        hrad::FOracle oracle;
+        oracle.eps = eps;
+        hrad::HierarchicalOptions o;
+        o.basis_error = basis;
+        FreeSolver<hrad::FOracle> s(c.scene.faces(), c.scene.materials(), vis, oracle, o);
+        REQUIRE(s.solve().status == hrad::SolveStatus::converged);
+        curve[basis].push_back(point_errors(s, c.scene, c.exact));
+        const PointErrors& e = curve[basis].back();
+        WARN(c.name << " eps " << eps << (basis ? " rest" : " whole") << ": " << e.links
+                    << " links, " << e.leaves << " leaves, linear " << e.linear << ", cubic "
+                    << e.cubic);
+      }
+    const std::vector<PointErrors>&whole = curve[0], &rest = curve[1];
+    for (std::size_t k = 0; k < whole.size(); ++k) {
+      INFO(c.name << ", eps index " << k);
+      // The same eps refines less: the plane's part of a deviation is never error.
+      CHECK(rest[k].links <= whole[k].links);
+    }
+    // The error at equal links: whole's, interpolated in log-log at rest's link counts within
+    // its range.
+    auto whole_at = [&](double links) {
+      for (std::size_t k = 0; k + 1 < whole.size(); ++k) {
+        const double l0 = double(whole[k].links), l1 = double(whole[k + 1].links);
+        if (links < l0 || links > l1) continue;
+        const double t = std::log(links / l0) / std::log(l1 / l0);
+        return std::exp((1 - t) * std::log(whole[k].linear) + t * std::log(whole[k + 1].linear));
+      }
+      return -1.0;
+    };
+    if (std::string(c.name) == "perpendicular squares") {
+      // Measured at eps 3e-5 and 1e-5: 1.79 % with 872 links against 5.0 % with 752 and 5.3 %
+      // with 2 060; 1.03 % with 2 636 against 5.3 % with 2 060 and 3.1 % with 5 252. (At 1e-4,
+      // 6.0 % with 260 links, fewer than whole's coarsest 296, with 8.9 %.)
+      for (std::size_t k = 3; k < rest.size(); ++k) {
+        const double w = whole_at(double(rest[k].links));
+        INFO("rest at eps index " << k << ": " << rest[k].links << " links, " << rest[k].linear
+                                  << " against " << w);
+        CHECK(w > 0.0);
+        CHECK(rest[k].linear < 0.5 * w);
+      }
+    } else {
+      // Measured: 0.91 % with 719 links against 0.87 % (interpolated); 1.74 % with 353
+      // against 2.3 %.
+      for (std::size_t k = 1; k < rest.size(); ++k) {
+        const double w = whole_at(double(rest[k].links));
+        INFO("rest at eps index " << k << ": " << rest[k].links << " links, " << rest[k].linear
+                                  << " against " << w);
+        CHECK(w > 0.0);
+        CHECK(rest[k].linear < 1.25 * w);
+      }
+    }
+  }
 }
 
 TEST_CASE("The oracles split the larger side of a link a shadow crosses, whatever its variation",

@@ -76,6 +76,7 @@
 #include <vector>
 
 #include <glm/geometric.hpp>
+#include <glm/vec2.hpp>
 #include <glm/vec3.hpp>
 
 #include "hrad/core/bounds.hpp"
@@ -170,6 +171,16 @@ struct HierarchicalOptions {
   /// (Cornell box) and 2.90 % to 2.19 % (furnished room), with the oracles' split rule for
   /// shadowed links (split_for_error; docs/decisions.md, "The visibility's gradient").
   bool visibility_gradient = true;
+  /// With linear irradiance, the oracle judges a link by what its receiver's linear field
+  /// leaves of its deviations (their plane removed: the kernel's curvature and twist over the
+  /// receiver), not by the deviations whole: the error of the link's coefficients in the basis
+  /// (Gortler, Schröder, Cohen, Hanrahan 1993). A link whose factor falls evenly across its
+  /// receiver then stays coarse: two perpendicular squares reach 1.0 % pointwise with 2 636
+  /// links, against 2.3 % with 12 032 judging the whole deviations. Off by default: on the study
+  /// scenes it is no better at equal time (the furnished room 2.35 % in 0.91 s against 2.12 %
+  /// in 0.79 s at ε 1e-5), as four samples see too little of what the plane misses and the whole
+  /// deviations stand in for it (docs/decisions.md, "The error the basis leaves").
+  bool basis_error = false;
   /// Start from a cluster hierarchy over the root patches (one link, the root cluster to itself),
   /// so that the cost follows what the light needs rather than the square of the face count
   /// (Smits, Arvo, Greenberg 1994; Sillion 1995). Off: link every pair of root patches, O(k²),
@@ -1472,7 +1483,11 @@ class HierarchicalSolver {
   LinkState state_of(const Link& l, double uncancelled) const {
     LinkState st;
     st.form_factor = factor_of(l);
-    st.variation = l.variation();
+    {
+      double v2 = 0.0;
+      for (double d : error_deviation(l)) v2 += d * d;
+      st.variation = std::sqrt(v2);
+    }
     st.uncancelled = uncancelled;
     // A cluster link errs also by what is left of the point model's bias after the pieces
     // (piecewise_transfer), which no other link cancels: the model overestimates a near transfer,
@@ -1523,8 +1538,9 @@ class HierarchicalSolver {
     const double w_norm = std::sqrt(double(glm::dot(w, w)));
     Weighted out;
     double d2 = 0.0;
+    const std::array<double, kVariationSamples> e = error_deviation(l);
     for (int k = 0; k < kVariationSamples; ++k) {
-      const double d = l.deviation_at(k);
+      const double d = e[std::size_t(k)];
       out.c[k] = d * w;
       d2 += d * d;
     }
@@ -1882,7 +1898,7 @@ class HierarchicalSolver {
         sum += double(l.transport()) * b;
         // The point model's deviations of a cluster source move both ends (make_cluster_link):
         // a bound on the variation, not the factor's gradient over the receiver.
-        if (!options_.linear_irradiance || (is_cluster_id(l.source) && !l.sampled())) continue;
+        if (!gathers_gradient(l)) continue;
         const Accum w = double(l.visibility) * b;
         for (int q = 0; q < kVariationSamples; ++q) dev[std::size_t(q)] += l.deviation_at(q) * w;
         any_slope = true;
@@ -1930,44 +1946,82 @@ class HierarchicalSolver {
     return brightest_ > 0.0 ? biggest / brightest_ : biggest;
   }
 
-  // The gradient of a receiver's gathered irradiance, from its links' deviations weighted by
-  // V·B_s and added up at each sample point (`dev`): the least-squares plane through them over the
-  // sample points' offsets from the centre, in the root's tangent frame (its constant term left
-  // out: the mean stays the links' F·V·B_s, whose factors from the centre sum to 1 in a closed
-  // scene). Three points (a triangle) fit it exactly.
-  Slope slope_of(std::uint32_t i, const std::array<Accum, kVariationSamples>& dev) const {
+  // The offsets of node i's sample points (the estimator's, 0.75·(corner_k − centre)) from its
+  // centre, in its root's tangent frame: where a link's deviations are.
+  std::array<glm::dvec2, kVariationSamples> sample_offsets(std::uint32_t i) const {
     const PatchNode& n = forest_.node(i);
     const auto t = tangent_frame(glm::dvec3(forest_.roots()[n.root].normal));
-    // Normal equations of [1 x y].
-    double m[3][3] = {};
-    Accum r[3] = {};
+    std::array<glm::dvec2, kVariationSamples> out{};
     for (std::uint32_t k = 0; k < n.count; ++k) {
-      const glm::dvec3 d = 0.75 * (glm::dvec3(n.corner[k]) - glm::dvec3(n.centre));
-      const double row[3] = {1.0, glm::dot(d, t[0]), glm::dot(d, t[1])};
-      for (int a = 0; a < 3; ++a) {
-        for (int c = 0; c < 3; ++c) m[a][c] += row[a] * row[c];
-        r[a] += row[a] * dev[k];
-      }
-    }
-    auto det3 = [](const double a[3][3]) {
-      return a[0][0] * (a[1][1] * a[2][2] - a[1][2] * a[2][1]) -
-             a[0][1] * (a[1][0] * a[2][2] - a[1][2] * a[2][0]) +
-             a[0][2] * (a[1][0] * a[2][1] - a[1][1] * a[2][0]);
-    };
-    const double det = det3(m);
-    if (!(std::abs(det) > 1e-12 * m[0][0] * m[1][1] * m[2][2])) return Slope{};
-    Slope out{};
-    for (int axis = 1; axis <= 2; ++axis) {
-      Accum v{};
-      for (int ch = 0; ch < Accum::length(); ++ch) {
-        double mc[3][3];
-        for (int p = 0; p < 3; ++p)
-          for (int c = 0; c < 3; ++c) mc[p][c] = c == axis ? r[p][ch] : m[p][c];
-        v[ch] = det3(mc) / det;
-      }
-      out[std::size_t(axis - 1)] = Color(v);
+      const glm::dvec3 o = 0.75 * (glm::dvec3(n.corner[k]) - glm::dvec3(n.centre));
+      out[k] = {glm::dot(o, t[0]), glm::dot(o, t[1])};
     }
     return out;
+  }
+
+  // The least-squares plane [1 x y] through values d_k at node i's sample points
+  // (sample_offsets): its gradient, the constant term left out. Three points (a triangle) fit
+  // it exactly. V is a double (one link's deviations) or an Accum (a receiver's, weighted by
+  // V·B_s, per channel).
+  template <class V>
+  std::array<V, 2> plane_gradient(std::uint32_t i,
+                                  const std::array<V, kVariationSamples>& d) const {
+    const std::array<glm::dvec2, kVariationSamples> o = sample_offsets(i);
+    // Normal equations of [1 x y].
+    double m[3][3] = {};
+    V r[3] = {};
+    for (std::uint32_t k = 0; k < forest_.node(i).count; ++k) {
+      const double row[3] = {1.0, o[k].x, o[k].y};
+      for (int a = 0; a < 3; ++a) {
+        for (int c = 0; c < 3; ++c) m[a][c] += row[a] * row[c];
+        r[a] += row[a] * d[k];
+      }
+    }
+    const double c00 = m[1][1] * m[2][2] - m[1][2] * m[2][1];
+    const double c01 = m[1][2] * m[2][0] - m[1][0] * m[2][2];
+    const double c02 = m[1][0] * m[2][1] - m[1][1] * m[2][0];
+    const double det = m[0][0] * c00 + m[0][1] * c01 + m[0][2] * c02;
+    if (!(std::abs(det) > 1e-12 * m[0][0] * m[1][1] * m[2][2])) return {};
+    // Rows 1 and 2 of det · m⁻¹, the adjugate: the cofactors of m's columns 1 and 2.
+    const double inv[2][3] = {
+        {c01, m[0][0] * m[2][2] - m[0][2] * m[2][0], m[0][2] * m[1][0] - m[0][0] * m[1][2]},
+        {c02, m[0][1] * m[2][0] - m[0][0] * m[2][1], m[0][0] * m[1][1] - m[0][1] * m[1][0]}};
+    std::array<V, 2> g{};
+    for (int a = 0; a < 2; ++a)
+      g[std::size_t(a)] = (inv[a][0] * r[0] + inv[a][1] * r[1] + inv[a][2] * r[2]) / det;
+    return g;
+  }
+
+  // The gradient of a receiver's gathered irradiance, from its links' deviations weighted by
+  // V·B_s and added up at each sample point (`dev`): plane_gradient, in the root's tangent frame
+  // (the mean stays the links' F·V·B_s, whose factors from the centre sum to 1 in a closed
+  // scene).
+  Slope slope_of(std::uint32_t i, const std::array<Accum, kVariationSamples>& dev) const {
+    const std::array<Accum, 2> g = plane_gradient(i, dev);
+    return Slope{Color(g[0]), Color(g[1])};
+  }
+
+  // Whether the receiver's gather takes link l's deviations as a gradient (iterate): with linear
+  // irradiance, for a patch receiver, but for the point model of a cluster source, whose
+  // deviations bound the variation rather than give the factor's gradient.
+  bool gathers_gradient(const Link& l) const {
+    return options_.linear_irradiance && !is_cluster_id(l.receiver) &&
+           !(is_cluster_id(l.source) && !l.sampled());
+  }
+
+  // Link l's error at the receiver's sample points (HierarchicalOptions::basis_error): what its
+  // receiver's basis leaves of its deviations. A linear field carries their plane's gradient, so
+  // the error is the deviations less it: its constant term (the kernel's curvature, which the
+  // centre's factor misses on average) and the rest (a twist). One value carries nothing of them.
+  std::array<double, kVariationSamples> error_deviation(const Link& l) const {
+    std::array<double, kVariationSamples> d{};
+    for (int k = 0; k < kVariationSamples; ++k) d[std::size_t(k)] = l.deviation_at(k);
+    if (!options_.basis_error || !gathers_gradient(l)) return d;
+    const std::array<double, 2> g = plane_gradient(l.receiver, d);
+    const std::array<glm::dvec2, kVariationSamples> o = sample_offsets(l.receiver);
+    for (std::uint32_t k = 0; k < forest_.node(l.receiver).count; ++k)
+      d[k] -= g[0] * o[k].x + g[1] * o[k].y;
+    return d;
   }
 
   // Pushes the irradiance gathered by the ancestors to the leaves below node i (`down` at i's

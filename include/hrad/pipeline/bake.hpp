@@ -444,6 +444,7 @@ inline void record_options(const BakeOptions& o, double eps, Statistics& st) {
     m["shaft_blocking"] = o.hierarchical.shaft_blocking ? "on" : "off";
     m["linear_irradiance"] = o.hierarchical.linear_irradiance ? "on" : "off";
     m["visibility_gradient"] = o.hierarchical.visibility_gradient ? "on" : "off";
+    m["basis_error"] = o.hierarchical.basis_error ? "on" : "off";
     m["max_memory_bytes"] = std::to_string(o.hierarchical.max_memory_bytes);
   } else if (o.method == Method::classic) {
     m["elements"] = std::to_string(o.classic.elements);
