@@ -4,4 +4,5 @@
 hrad_add_test(test_hierarchical
   SOURCES test_closed_forms.cpp test_cornell.cpp test_extremes.cpp test_extremes_geometry.cpp
           test_clusters.cpp test_estimator.cpp test_hidden_links.cpp test_linear_irradiance.cpp
+          test_oracle.cpp
   LIBS hrad::embree hrad::openmesh)

@@ -439,8 +439,9 @@ TEST_CASE("Memory: a limit stops refinement short of it and says so, and a linki
   CHECK(tight->counts().leaves < free->counts().leaves);
   check_consistent(*tight);
   // Coarser, yet the answer: every face's mean B within 15 % of the unlimited solve's (measured:
-  // 4.4 % at ε 3e-6, 6.1 % at 1e-6; the first round held to half the limit, as limit_pass says, or
-  // the blocks' sides were 50 % too dark).
+  // 11.1 % at ε 3e-6; 4.4 % when the oracle took a source's variation from its children's means,
+  // which asked less of the memory for sources; the first round held to half the limit, as
+  // limit_pass says, or the blocks' sides were 50 % too dark).
   double worst = 0.0;
   for (std::uint32_t k = 0; k < tight->forest().roots().size(); ++k) {
     const double want = free->forest().mean_radiosity(hrad::RootIndex(k)).y;

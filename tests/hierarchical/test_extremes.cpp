@@ -254,16 +254,18 @@ TEST_CASE("Extremes: the Cornell box scaled by 1e-4 and 1e4 and moved far from t
       // The same decisions but for those within rounding of their threshold: the corners round
       // differently at each scale, and so do the factors and deviations computed from them (by a
       // few 1e-5 of a link's deviation, the same with the visibility's gradient and without).
-      // Measured: one decision of 119 583 links, a link refined at both scales
-      // (3 links more); with the gradients of the kernel alone, none.
+      // Measured: the same leaves, 9 links more of 128 022 at both scales (decisions within
+      // rounding of their threshold: three links with the children's spread of B standing for
+      // the source's, none with the gradients of the kernel alone).
       CHECK(o.c.leaves == base.c.leaves);
-      CHECK(std::abs(double(o.c.links) - double(base.c.links)) <= 12.0);
+      CHECK(std::abs(double(o.c.links) - double(base.c.links)) <= 24.0);
       // Measured 8.8e-4 at worst with the kernel's gradients alone (a dim leaf: its B is a sum
-      // of float factors); now 2.3e-3 on the leaves of the patch that decision refined, and 5
-      // leaves over 1e-3.
-      CHECK(leaf < 1e-2);
-      CHECK(over <= 16);
-      CHECK(mean < 1e-5);
+      // of float factors); now 9.4e-3 on the leaves those links reach, 16 leaves over 1e-3, and
+      // the ceiling's mean B 1.7e-5 off (2.3e-3, 5 leaves and under 1e-5 with the children's
+      // spread).
+      CHECK(leaf < 2e-2);
+      CHECK(over <= 32);
+      CHECK(mean < 4e-5);
     }
   }
   SECTION("moved 100 sizes away") {

@@ -301,6 +301,17 @@ class PatchForest {
     return e;
   }
 
+  /// Gives back what splitting reserved beyond the nodes there are: the per-node arrays grow by
+  /// doubling, so a forest that has just grown may hold nearly twice what it needs (a solver
+  /// under a memory limit counts capacity, not size).
+  void shrink_to_fit() {
+    nodes_.shrink_to_fit();
+    b_.shrink_to_fit();
+    gathered_.shrink_to_fit();
+    irradiance_.shrink_to_fit();
+    slope_.shrink_to_fit();
+  }
+
   /// Bytes held by the forest (nodes and their colours).
   std::size_t memory_bytes() const {
     return nodes_.capacity() * sizeof(PatchNode) + roots_.capacity() * sizeof(RootPatch<Color>) +

@@ -35,9 +35,11 @@ struct LinkState {
   double receiver_area = 0.0;
   double source_area = 0.0;
   double source_radiosity = 0.0;     ///< the largest channel of the source's current B
-  /// How much B varies over the source: the largest channel of max |B_child − B_source| over its
-  /// children (0 for a leaf). The link carries the source's mean B, so a receiver that sees one
-  /// part of the source better than another gathers too much or too little.
+  /// How much B varies over the source: the largest channel of max |B_leaf − B_source| over the
+  /// leaves below a patch source (0 for a leaf), of max |B_child − B_source| over a cluster's
+  /// children. The link carries the source's mean B, so a receiver that sees one part of the
+  /// source better than another gathers too much or too little, by as much as that part's B
+  /// differs from the mean.
   double source_radiosity_variation = 0.0;
   double receiver_reflectance = 0.0; ///< the largest channel of the receiver's ρ
   bool receiver_splittable = false;

@@ -399,6 +399,8 @@ class HierarchicalSolver {
         if (share < 0.0) ++passes;
         return cancelled = !report("refine", share);
       });
+      std::vector<float>().swap(spread_);
+      forest_.shrink_to_fit();
       normalise_cluster_links();
       counts_.time_refine += seconds(t0, clock::now());
       ++result.rounds;
@@ -484,7 +486,7 @@ class HierarchicalSolver {
            (offsets_.capacity() + cluster_offsets_.capacity()) * sizeof(std::uint32_t) +
            clusters_.memory_bytes() + cluster_b_.capacity() * sizeof(Color) +
            cluster_power_.capacity() * sizeof(Power) + cluster_scale_.capacity() * sizeof(float) +
-           gathered_slope_.capacity() * sizeof(Slope);
+           gathered_slope_.capacity() * sizeof(Slope) + spread_.capacity() * sizeof(float);
   }
 
   void finish_counts() {
@@ -1507,11 +1509,16 @@ class HierarchicalSolver {
     st.source_area = area_of(l.source);
     const Color bs = b_of(l.source);
     st.source_radiosity = ColorTraits<Color>::max_channel(bs);
-    const Children kids = children_of(l.source);
-    for (std::uint32_t k = 0; k < kids.count; ++k)
-      st.source_radiosity_variation =
-          std::max(st.source_radiosity_variation,
-                   double(ColorTraits<Color>::max_channel(glm::abs(b_of(kids.id[k]) - bs))));
+    if (!is_cluster_id(l.source) && l.source < spread_.size()) {
+      st.source_radiosity_variation = spread_[l.source];
+    } else {
+      // A cluster, or a leaf made in this pass (0): its children's means.
+      const Children kids = children_of(l.source);
+      for (std::uint32_t k = 0; k < kids.count; ++k)
+        st.source_radiosity_variation =
+            std::max(st.source_radiosity_variation,
+                     double(ColorTraits<Color>::max_channel(glm::abs(b_of(kids.id[k]) - bs))));
+    }
     st.receiver_reflectance = reflectance_of(l.receiver);
     st.receiver_splittable = splittable(l.receiver);
     st.source_splittable = splittable(l.source);
@@ -1654,6 +1661,37 @@ class HierarchicalSolver {
     }
   }
 
+  // Per patch node, how far B strays from the node's mean over the leaves below it (the largest
+  // channel of max |B_leaf − B|; 0 for a leaf), for LinkState::source_radiosity_variation: a
+  // link carries its source's mean, and the part of the source its receiver sees best may be any
+  // part, so the mean errs by as much as any leaf below differs from it. The children's means
+  // hide a strip narrower than a child (the dark foot of a wall along the floor, the bright spot
+  // under a lamp); with the leaves, the pictures' mean bias at the default ε fell from −0.39 % to
+  // −0.28 % (Cornell box) and from −1.09 % to −0.88 % (furnished room; docs/decisions.md, "The
+  // source's spread"). One pass over the nodes before each round's refinement (children come
+  // after their parents in the forest), released after it.
+  void compute_spread() {
+    const auto nodes = forest_.nodes();
+    std::vector<Accum> lo(nodes.size()), hi(nodes.size());
+    spread_.assign(nodes.size(), 0.0f);
+    for (std::size_t i = nodes.size(); i-- > 0;) {
+      const PatchNode& n = nodes[i];
+      const Accum b(b_of(std::uint32_t(i)));
+      if (n.is_leaf()) {
+        lo[i] = hi[i] = b;
+        continue;
+      }
+      lo[i] = lo[n.first_child];
+      hi[i] = hi[n.first_child];
+      for (std::uint32_t k = 1; k < 4; ++k) {
+        lo[i] = glm::min(lo[i], lo[n.first_child + k]);
+        hi[i] = glm::max(hi[i], hi[n.first_child + k]);
+      }
+      const Accum d = glm::max(hi[i] - b, b - lo[i]);
+      for (int c = 0; c < Accum::length(); ++c) spread_[i] = std::max(spread_[i], float(d[c]));
+    }
+  }
+
   // One refinement round over all links, in passes: decide (in parallel), make the children the
   // decisions need (serially, in link order), link the children (in parallel). A link is judged
   // with the links its receiver has at the time, and later passes can give the receiver more (the
@@ -1666,6 +1704,7 @@ class HierarchicalSolver {
   // (limit_pass).
   template <class Cancel>
   bool refine_all(Cancel&& cancel) {
+    if (Oracle::uses_radiosity) compute_spread();
     bool stopped = false;  // cancel said so within a pass
     // The links as the last round left them: sorted by receiver, offsets_ indexing them.
     bool sorted = !links_.empty() && offsets_.size() == forest_.nodes().size() + 1 &&
@@ -2107,6 +2146,7 @@ class HierarchicalSolver {
   std::size_t refining_links_ = 0;  ///< links after the last refinement pass (links_ is empty then)
   const char* phase_ = "constructing";  ///< for OutOfMemoryError's message
   std::vector<Link> links_;
+  std::vector<float> spread_;  // compute_spread: during a round's refinement only
   std::vector<std::uint32_t> offsets_;          ///< per patch node, into links_
   std::vector<std::uint32_t> cluster_offsets_;  ///< per cluster, into links_ (after the patches')
   ClusterTree clusters_;
