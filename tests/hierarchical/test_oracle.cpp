@@ -5,6 +5,7 @@
 // splits every receiver to a uniform mesh and keeps every source whole records what it is told
 // about the links from the whole floor; the brute force is the floor's leaves' B.
 #include <algorithm>
+#include <cmath>
 #include <mutex>
 #include <vector>
 
