@@ -398,7 +398,8 @@ TEST_CASE("Linear irradiance: the oracle judges what the linear field leaves of 
                     << " links, " << e.leaves << " leaves, linear " << e.linear << ", cubic "
                     << e.cubic);
       }
-    const std::vector<PointErrors>&whole = curve[0], &rest = curve[1];
+    const std::vector<PointErrors>& whole = curve[0];
+    const std::vector<PointErrors>& rest = curve[1];
     for (std::size_t k = 0; k < whole.size(); ++k) {
       INFO(c.name << ", eps index " << k);
       // The same eps refines less: the plane's part of a deviation is never error.
@@ -415,27 +416,20 @@ TEST_CASE("Linear irradiance: the oracle judges what the linear field leaves of 
       }
       return -1.0;
     };
-    if (std::string(c.name) == "perpendicular squares") {
-      // Measured at eps 3e-5 and 1e-5: 1.79 % with 872 links against 5.0 % with 752 and 5.3 %
-      // with 2 060; 1.03 % with 2 636 against 5.3 % with 2 060 and 3.1 % with 5 252. (At 1e-4,
-      // 6.0 % with 260 links, fewer than whole's coarsest 296, with 8.9 %.)
-      for (std::size_t k = 3; k < rest.size(); ++k) {
-        const double w = whole_at(double(rest[k].links));
-        INFO("rest at eps index " << k << ": " << rest[k].links << " links, " << rest[k].linear
-                                  << " against " << w);
-        CHECK(w > 0.0);
-        CHECK(rest[k].linear < 0.5 * w);
-      }
-    } else {
-      // Measured: 0.91 % with 719 links against 0.87 % (interpolated); 1.74 % with 353
-      // against 2.3 %.
-      for (std::size_t k = 1; k < rest.size(); ++k) {
-        const double w = whole_at(double(rest[k].links));
-        INFO("rest at eps index " << k << ": " << rest[k].links << " links, " << rest[k].linear
-                                  << " against " << w);
-        CHECK(w > 0.0);
-        CHECK(rest[k].linear < 1.25 * w);
-      }
+    // The perpendicular squares, measured at eps 3e-5 and 1e-5: 1.79 % with 872 links against
+    // 5.0 % with 752 and 5.3 % with 2 060; 1.03 % with 2 636 against 5.3 % with 2 060 and 3.1 %
+    // with 5 252 (at 1e-4, 6.0 % with 260 links, fewer than whole's coarsest 296, with 8.9 %):
+    // at most half. The small square, from 3e-4: 0.91 % with 719 links against 0.87 %
+    // (interpolated), 1.74 % with 353 against 2.3 %: at most a quarter more.
+    const bool perpendicular = std::string(c.name) == "perpendicular squares";
+    const std::size_t first = perpendicular ? 3 : 1;
+    const double factor = perpendicular ? 0.5 : 1.25;
+    for (std::size_t k = first; k < rest.size(); ++k) {
+      const double w = whole_at(double(rest[k].links));
+      INFO(c.name << ", rest at eps index " << k << ": " << rest[k].links << " links, "
+                  << rest[k].linear << " against " << w);
+      CHECK(w > 0.0);
+      CHECK(rest[k].linear < factor * w);
     }
   }
 }
