@@ -277,8 +277,9 @@ TEST_CASE("bake: a cancelled solve writes nothing", "[pipeline][bake]") {
   INFO("phases reported: " << order);
   CHECK(at("escape") < at("enclosure"));
   CHECK(last("enclosure") < at("reconstruction"));
-  // The reconstruction's shares: its corners' index, its fits, its T-vertex walk's end.
-  CHECK(last("reconstruction") - at("reconstruction") == 2);
+  // The reconstruction's shares: its corners' index, its fits, its first T-vertex walk's end,
+  // and each of the two mean sweeps and the walk after it.
+  CHECK(last("reconstruction") - at("reconstruction") == 6);
   CHECK(last("reconstruction") + 1 == at("render"));
   CHECK(at("render") + 1 == std::ptrdiff_t(phases.size()));
 
@@ -299,16 +300,19 @@ TEST_CASE("bake: a cancelled solve writes nothing", "[pipeline][bake]") {
   CHECK(e.written.empty());
   CHECK(fs::is_empty(again));
 
-  // Cancelled in the reconstruction, after its fits: nothing is written either.
+  // Cancelled in the reconstruction, at its first mean sweep: nothing is written either.
   shares.clear();
   o.progress = [&](const hrad::SolveProgress& p) {
     if (std::string(p.phase) != "reconstruction") return true;
     shares.push_back(p.done);
-    return p.done < 0.5;
+    return shares.size() < 4;  // the index, the one slice of fits, the first walk, the sweep
   };
   const hrad::BakeResult rec = hrad::bake(cornell(), o);
   CHECK(rec.solve.status == hrad::SolveStatus::cancelled);
-  CHECK(shares == std::vector<double>{0.1, 0.8});  // the index, then the one slice of fits
+  REQUIRE(shares.size() == 4);
+  CHECK(std::is_sorted(shares.begin(), shares.end()));
+  CHECK(shares.front() > 0.0);
+  CHECK(shares.back() < 1.0);
   CHECK(rec.written.empty());
   CHECK(fs::is_empty(again));
 

@@ -311,13 +311,17 @@ TEST_CASE("Reconstruction with progress: the same corners, shares rising to 1, a
       differ += made->corner(i, k) != plain.corner(i, k);
   });
   CHECK(differ == 0);  // to the bit
-  // The index, three slices of fits, two steps of the walk and its end.
-  CHECK(shares.size() == 1 + 3 + 2 + 1);
+  // The index, three slices of fits, then three T-vertex walks (two steps and an end each) with
+  // a mean sweep between them (ReconstructionOptions::mean_sweeps, 2): 1 is said last, once.
+  CHECK(shares.size() == 1 + 3 + 3 * (2 + 1) + 2);
   CHECK(std::is_sorted(shares.begin(), shares.end()));
   CHECK(shares.front() > 0.0);
   CHECK(shares.back() == 1.0);
+  CHECK(std::count(shares.begin(), shares.end(), 1.0) == 1);
 
-  for (const std::size_t stop_at : {std::size_t(0), std::size_t(2), std::size_t(5)}) {
+  // Stopped at the index, in the fits, in the first walk, at the first sweep, in the last walk.
+  for (const std::size_t stop_at : {std::size_t(0), std::size_t(2), std::size_t(5), std::size_t(7),
+                                    std::size_t(12)}) {
     std::size_t calls = 0;
     const auto stopped = hrad::VertexRadiosity<>::make(f, faces, {}, {}, hrad::SerialExecutor{},
                                                        [&](double) { return calls++ < stop_at; });
