@@ -4,7 +4,9 @@
 //   bench_tradeoff [--quick] [--out DIR] [--scenes a,b,c] [--references-only]
 //   bench_tradeoff --run SCENE METHOD A B [--quick] [--out DIR] [--images DIR]
 //     one configuration; METHOD hierarchical, hierarchical-f, hierarchical-basis-error,
-//     hierarchical-constant, hierarchical-clusters, hierarchical-roots, classic, progressive;
+//     hierarchical-constant, hierarchical-clusters, hierarchical-roots, classic, progressive
+//     (A, B: ε and minimum area; for classic and progressive the elements and the hemicube's
+//     resolution), or hierarchical-memory (A ε, B the solver's memory limit in MB);
 //     --images writes its pictures (smooth and constant), the reference's and their differences
 //     as PNG;
 //     --interpolation linear|cubic and --mean-sweeps N set the smooth display's options
@@ -507,9 +509,9 @@ int run_one(const std::string& scene_name, const std::string& method, double a, 
   };
   auto hierarchical = [&](auto oracle, hrad::HierarchicalOptions options = {}) {
     row.eps = a;
-    row.min_area = b;
     oracle.eps = a;
-    oracle.min_area = b;
+    if (options.max_memory_bytes == 0) oracle.min_area = b;  // else b was the limit
+    row.min_area = oracle.min_area;
     const auto t = clock_type::now();
     hrad::HierarchicalSolver<hrad::DefaultTraits, decltype(oracle), hrad::PointPolygonEstimator,
                              hrad::EmbreeVisibility, hrad::TbbExecutor>
@@ -544,6 +546,16 @@ int run_one(const std::string& scene_name, const std::string& method, double a, 
     // (HierarchicalOptions::basis_error).
     hrad::HierarchicalOptions o;
     o.basis_error = true;
+    hierarchical(hrad::BFOracle{}, o);
+  } else if (method == "hierarchical-memory") {
+    // The default held to B megabytes of solver memory (HierarchicalOptions::max_memory_bytes),
+    // the oracle's minimum area its default.
+    hrad::HierarchicalOptions o;
+    o.max_memory_bytes = std::size_t(b * 1e6);
+    if (o.max_memory_bytes == 0) {
+      std::fprintf(stderr, "hierarchical-memory: B is the limit in MB, more than 0\n");
+      return 2;
+    }
     hierarchical(hrad::BFOracle{}, o);
   } else if (method == "hierarchical-constant") {
     // One irradiance value per node, no gradients (HierarchicalOptions::linear_irradiance off).

@@ -439,9 +439,11 @@ TEST_CASE("Memory: a limit stops refinement short of it and says so, and a linki
   CHECK(tight->counts().leaves < free->counts().leaves);
   check_consistent(*tight);
   // Coarser, yet the answer: every face's mean B within 15 % of the unlimited solve's (measured:
-  // 11.1 % at ε 3e-6; 4.4 % when the oracle took a source's variation from its children's means,
-  // which asked less of the memory for sources; the first round held to half the limit, as
-  // limit_pass says, or the blocks' sides were 50 % too dark).
+  // 12.4 % at ε 3e-6, one block face, the others within 6.2 %, 2.3 % on average; 11.0 % when
+  // limit_pass ranked refinements by power rather than error, though the pictures were worse;
+  // 4.4 % when the oracle took a source's variation from its children's means, which asked less
+  // of the memory for sources; the first round held to half the limit, as limit_pass says, or
+  // the blocks' sides were 50 % too dark).
   double worst = 0.0;
   for (std::uint32_t k = 0; k < tight->forest().roots().size(); ++k) {
     const double want = free->forest().mean_radiosity(hrad::RootIndex(k)).y;

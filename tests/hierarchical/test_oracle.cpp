@@ -4,10 +4,18 @@
 // spot narrower than a quarter of the floor; a ceiling sees the floor whole. An oracle that
 // splits every receiver to a uniform mesh and keeps every source whole records what it is told
 // about the links from the whole floor; the brute force is the floor's leaves' B.
+// And what the solver does with an oracle's error(): under a memory limit, the refinements with
+// the most error per byte are made first.
 #include <algorithm>
 #include <cmath>
+#include <cstddef>
+#include <memory>
 #include <mutex>
 #include <vector>
+
+#include <glm/vec3.hpp>
+
+#include "hrad/form_factor/point_polygon.hpp"
 
 #include "hierarchical_test.hpp"
 
@@ -36,6 +44,22 @@ struct RecordingOracle {
   }
 };
 static_assert(hrad::RefinementOracle<RecordingOracle>);
+
+// Splits every receiver larger than 1/10 of the floor (the floor to 16 leaves, the small lamp
+// never), and says a link's error is 1/F: the links that carry the least light err the most,
+// the opposite of the order of the power they carry.
+struct InverseFactorOracle {
+  double min_area = 0.0;
+  static constexpr bool uses_radiosity = false;
+  double error(const hrad::LinkState& l, const hrad::OracleContext&) const {
+    return 1.0 / l.form_factor;
+  }
+  hrad::Refine operator()(const hrad::LinkState& l, const hrad::OracleContext&) const {
+    return l.receiver_splittable && l.receiver_area > 0.1 ? hrad::Refine::receiver
+                                                                 : hrad::Refine::keep;
+  }
+};
+static_assert(hrad::RefinementOracle<InverseFactorOracle>);
 
 }  // namespace
 
@@ -89,4 +113,69 @@ TEST_CASE("Oracle: a source's variation is over the leaves below it, not its chi
   CHECK(last.variation == Approx(leaves).epsilon(1e-5));
   // The spot is narrower than a child: its children's means hide most of it.
   CHECK(leaves > 2.0 * children);
+}
+
+TEST_CASE("Oracle: under a memory limit the refinements with the most error per byte come first",
+          "[hierarchical][oracle][memory]") {
+  // The floor [0, 1]² facing up, a lamp 0.1 wide facing down at z = 0.3 over its corner (0, 0):
+  // the floor's quarters see it the less the further they are from that corner.
+  std::vector<hrad::InputFace> faces;
+  faces.push_back(hrad::make_input_face({{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}}, 0));
+  faces.push_back(hrad::make_input_face(
+      {{0.05f, 0.05f, 0.3f}, {0.05f, 0.15f, 0.3f}, {0.15f, 0.15f, 0.3f}, {0.15f, 0.05f, 0.3f}}, 1));
+  const std::vector<hrad::Material> materials = {grey_material("floor", 0.5f),
+                                                 grey_material("lamp", 0.0f, hrad_test::kE)};
+  const hrad::Unoccluded vis;
+  auto solve = [&](std::size_t limit) {
+    hrad::HierarchicalOptions options;
+    options.clusters = false;
+    options.max_memory_bytes = limit;
+    auto s = std::make_unique<hrad_test::FreeSolver<InverseFactorOracle>>(
+        faces, materials, vis, InverseFactorOracle{}, options);
+    s->solve();
+    return s;
+  };
+  const auto free = solve(0);
+  const std::uint32_t floor = free->forest().root_of_face(hrad::FaceIndex(0), false).value();
+  auto floor_leaves = [&](const hrad::PatchForest<>& f) {
+    std::size_t n = 0;
+    f.for_each_leaf([&](std::uint32_t i) { n += f.nodes()[i].root == f.nodes()[floor].root; });
+    return n;
+  };
+  REQUIRE(floor_leaves(free->forest()) == 16);
+  // The least limit from the unlimited solve's memory up that splits some quarters of the floor
+  // and not all (the one round may take half the limit, and a pass's estimate counts its
+  // transient sums: 1.6 times the memory, measured).
+  const std::size_t full = free->counts().memory_bytes;
+  std::unique_ptr<hrad_test::FreeSolver<InverseFactorOracle>> limited;
+  for (std::size_t limit = full; limit <= 4 * full && !limited; limit += full / 400 + 1) {
+    auto s = solve(limit);
+    const std::size_t n = floor_leaves(s->forest());
+    if (n > 4 && n < 16) limited = std::move(s);
+  }
+  REQUIRE(limited);
+  const auto& f = limited->forest();
+  const hrad::PatchNode& root = f.nodes()[floor];
+  REQUIRE(!root.is_leaf());
+  // Each quarter's factor to the lamp from its centre: the split ones must be the least lit.
+  const std::uint32_t lamp = f.root_of_face(hrad::FaceIndex(1), false).value();
+  double least_kept = 2.0, most_split = -1.0;
+  int split = 0;
+  for (std::uint32_t k = 0; k < 4; ++k) {
+    const hrad::PatchNode& q = f.nodes()[root.first_child + k];
+    const double factor = hrad::point_polygon_form_factor<double>(
+        glm::dvec3(q.centre), glm::dvec3(0, 0, 1), f.nodes()[lamp].polygon());
+    if (q.is_leaf()) {
+      least_kept = std::min(least_kept, factor);
+    } else {
+      most_split = std::max(most_split, factor);
+      ++split;
+    }
+  }
+  WARN(split << " of the floor's quarters split under the limit; the most lit of them sees the "
+             << "lamp with F " << most_split << ", the least lit quarter kept with " << least_kept);
+  CHECK(split > 0);
+  CHECK(split < 4);
+  CHECK(most_split < least_kept);
+  CHECK(limited->counts().memory_bytes < full);
 }

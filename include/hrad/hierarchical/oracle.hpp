@@ -4,6 +4,11 @@
 //
 // Requirements on an oracle O (checked by the RefinementOracle concept):
 //   Refine o(const LinkState& link, const OracleContext& scene) const;
+// and, optionally,
+//   double o.error(const LinkState& link, const OracleContext& scene) const;
+// the link's error on the scale of the oracle's threshold, which a memory-limited solve uses to
+// make the refinements that mend the most error per byte first (HierarchicalOptions::
+// max_memory_bytes); without it, those that carry the most power per byte.
 // A link is refined only on a side that may still be split (its area over 4 is at least the
 // minimum element area): `link.receiver_splittable`, `link.source_splittable` say which.
 // Thresholds are relative (docs/design.md, "Units"): the oracles below compare fractions of the
@@ -117,9 +122,12 @@ struct FOracle {
   double shadow_factor = 4.0;
   static constexpr bool uses_radiosity = false;
 
+  /// The factor error times the receiver's area, as a fraction of the scene's area.
+  double error(const LinkState& l, const OracleContext& c) const {
+    return factor_error(l, c, shadow_factor) * l.receiver_area / c.total_area;
+  }
   Refine operator()(const LinkState& l, const OracleContext& c) const {
-    const double error = factor_error(l, c, shadow_factor) * l.receiver_area / c.total_area;
-    return error > eps ? split_for_error(l) : Refine::keep;
+    return error(l, c) > eps ? split_for_error(l) : Refine::keep;
   }
 };
 
@@ -139,14 +147,17 @@ struct BFOracle {
   double shadow_factor = 4.0;
   static constexpr bool uses_radiosity = true;
 
+  /// The power the link's errors bring to the receiver, as a fraction of the emitted power (0
+  /// when nothing emits).
+  double error(const LinkState& l, const OracleContext& c) const {
+    if (c.emitted_power <= 0.0) return 0.0;
+    return l.receiver_reflectance *
+           (l.source_radiosity * factor_error(l, c, shadow_factor) +
+            l.form_factor * l.visibility * l.source_radiosity_variation) *
+           l.receiver_area / c.emitted_power;
+  }
   Refine operator()(const LinkState& l, const OracleContext& c) const {
-    if (c.emitted_power <= 0.0) return Refine::keep;
-    const double error =
-        l.receiver_reflectance *
-        (l.source_radiosity * factor_error(l, c, shadow_factor) +
-         l.form_factor * l.visibility * l.source_radiosity_variation) *
-        l.receiver_area / c.emitted_power;
-    if (!(error > eps)) return Refine::keep;
+    if (!(error(l, c) > eps)) return Refine::keep;
     // The source's variation is the larger part: only splitting the source helps it.
     if (l.source_splittable && l.form_factor * l.visibility * l.source_radiosity_variation >
                                    l.source_radiosity * factor_error(l, c, shadow_factor))
