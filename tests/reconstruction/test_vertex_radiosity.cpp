@@ -3,7 +3,8 @@
 // and across faces; the reconstructed surface is continuous for any field (no cracks at
 // T-vertices, nor between quads and triangles); a constant field stays constant; and nothing is
 // smoothed across a crease or between materials. The cubic interpolation is C¹ across the edges
-// of equal leaves (Gouraud's has kinks there), and shows a smooth closed-form field as closely.
+// of equal leaves, quads or triangles (Gouraud's has kinks there), and shows a smooth
+// closed-form field as closely.
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -52,6 +53,25 @@ void refine(Forest& f) {
   split_all(f, 1, 1);
   const std::uint32_t c = f.subdivide(2);
   split_all(f, c + 1, 2);
+}
+
+// The floor [0, 2]² as eight triangles (each unit square cut along a diagonal, the diagonals
+// alternating), normal +z, material 0.
+std::vector<hrad::InputFace> triangle_floor() {
+  std::vector<hrad::InputFace> f;
+  for (int i = 0; i < 2; ++i)
+    for (int j = 0; j < 2; ++j) {
+      const float x = float(i), y = float(j);
+      const glm::vec3 a(x, y, 0), b(x + 1, y, 0), c(x + 1, y + 1, 0), d(x, y + 1, 0);
+      if ((i + j) % 2 == 0) {
+        f.push_back(hrad::make_input_face({a, b, c}, 0));
+        f.push_back(hrad::make_input_face({a, c, d}, 0));
+      } else {
+        f.push_back(hrad::make_input_face({a, b, d}, 0));
+        f.push_back(hrad::make_input_face({b, c, d}, 0));
+      }
+    }
+  return f;
 }
 
 // Whether p lies on the boundary of leaf n (a triangle or a quad).
@@ -373,11 +393,16 @@ TEST_CASE("Cubic reconstruction is C1 across the edges of equal leaves: Gouraud'
           "[reconstruction][cubic]") {
   // Random B in [0.5, 1.5] and random gradients (or none: the fits' then), so that nothing is
   // clamped at 0; the derivative across each whole edge two floor leaves share, one-sided from
-  // either leaf over 1/1000 of the edge.
+  // either leaf over 1/1000 of the edge. The floor as quads (refined unevenly), and as eight
+  // triangles, each cut twice.
+  for (const bool triangles : {false, true})
   for (const bool slopes : {false, true}) {
-    const auto faces = scene(1);
+    const auto faces = triangles ? triangle_floor() : scene(1);
     Forest f(faces, materials);
-    refine(f);
+    if (triangles)
+      for (std::uint32_t root = 0; root < 8; ++root) split_all(f, root, 2);
+    else
+      refine(f);
     f.enable_slopes(slopes);
     hrad::Pcg32 rng(21);
     f.for_each_leaf([&](std::uint32_t i) {
@@ -386,7 +411,7 @@ TEST_CASE("Cubic reconstruction is C1 across the edges of equal leaves: Gouraud'
         f.slope()[i] = {glm::vec3(rng.uniform_float() - 0.5f),
                         glm::vec3(rng.uniform_float() - 0.5f)};
     });
-    const auto edges = shared_edges(f, 4);
+    const auto edges = shared_edges(f, triangles ? 8 : 4);
     REQUIRE(edges.size() > 20);
     double kink[2] = {0.0, 0.0}, steepest = 0.0;
     for (const Interpolation interpolation : {Interpolation::linear, Interpolation::cubic}) {
@@ -407,13 +432,84 @@ TEST_CASE("Cubic reconstruction is C1 across the edges of equal leaves: Gouraud'
         }
       }
     }
-    WARN((slopes ? "with" : "without") << " the leaves' gradients, " << edges.size()
+    WARN((triangles ? "triangles, " : "quads, ")
+         << (slopes ? "with" : "without") << " the leaves' gradients, " << edges.size()
                                        << " shared edges: largest jump of the derivative across "
                                        << "them, linear " << kink[0] << ", cubic " << kink[1]
                                        << " (steepest derivative " << steepest << ")");
     CHECK(kink[0] > 0.2 * steepest);
-    CHECK(kink[1] < 0.01 * steepest);
+    // What is left is the one-sided differences' own error (the patch's curvature times h, in
+    // float): measured 0.4 % and 0.5 % of the steepest on the quads, 0.9 % and 1.4 % on the
+    // smaller triangles, whose Bézier triangles before the Clough–Tocher split jumped by 119 %
+    // and 133 %, as Gouraud's do.
+    CHECK(kink[1] < (triangles ? 0.02 : 0.01) * steepest);
   }
+}
+
+TEST_CASE("Cubic reconstruction: triangles meet C1 at T-vertices too", "[reconstruction][cubic]") {
+  // The triangle floor, half its triangles cut twice and half once: along the edges where they
+  // meet, each small leaf's edge lies on half a larger leaf's, its far end a T-vertex. The larger
+  // edge's derivative across it is linear between its ends', and the T-vertex takes the mean of
+  // theirs, so the smaller edges' linear cross derivatives are pieces of the same line.
+  const auto faces = triangle_floor();
+  Forest f(faces, materials);
+  for (std::uint32_t root = 0; root < 8; ++root) split_all(f, root, root % 2 == 0 ? 2 : 1);
+  f.enable_slopes(true);
+  hrad::Pcg32 rng(23);
+  f.for_each_leaf([&](std::uint32_t i) {
+    f.radiosity()[i] = glm::vec3(0.5f + rng.uniform_float());
+    f.slope()[i] = {glm::vec3(rng.uniform_float() - 0.5f), glm::vec3(rng.uniform_float() - 0.5f)};
+  });
+  // Pairs (larger leaf, smaller leaf, the smaller's edge p–q on the larger's edge).
+  struct Half {
+    std::uint32_t big, small;
+    glm::vec3 p, q;
+  };
+  std::vector<Half> halves;
+  std::vector<std::uint32_t> leaves;
+  f.for_each_leaf([&](std::uint32_t i) { leaves.push_back(i); });
+  auto on_segment = [](glm::vec3 a, glm::vec3 b, glm::vec3 x) {
+    const glm::vec3 ab = b - a;
+    const float t = glm::dot(x - a, ab) / glm::dot(ab, ab);
+    return t >= -1e-6f && t <= 1.0f + 1e-6f && glm::length(a + t * ab - x) < 1e-6f;
+  };
+  for (const std::uint32_t big : leaves)
+    for (const std::uint32_t small : leaves) {
+      const hrad::PatchNode &b = f.node(big), &s = f.node(small);
+      if (!(b.area > 2.0f * s.area)) continue;
+      for (std::uint32_t k = 0; k < 3; ++k)
+        for (std::uint32_t e = 0; e < 3; ++e) {
+          const glm::vec3 p = s.corner[k], q = s.corner[(k + 1) % 3];
+          const glm::vec3 a = b.corner[e], c = b.corner[(e + 1) % 3];
+          if (on_segment(a, c, p) && on_segment(a, c, q)) halves.push_back({big, small, p, q});
+        }
+    }
+  REQUIRE(halves.size() >= 8);
+  double kink[2] = {0.0, 0.0}, steepest = 0.0;
+  for (const Interpolation interpolation : {Interpolation::linear, Interpolation::cubic}) {
+    const hrad::VertexRadiosity<> r(f, faces, with(interpolation));
+    for (const Half& h : halves) {
+      const glm::vec3 along = h.q - h.p;
+      glm::vec3 across = glm::normalize(glm::cross(glm::vec3(0, 0, 1), along));
+      if (glm::dot(across, f.node(h.small).centre - h.p) < 0.0f) across = -across;
+      const float step = 1e-3f * glm::length(along);
+      for (const float t : {0.2f, 0.5f, 0.8f}) {
+        const glm::vec3 x = h.p + t * along;
+        const double in_big =
+            (double(r.value(h.big, x).x) - double(r.value(h.big, x - step * across).x)) / step;
+        const double in_small =
+            (double(r.value(h.small, x + step * across).x) - double(r.value(h.small, x).x)) / step;
+        kink[interpolation == Interpolation::cubic] =
+            std::max(kink[interpolation == Interpolation::cubic], std::abs(in_big - in_small));
+        steepest = std::max({steepest, std::abs(in_big), std::abs(in_small)});
+      }
+    }
+  }
+  WARN(halves.size() << " halves of larger edges: largest jump of the derivative across them, "
+                     << "linear " << kink[0] << ", cubic " << kink[1] << " (steepest "
+                     << steepest << ")");
+  CHECK(kink[0] > 0.2 * steepest);
+  CHECK(kink[1] < 0.02 * steepest);
 }
 
 TEST_CASE("Cubic reconstruction: quads and triangles meet without a crack, T-vertices included",

@@ -14,9 +14,9 @@
 //   bicubic Hermite patch with zero twists. Across an edge its derivative is the blend of the
 //   ends' cross derivatives by the cubic Hermite weights, which depends on that edge's data
 //   alone: two rectangles sharing an edge meet C¹.
-// - Triangle: the cubic Bézier triangle whose edge control points are f + D/3 and whose centre
-//   point is the one that reproduces quadratics (E + (E − V)/2, E the edge points' mean, V the
-//   corners'; Farin ch. 17). C¹ at the corners, C⁰ along the edges.
+// - Triangle: the reduced Clough–Tocher triangle, three cubic Bézier triangles about the
+//   centroid (Farin 1985; ch. 20), whose derivative across each edge is linear between the
+//   ends': two triangles sharing an edge meet C¹, any quadratic is reproduced.
 #pragma once
 
 #include <array>
@@ -64,23 +64,118 @@ A cubic_quad(const std::array<CubicCorner<A>, 4>& c, double u, double v) {
   return s;
 }
 
-/// The cubic Bézier triangle at barycentric coordinates (w0, w1, w2) from its corners' data.
-template <class A>
-A cubic_triangle(const std::array<CubicCorner<A>, 3>& c, double w0, double w1, double w2) {
-  const double w[3] = {w0, w1, w2};
-  A s{}, edges{}, corners{};
-  for (int i = 0; i < 3; ++i) {
-    const int j = (i + 1) % 3, k = (i + 2) % 3;
-    // The control points beside corner i: towards j (next) and towards k (previous).
-    const A towards_next = c[i].value + c[i].next * (1.0 / 3.0);
-    const A towards_previous = c[i].value + c[i].previous * (1.0 / 3.0);
-    s += c[i].value * (w[i] * w[i] * w[i]) + towards_next * (3.0 * w[i] * w[i] * w[j]) +
-         towards_previous * (3.0 * w[i] * w[i] * w[k]);
-    edges += towards_next + towards_previous;
-    corners += c[i].value;
+/// What the Clough–Tocher triangle needs of a triangle's shape: for each edge k (corner k to
+/// corner k+1), β_k = (C − M_k)·e_k / (e_k·e_k), the part along the edge of the vector from its
+/// midpoint M_k to the centroid C, in units of the edge vector e_k (0 where the triangle is
+/// isosceles about that edge). Any dimension: the corners are points of the triangle's plane.
+template <class P>
+std::array<double, 3> clough_tocher_shape(const P& p0, const P& p1, const P& p2) {
+  const P p[3] = {p0, p1, p2};
+  std::array<double, 3> beta{};
+  for (int k = 0; k < 3; ++k) {
+    double ee = 0.0, ce = 0.0;
+    for (int a = 0; a < int(P::length()); ++a) {
+      const double e = double(p[(k + 1) % 3][a]) - double(p[k][a]);
+      // C − M_k = (p_{k+2} − M_k)/3.
+      const double to_centre =
+          (double(p[(k + 2) % 3][a]) - 0.5 * (double(p[k][a]) + double(p[(k + 1) % 3][a]))) / 3.0;
+      ee += e * e;
+      ce += to_centre * e;
+    }
+    beta[std::size_t(k)] = ee > 0.0 ? ce / ee : 0.0;
   }
-  const A e = edges * (1.0 / 6.0), v = corners * (1.0 / 3.0);
-  return s + (e + (e - v) * 0.5) * (6.0 * w0 * w1 * w2);
+  return beta;
+}
+
+namespace detail {
+// The nineteen Bézier ordinates of the reduced Clough–Tocher triangle (Clough and Tocher 1965;
+// Farin, "A modified Clough–Tocher interpolant", CAGD 2, 1985; Farin, "Curves and Surfaces
+// for CAGD", ch. 20): the triangle cut at its centroid C into three cubic micro-triangles
+// (V_k, V_k+1, C), C¹ across the cuts and at C, with
+// - the corner values and, beside each corner, the tangent-plane points towards the other two
+//   corners (along the outer edges: the edges' Hermite cubics) and towards C;
+// - the derivative across each outer edge linear along it, between its ends' (the gradients'
+//   parts across the edge). That is what two triangles sharing an edge and its ends' data both
+//   take, so they meet C¹ (a bicubic quad's derivative across its edge is a cubic blend: a
+//   quad and a triangle meet C⁰), and any quadratic is reproduced.
+template <class A>
+struct CloughTocher {
+  A value[3], next[3], previous[3];  // f_k; f_k + D_k·e_k/3 and f_k − D_k·e_{k−1}/3 (edge points)
+  A inner[3];   // towards C: f_k + D_k·(C − V_k)/3
+  A middle[3];  // micro-triangle k's centre ordinate, from the linear cross derivative
+  A toward[3];  // on the cut V_k C at 2/3: C¹ across the cut
+  A centre;     // at C: C¹ there
+
+  CloughTocher(const std::array<CubicCorner<A>, 3>& c, const std::array<double, 3>& beta) {
+    for (int k = 0; k < 3; ++k) {
+      value[k] = c[k].value;
+      next[k] = c[k].value + c[k].next * (1.0 / 3.0);
+      previous[k] = c[k].value + c[k].previous * (1.0 / 3.0);
+      // C − V_k is the sum of the two edge vectors from V_k, over 3.
+      inner[k] = c[k].value + (c[k].next + c[k].previous) * (1.0 / 9.0);
+    }
+    for (int k = 0; k < 3; ++k) {
+      const int j = (k + 1) % 3;
+      const A& b210 = next[k];      // beside V_k on edge k
+      const A& b120 = previous[j];  // beside V_j on edge k
+      // The derivative towards C − M_k at the edge, as a quadratic in t from V_k to V_j (its
+      // Bernstein coefficients over 3), and the edge cubic's derivative along e_k (likewise);
+      // the cross derivative is the first less β_k times the second, and linear when its
+      // middle coefficient is the mean of its ends'.
+      const A g0 = inner[k] - (value[k] + b210) * 0.5;
+      const A g2 = inner[j] - (b120 + value[j]) * 0.5;
+      const A h0 = b210 - value[k], h1 = b120 - b210, h2 = value[j] - b120;
+      middle[k] = (b210 + b120) * 0.5 + (g0 + g2) * 0.5 +
+                  (h1 - (h0 + h2) * 0.5) * beta[std::size_t(k)];
+    }
+    for (int k = 0; k < 3; ++k)  // micro-triangles k and k−1 meet along the cut V_k C
+      toward[k] = (inner[k] + middle[k] + middle[(k + 2) % 3]) * (1.0 / 3.0);
+    centre = (toward[0] + toward[1] + toward[2]) * (1.0 / 3.0);
+  }
+
+  // The ten ordinates of micro-triangle k (V_k, V_k+1, C), its cubic at barycentric (a, b, c).
+  A micro(int k, double a, double b, double c) const {
+    const int j = (k + 1) % 3;
+    return value[k] * (a * a * a) + value[j] * (b * b * b) + centre * (c * c * c) +
+           next[k] * (3.0 * a * a * b) + previous[j] * (3.0 * a * b * b) +
+           inner[k] * (3.0 * a * a * c) + inner[j] * (3.0 * b * b * c) +
+           toward[k] * (3.0 * a * c * c) + toward[j] * (3.0 * b * c * c) +
+           middle[k] * (6.0 * a * b * c);
+  }
+  // The mean over the triangle: each micro-triangle is a third of it, and a Bézier triangle's
+  // mean is its ordinates' mean.
+  A mean() const {
+    A s{};
+    for (int k = 0; k < 3; ++k)
+      s += value[k] * 2.0 + next[k] + previous[k] + inner[k] * 2.0 + toward[k] * 2.0 + middle[k];
+    return (s + centre * 3.0) * (1.0 / 30.0);
+  }
+};
+}  // namespace detail
+
+/// The reduced Clough–Tocher triangle (detail::CloughTocher) at barycentric coordinates
+/// (w0, w1, w2) from its corners' data and its shape (clough_tocher_shape of its corners):
+/// C¹ within the triangle and across its edges with any triangle that shares an edge and that
+/// edge's ends' data; any quadratic reproduced.
+template <class A>
+A cubic_triangle(const std::array<CubicCorner<A>, 3>& c, const std::array<double, 3>& shape,
+                 double w0, double w1, double w2) {
+  const detail::CloughTocher<A> ct(c, shape);
+  const double w[3] = {w0, w1, w2};
+  // The micro-triangle (V_k, V_k+1, C) holds the point where the third corner's weight is the
+  // least; there P = (w_k − m)·V_k + (w_k+1 − m)·V_k+1 + 3m·C, m that weight.
+  int far = 0;
+  for (int k = 1; k < 3; ++k)
+    if (w[k] < w[far]) far = k;
+  const int k = (far + 1) % 3, j = (far + 2) % 3;
+  const double m = w[far];
+  return ct.micro(k, w[k] - m, w[j] - m, 3.0 * m);
+}
+
+/// The mean of cubic_triangle over the triangle.
+template <class A>
+A cubic_triangle_mean(const std::array<CubicCorner<A>, 3>& c, const std::array<double, 3>& shape) {
+  return detail::CloughTocher<A>(c, shape).mean();
 }
 
 /// The cubic Hermite curve from (value a, derivative da) at t = 0 to (b, db) at t = 1, at t, and

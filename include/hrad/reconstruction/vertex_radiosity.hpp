@@ -159,7 +159,9 @@ class VertexRadiosity {
       };
       const Accum s =
           n.count == 3
-              ? cubic_triangle<Accum>({data(0), data(1), data(2)}, w[0], w[1], w[2])
+              ? cubic_triangle<Accum>({data(0), data(1), data(2)},
+                                      clough_tocher_shape(n.corner[0], n.corner[1], n.corner[2]),
+                                      w[0], w[1], w[2])
               : cubic_quad<Accum>({data(0), data(1), data(2), data(3)}, w[1] + w[2], w[2] + w[3]);
       return Color(glm::max(s, Accum(0.0)));
     }
@@ -299,14 +301,10 @@ class VertexRadiosity {
       return Accum(along(gradients_[x * 4 + k], to - n.corner[k]));
     };
     if (n.count == 3) {
-      // A cubic Bézier triangle's mean is its ten control points' mean.
-      Accum corners{}, edges{};
-      for (std::uint32_t k = 0; k < 3; ++k) {
-        corners += v(k);
-        edges += 2.0 * v(k) + (d(k, n.corner[(k + 1) % 3]) + d(k, n.corner[(k + 2) % 3])) / 3.0;
-      }
-      const Accum e = edges / 6.0, c = corners / 3.0;
-      return (corners + edges + e + (e - c) * 0.5) / 10.0;
+      std::array<CubicCorner<Accum>, 3> c;
+      for (std::uint32_t k = 0; k < 3; ++k)
+        c[k] = {v(k), d(k, n.corner[(k + 1) % 3]), d(k, n.corner[(k + 2) % 3])};
+      return cubic_triangle_mean(c, clough_tocher_shape(n.corner[0], n.corner[1], n.corner[2]));
     }
     // Bicubic Hermite: ∫h0 = ∫h1 = ½, ∫d0 = 1/12, ∫d1 = −1/12 (cubic_patch.hpp's fu, fv).
     const Accum fu0 = d(0, n.corner[1]), fu1 = -d(1, n.corner[0]), fu2 = -d(2, n.corner[3]),
