@@ -6,7 +6,8 @@
 //     one configuration; METHOD hierarchical, hierarchical-f, hierarchical-basis-error,
 //     hierarchical-constant, hierarchical-clusters, hierarchical-roots, classic, progressive
 //     (A, B: ε and minimum area; for classic and progressive the elements and the hemicube's
-//     resolution), or hierarchical-memory (A ε, B the solver's memory limit in MB);
+//     resolution), hierarchical-memory (A ε, B the solver's memory limit in MB) or
+//     hierarchical-rounds (A ε, B the most refinement rounds);
 //     --images writes its pictures (smooth and constant), the reference's and their differences
 //     as PNG;
 //     --interpolation linear|cubic and --mean-sweeps N set the smooth display's options
@@ -510,7 +511,8 @@ int run_one(const std::string& scene_name, const std::string& method, double a, 
   auto hierarchical = [&](auto oracle, hrad::HierarchicalOptions options = {}) {
     row.eps = a;
     oracle.eps = a;
-    if (options.max_memory_bytes == 0) oracle.min_area = b;  // else b was the limit
+    if (method != "hierarchical-memory" && method != "hierarchical-rounds")
+      oracle.min_area = b;  // else b was the limit or the rounds
     row.min_area = oracle.min_area;
     const auto t = clock_type::now();
     hrad::HierarchicalSolver<hrad::DefaultTraits, decltype(oracle), hrad::PointPolygonEstimator,
@@ -546,6 +548,16 @@ int run_one(const std::string& scene_name, const std::string& method, double a, 
     // (HierarchicalOptions::basis_error).
     hrad::HierarchicalOptions o;
     o.basis_error = true;
+    hierarchical(hrad::BFOracle{}, o);
+  } else if (method == "hierarchical-rounds") {
+    // The default with B refinement rounds at most (HierarchicalOptions::max_rounds), the
+    // oracle's minimum area its default.
+    hrad::HierarchicalOptions o;
+    o.max_rounds = int(b);
+    if (o.max_rounds < 1) {
+      std::fprintf(stderr, "hierarchical-rounds: B is the most rounds, at least 1\n");
+      return 2;
+    }
     hierarchical(hrad::BFOracle{}, o);
   } else if (method == "hierarchical-memory") {
     // The default held to B megabytes of solver memory (HierarchicalOptions::max_memory_bytes),
