@@ -101,8 +101,10 @@ TEST_CASE("Cubic triangle: C1 across an edge two triangles share, and across its
                     return glm::dvec2(3.0 * std::cos(3.0 * q.x) * std::cos(2.0 * q.y),
                                       -2.0 * std::sin(3.0 * q.x) * std::sin(2.0 * q.y) + 1.0);
                   }};
-  const std::array<glm::dvec2, 3> pa = {glm::dvec2(0, 0), glm::dvec2(1, 0.2), glm::dvec2(0.3, 0.9)};
-  const std::array<glm::dvec2, 3> pb = {glm::dvec2(1, 0.2), glm::dvec2(0, 0), glm::dvec2(0.8, -0.7)};
+  const std::array<glm::dvec2, 3> pa = {glm::dvec2(0, 0), glm::dvec2(1, 0.2),
+                                        glm::dvec2(0.3, 0.9)};
+  const std::array<glm::dvec2, 3> pb = {glm::dvec2(1, 0.2), glm::dvec2(0, 0),
+                                        glm::dvec2(0.8, -0.7)};
   const auto ca = corners(any, pa), cb = corners(any, pb);
   const auto sa = hrad::clough_tocher_shape(pa[0], pa[1], pa[2]);
   const auto sb = hrad::clough_tocher_shape(pb[0], pb[1], pb[2]);
@@ -143,7 +145,8 @@ TEST_CASE("Cubic triangle: C1 across an edge two triangles share, and across its
   CHECK(cut_jump < 1e-4 * steepest);
   // The Bézier triangle it replaced (one cubic, edge points f + D/3, the centre point that
   // reproduces quadratics) is C⁰ across the same edge: its cross derivative is the cubic's.
-  auto bezier = [&](const std::array<hrad::CubicCorner<double>, 3>& c, const std::array<double, 3>& w) {
+  auto bezier = [&](const std::array<hrad::CubicCorner<double>, 3>& c,
+                    const std::array<double, 3>& w) {
     double s = 0.0, edges = 0.0, vertices = 0.0;
     for (int i = 0; i < 3; ++i) {
       const int j = (i + 1) % 3, k = (i + 2) % 3;
@@ -161,8 +164,10 @@ TEST_CASE("Cubic triangle: C1 across an edge two triangles share, and across its
   double bezier_jump = 0.0;
   for (const double t : {0.25, 0.5, 0.7}) {
     const glm::dvec2 x = pa[0] + t * e;
-    const double in_a = (bezier(ca, barycentric(pa, x + h * n)) - bezier(ca, barycentric(pa, x))) / h;
-    const double in_b = (bezier(cb, barycentric(pb, x)) - bezier(cb, barycentric(pb, x - h * n))) / h;
+    const double in_a =
+        (bezier(ca, barycentric(pa, x + h * n)) - bezier(ca, barycentric(pa, x))) / h;
+    const double in_b =
+        (bezier(cb, barycentric(pb, x)) - bezier(cb, barycentric(pb, x - h * n))) / h;
     bezier_jump = std::max(bezier_jump, std::abs(in_a - in_b));
   }
   WARN("the Bézier triangle's jump there: " << bezier_jump);
@@ -170,14 +175,15 @@ TEST_CASE("Cubic triangle: C1 across an edge two triangles share, and across its
 }
 
 TEST_CASE("Cubic triangle: its mean is what cubic_triangle_mean says", "[reconstruction][cubic]") {
-  // Against a Gauss-free brute force: the mean of the patch over a fine uniform grid of the
-  // triangle's barycentric domain (sub-triangles' centroids), for random corner data.
+  // Against brute force: the midpoint rule over a fine uniform grid of the triangle's
+  // barycentric domain (the sub-triangles' centroids), for random corner data.
   hrad::Pcg32 rng(17);
   for (int trial = 0; trial < 5; ++trial) {
     std::array<glm::dvec2, 3> p;
     for (auto& q : p) q = {4.0 * rng.uniform_float() - 2.0, 4.0 * rng.uniform_float() - 2.0};
     std::array<hrad::CubicCorner<double>, 3> c;
-    for (auto& k : c) k = {rng.uniform_float(), 2.0 * rng.uniform_float() - 1.0, 2.0 * rng.uniform_float() - 1.0};
+    for (auto& k : c)
+      k = {rng.uniform_float(), 2.0 * rng.uniform_float() - 1.0, 2.0 * rng.uniform_float() - 1.0};
     const auto shape = hrad::clough_tocher_shape(p[0], p[1], p[2]);
     const int n = 300;  // n² sub-triangles; the midpoint rule's error is O(1/n²)
     double sum = 0.0;

@@ -395,8 +395,8 @@ TEST_CASE("Cubic reconstruction is C1 across the edges of equal leaves: Gouraud'
   // clamped at 0; the derivative across each whole edge two floor leaves share, one-sided from
   // either leaf over 1/1000 of the edge. The floor as quads (refined unevenly), and as eight
   // triangles, each cut twice.
-  for (const bool triangles : {false, true})
-  for (const bool slopes : {false, true}) {
+  for (const int variant : {0, 1, 2, 3}) {
+    const bool triangles = variant >= 2, slopes = variant % 2 == 1;
     const auto faces = triangles ? triangle_floor() : scene(1);
     Forest f(faces, materials);
     if (triangles)

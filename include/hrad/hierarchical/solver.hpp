@@ -1660,10 +1660,10 @@ class HierarchicalSolver {
       const Link& l = pending[i];
       if constexpr (requires { oracle_.error(LinkState{}, context_); })
         priority[i] = oracle_.error(state_of(l, uncancelled(l, sums[l.receiver])), context_) /
-                   double(bytes[i]);
+                      double(bytes[i]);
       else
         priority[i] = double(ColorTraits<Color>::max_channel(b_of(l.source))) * factor_of(l) *
-                   double(l.visibility) * area_of(l.receiver) / double(bytes[i]);
+                      double(l.visibility) * area_of(l.receiver) / double(bytes[i]);
     });
     // Ties (a scene lit by E alone gives many equal priorities) go by link order, so the choice
     // does not depend on the sort.

@@ -100,11 +100,12 @@ namespace detail {
 //   quad and a triangle meet C⁰), and any quadratic is reproduced.
 template <class A>
 struct CloughTocher {
-  A value[3], next[3], previous[3];  // f_k; f_k + D_k·e_k/3 and f_k − D_k·e_{k−1}/3 (edge points)
-  A inner[3];   // towards C: f_k + D_k·(C − V_k)/3
-  A middle[3];  // micro-triangle k's centre ordinate, from the linear cross derivative
-  A toward[3];  // on the cut V_k C at 2/3: C¹ across the cut
-  A centre;     // at C: C¹ there
+  A value[3];                // f_k
+  A next[3], previous[3];    // on the outer edges: f_k + D_k·(V_k±1 − V_k)/3
+  A inner[3];                // towards C: f_k + D_k·(C − V_k)/3
+  A middle[3];               // micro-triangle k's centre, from the linear cross derivative
+  A toward[3];               // on the cut V_k C at 2/3: C¹ across the cut
+  A centre;                  // at C: C¹ there
 
   CloughTocher(const std::array<CubicCorner<A>, 3>& c, const std::array<double, 3>& beta) {
     for (int k = 0; k < 3; ++k) {

@@ -118,8 +118,7 @@ class VertexRadiosity {
   /// As the constructor, telling `progress` the share done (in [0, 1]: the corners' index, the
   /// fits in slices of at least 16 384 leaves, each T-vertex walk in sixteenths, each mean sweep
   /// (ReconstructionOptions::mean_sweeps); at 10⁶ leaves the whole takes seconds); nothing when
-  /// progress returned false. The values do not depend
-  /// on the slicing.
+  /// progress returned false. The values do not depend on the slicing.
   template <class Exec = SerialExecutor, class Progress>
   static std::optional<VertexRadiosity> make(const PatchForest<Traits>& forest,
                                              std::span<const InputFace> faces,
@@ -243,7 +242,8 @@ class VertexRadiosity {
     // is heard in the mean sweeps too (they ran after 100 % was said, 40 % of the whole).
     // Measured on 655 360 leaves of a floor with T-vertices, 2 threads: the index 0.7 s, the
     // fits 2.0 s, a T-vertex walk 0.9 s, a sweep's mean correction 0.2 s.
-    const double total = 2.5 + 7.0 + 3.0 * (1.0 + options_.mean_sweeps) + 0.6 * options_.mean_sweeps;
+    const double sweeps = options_.mean_sweeps;
+    const double total = 2.5 + 7.0 + 3.0 * (1.0 + sweeps) + 0.6 * sweeps;
     auto share = [&](double weight_done) {  // 1 at the end exactly, not by the weights' rounding
       return weight_done < total - 1e-9 ? weight_done / total : 1.0;
     };
