@@ -122,10 +122,10 @@ struct HierarchicalOptions {
   /// Gather iterations allowed in all, over every refinement round.
   int max_iterations = 2000;
   /// Refinement rounds with a radiosity-weighted oracle: refine, solve, refine again while links
-  /// change (the first round refines with B = E). Three: on the study scenes a fourth to sixth
-  /// round changed under 0.4 % of the links and the pictures by under 0.01 points, for 10 to
-  /// 28 % more time (docs/decisions.md, "Three rounds").
-  int max_rounds = 3;
+  /// change (the first round refines with B = E). Four: on the study scenes a fifth and sixth
+  /// round changed under 0.1 % of the links and the pictures by under 0.001 points, for up to
+  /// 24 % more time (docs/decisions.md, "Four rounds").
+  int max_rounds = 4;
   /// Ray pairs per visibility estimate of a link.
   int visibility_samples = 16;
   /// A patch link whose shaft (the hull of its two ends' boxes; core/shaft.hpp; Haines and
