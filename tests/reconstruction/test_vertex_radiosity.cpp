@@ -376,6 +376,38 @@ std::vector<SharedEdge> shared_edges(const Forest& f, std::uint32_t roots) {
   return out;
 }
 
+// The largest jump of the derivative across the edges (a's side against b's, in the floor's
+// plane), one-sided from either leaf over 1/1000 of the edge at three points along it, with
+// Gouraud's interpolation and the cubic; and the steepest derivative seen.
+struct Jumps {
+  double linear = 0.0, cubic = 0.0, steepest = 0.0;
+};
+Jumps derivative_jumps(const Forest& f, const std::vector<hrad::InputFace>& faces,
+                       const std::vector<SharedEdge>& edges) {
+  Jumps out;
+  for (const Interpolation interpolation : {Interpolation::linear, Interpolation::cubic}) {
+    const hrad::VertexRadiosity<> r(f, faces, with(interpolation));
+    double& jump = interpolation == Interpolation::cubic ? out.cubic : out.linear;
+    for (const SharedEdge& e : edges) {
+      const glm::vec3 along = e.q - e.p;
+      // Across the edge, towards b's centre.
+      glm::vec3 across = glm::normalize(glm::cross(glm::vec3(0, 0, 1), along));
+      if (glm::dot(across, f.node(e.b).centre - e.p) < 0.0f) across = -across;
+      const float h = 1e-3f * glm::length(along);
+      for (const float t : {0.2f, 0.5f, 0.8f}) {
+        const glm::vec3 p = e.p + t * along;
+        const double in_a =
+            (double(r.value(e.a, p).x) - double(r.value(e.a, p - h * across).x)) / h;
+        const double in_b =
+            (double(r.value(e.b, p + h * across).x) - double(r.value(e.b, p).x)) / h;
+        jump = std::max(jump, std::abs(in_a - in_b));
+        out.steepest = std::max({out.steepest, std::abs(in_a), std::abs(in_b)});
+      }
+    }
+  }
+  return out;
+}
+
 // A smooth bump, as the light of a lamp over a floor, and its gradient.
 double bump(const glm::dvec3& p) {
   const double r2 = (p.x - 0.8) * (p.x - 0.8) + (p.y - 1.1) * (p.y - 1.1);
@@ -413,25 +445,8 @@ TEST_CASE("Cubic reconstruction is C1 across the edges of equal leaves: Gouraud'
     });
     const auto edges = shared_edges(f, triangles ? 8 : 4);
     REQUIRE(edges.size() > 20);
-    double kink[2] = {0.0, 0.0}, steepest = 0.0;
-    for (const Interpolation interpolation : {Interpolation::linear, Interpolation::cubic}) {
-      const hrad::VertexRadiosity<> r(f, faces, with(interpolation));
-      for (const SharedEdge& e : edges) {
-        const glm::vec3 along = e.q - e.p;
-        // In the floor's plane, across the edge, towards b's centre.
-        glm::vec3 across = glm::normalize(glm::cross(glm::vec3(0, 0, 1), along));
-        if (glm::dot(across, f.node(e.b).centre - e.p) < 0.0f) across = -across;
-        const float h = 1e-3f * glm::length(along);
-        for (const float t : {0.2f, 0.5f, 0.8f}) {
-          const glm::vec3 p = e.p + t * along;
-          const double in_a = (double(r.value(e.a, p).x) - double(r.value(e.a, p - h * across).x)) / h;
-          const double in_b = (double(r.value(e.b, p + h * across).x) - double(r.value(e.b, p).x)) / h;
-          kink[interpolation == Interpolation::cubic] =
-              std::max(kink[interpolation == Interpolation::cubic], std::abs(in_a - in_b));
-          steepest = std::max({steepest, std::abs(in_a), std::abs(in_b)});
-        }
-      }
-    }
+    const Jumps j = derivative_jumps(f, faces, edges);
+    const double kink[2] = {j.linear, j.cubic}, steepest = j.steepest;
     WARN((triangles ? "triangles, " : "quads, ")
          << (slopes ? "with" : "without") << " the leaves' gradients, " << edges.size()
                                        << " shared edges: largest jump of the derivative across "
@@ -461,11 +476,7 @@ TEST_CASE("Cubic reconstruction: triangles meet C1 at T-vertices too", "[reconst
     f.slope()[i] = {glm::vec3(rng.uniform_float() - 0.5f), glm::vec3(rng.uniform_float() - 0.5f)};
   });
   // Pairs (larger leaf, smaller leaf, the smaller's edge p–q on the larger's edge).
-  struct Half {
-    std::uint32_t big, small;
-    glm::vec3 p, q;
-  };
-  std::vector<Half> halves;
+  std::vector<SharedEdge> halves;
   std::vector<std::uint32_t> leaves;
   f.for_each_leaf([&](std::uint32_t i) { leaves.push_back(i); });
   auto on_segment = [](glm::vec3 a, glm::vec3 b, glm::vec3 x) {
@@ -485,26 +496,8 @@ TEST_CASE("Cubic reconstruction: triangles meet C1 at T-vertices too", "[reconst
         }
     }
   REQUIRE(halves.size() >= 8);
-  double kink[2] = {0.0, 0.0}, steepest = 0.0;
-  for (const Interpolation interpolation : {Interpolation::linear, Interpolation::cubic}) {
-    const hrad::VertexRadiosity<> r(f, faces, with(interpolation));
-    for (const Half& h : halves) {
-      const glm::vec3 along = h.q - h.p;
-      glm::vec3 across = glm::normalize(glm::cross(glm::vec3(0, 0, 1), along));
-      if (glm::dot(across, f.node(h.small).centre - h.p) < 0.0f) across = -across;
-      const float step = 1e-3f * glm::length(along);
-      for (const float t : {0.2f, 0.5f, 0.8f}) {
-        const glm::vec3 x = h.p + t * along;
-        const double in_big =
-            (double(r.value(h.big, x).x) - double(r.value(h.big, x - step * across).x)) / step;
-        const double in_small =
-            (double(r.value(h.small, x + step * across).x) - double(r.value(h.small, x).x)) / step;
-        kink[interpolation == Interpolation::cubic] =
-            std::max(kink[interpolation == Interpolation::cubic], std::abs(in_big - in_small));
-        steepest = std::max({steepest, std::abs(in_big), std::abs(in_small)});
-      }
-    }
-  }
+  const Jumps j = derivative_jumps(f, faces, halves);
+  const double kink[2] = {j.linear, j.cubic}, steepest = j.steepest;
   WARN(halves.size() << " halves of larger edges: largest jump of the derivative across them, "
                      << "linear " << kink[0] << ", cubic " << kink[1] << " (steepest "
                      << steepest << ")");
