@@ -254,7 +254,7 @@ TEST_CASE("Extremes: the Cornell box scaled by 1e-4 and 1e4 and moved far from t
       // The same decisions but for those within rounding of their threshold: the corners round
       // differently at each scale, and so do the factors and deviations computed from them (by a
       // few 1e-5 of a link's deviation, the same with the visibility's gradient and without).
-      // Measured: the same leaves, 9 links more of 128 022 at both scales (decisions within
+      // Measured: the same leaves, 9 links more of 128 016 at both scales (decisions within
       // rounding of their threshold: three links with the children's spread of B standing for
       // the source's, none with the gradients of the kernel alone).
       CHECK(o.c.leaves == base.c.leaves);

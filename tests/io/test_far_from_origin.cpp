@@ -269,8 +269,8 @@ TEST_CASE("Far from the origin: the Cornell box 1e3, 1e5 and 1e7 sizes out solve
               << " m from the file's surfaces, the file's corners within " << corner_missing
               << " m, the camera " << eye << " m from the file's (tolerance " << tol << " m)");
     // A few oracle decisions sit within rounding of their threshold, and the rounding differs
-    // out there: measured 1.19 % of the leaves (7 splits of about 600) and 0.05 % of the links at
-    // each distance, the image 0.05 % from the origin's.
+    // out there: measured 0.35 % of the leaves (1730 against 1736) and 0.07 % to 0.08 % of the
+    // links at each distance, the image 0.009 % from the origin's.
     CHECK(leaves <= 0.02);
     CHECK(links <= 0.01);
     CHECK(image <= 0.005);
