@@ -4,6 +4,7 @@
 //   bench_tradeoff [--quick] [--out DIR] [--scenes a,b,c] [--references-only]
 //   bench_tradeoff --run SCENE METHOD A B [--quick] [--out DIR] [--images DIR]
 //     one configuration; METHOD hierarchical, hierarchical-f, hierarchical-basis-error,
+//     hierarchical-quadratic,
 //     hierarchical-constant, hierarchical-clusters, hierarchical-roots, classic, progressive
 //     (A, B: ε and minimum area; for classic and progressive the elements and the hemicube's
 //     resolution), hierarchical-memory (A ε, B the solver's memory limit in MB) or
@@ -548,6 +549,12 @@ int run_one(const std::string& scene_name, const std::string& method, double a, 
     // (HierarchicalOptions::basis_error).
     hrad::HierarchicalOptions o;
     o.basis_error = true;
+    hierarchical(hrad::BFOracle{}, o);
+  } else if (method == "hierarchical-quadratic") {
+    // Each node's gathered irradiance a quadratic field (HierarchicalOptions::
+    // quadratic_irradiance).
+    hrad::HierarchicalOptions o;
+    o.quadratic_irradiance = true;
     hierarchical(hrad::BFOracle{}, o);
   } else if (method == "hierarchical-rounds") {
     // The default with B refinement rounds at most (HierarchicalOptions::max_rounds), the

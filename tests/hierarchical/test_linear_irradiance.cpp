@@ -39,6 +39,13 @@ hrad::HierarchicalOptions linear_option(bool on) {
   return o;
 }
 
+// The receiver's basis of degree 0, 1 or 2 (constant, linear, quadratic irradiance).
+hrad::HierarchicalOptions degree_option(int degree) {
+  hrad::HierarchicalOptions o = linear_option(degree >= 1);
+  o.quadratic_irradiance = degree == 2;
+  return o;
+}
+
 // Two quads in black surroundings: `source` emitting E = 1 and black, `receiver` of reflectance
 // 0.5, so that B at a receiver point is 0.5 · F(point → source) exactly.
 hrad::Scene two_quads(const std::vector<glm::vec3>& receiver, const std::vector<glm::vec3>& source) {
@@ -88,17 +95,18 @@ PointErrors point_errors(const Solver& s, const hrad::Scene& scene,
 }
 
 // point_errors of the F-oracle's solution at `eps` (independent of B, so the same hierarchy
-// either way), with linear irradiance off ([0]) and on ([1]).
-std::array<PointErrors, 2> off_and_on(const hrad::Scene& scene, double eps,
-                                      const std::function<double(double, double)>& exact) {
+// whatever the basis), with constant ([0]), linear ([1]) and quadratic ([2]) irradiance.
+std::array<PointErrors, 3> by_degree(const hrad::Scene& scene, double eps,
+                                     const std::function<double(double, double)>& exact) {
   const hrad::Unoccluded vis;
   hrad::FOracle oracle;
   oracle.eps = eps;
-  std::array<PointErrors, 2> e;
-  for (const bool on : {false, true}) {
-    FreeSolver<hrad::FOracle> s(scene.faces(), scene.materials(), vis, oracle, linear_option(on));
+  std::array<PointErrors, 3> e;
+  for (const int degree : {0, 1, 2}) {
+    FreeSolver<hrad::FOracle> s(scene.faces(), scene.materials(), vis, oracle,
+                                degree_option(degree));
     REQUIRE(s.solve().status == hrad::SolveStatus::converged);
-    e[on] = point_errors(s, scene, exact);
+    e[std::size_t(degree)] = point_errors(s, scene, exact);
   }
   return e;
 }
@@ -165,14 +173,16 @@ TEST_CASE("Linear irradiance: two perpendicular squares sharing an edge, against
     return closed_form::perpendicular_element(x, 1.0, y) +
            closed_form::perpendicular_element(1.0 - x, 1.0, y);
   };
-  const std::array<PointErrors, 2> e = off_and_on(scene, 3e-4, exact);
+  const std::array<PointErrors, 3> e = by_degree(scene, 3e-4, exact);
   WARN("perpendicular squares, " << e[1].leaves << " leaves: relative RMS constant "
-                                 << e[0].constant << " / " << e[1].constant << ", own linear "
-                                 << e[1].linear << ", smooth " << e[0].smooth << " / "
-                                 << e[1].smooth << " (off / on), cubic " << e[0].cubic << " / "
-                                 << e[1].cubic);
+                                 << e[0].constant << " / " << e[1].constant << ", own field "
+                                 << e[1].linear << " / " << e[2].linear << ", smooth "
+                                 << e[0].smooth << " / " << e[1].smooth << " / " << e[2].smooth
+                                 << " (constant / linear / quadratic), cubic " << e[0].cubic
+                                 << " / " << e[1].cubic << " / " << e[2].cubic);
   CHECK(e[0].leaves == e[1].leaves);
   CHECK(e[0].links == e[1].links);
+  CHECK(e[2].links == e[1].links);
   // The degree rises, the error falls: the leaves' own fields, then the smooth display of them.
   CHECK(e[1].linear < 0.7 * e[1].constant);  // measured 0.050 against 0.086
   CHECK(e[1].smooth < 0.6 * e[0].smooth);    // 0.043 against 0.084
@@ -191,14 +201,17 @@ TEST_CASE("Linear irradiance: a small square over a large parallel one, against 
   auto exact = [&](double x, double y) {
     return closed_form::parallel_rectangle(x, y, lo_x, hi_x, lo_y, hi_y, h);
   };
-  const std::array<PointErrors, 2> e = off_and_on(scene, 1e-4, exact);
+  const std::array<PointErrors, 3> e = by_degree(scene, 1e-4, exact);
   WARN("small square over a large one, " << e[1].leaves << " leaves: relative RMS constant "
                                          << e[0].constant << " / " << e[1].constant
-                                         << ", own linear " << e[1].linear << ", smooth "
-                                         << e[0].smooth << " / " << e[1].smooth
-                                         << " (off / on), cubic " << e[0].cubic << " / "
-                                         << e[1].cubic);
+                                         << ", own field " << e[1].linear << " / " << e[2].linear
+                                         << ", smooth " << e[0].smooth << " / " << e[1].smooth
+                                         << " / " << e[2].smooth
+                                         << " (constant / linear / quadratic), cubic "
+                                         << e[0].cubic << " / " << e[1].cubic << " / "
+                                         << e[2].cubic);
   CHECK(e[0].leaves == e[1].leaves);
+  CHECK(e[2].links == e[1].links);
   CHECK(e[1].linear < 0.2 * e[1].constant);  // measured 0.0099 against 0.083
   // The smooth display without the gradients is far better than it was (9.2 %) since the
   // corners keep the leaves' means (ReconstructionOptions::mean_sweeps), so the gradients gain
@@ -206,6 +219,9 @@ TEST_CASE("Linear irradiance: a small square over a large parallel one, against 
   CHECK(e[1].smooth < 0.7 * e[0].smooth);    // 0.0088 against 0.0154
   CHECK(e[1].cubic < 0.7 * e[0].cubic);      // 0.0090 against 0.0172
   CHECK(e[1].cubic < e[1].linear);           // the display beats the leaves it shows: 0.0099
+  // The peak's curvature, which the plane misses, the quadratic holds.
+  CHECK(e[2].linear < 0.85 * e[1].linear);   // 0.0079 against 0.0099
+  CHECK(e[2].cubic < 0.9 * e[1].cubic);      // 0.0078 against 0.0090
 }
 
 TEST_CASE("Linear irradiance: the Cornell box's leaves along its concave edges, against the "
@@ -454,4 +470,130 @@ TEST_CASE("The oracles split the larger side of a link a shadow crosses, whateve
   l.source_splittable = false;
   l.source_area = 4.0;
   CHECK(hrad::split_for_error(l) == hrad::Refine::receiver);
+}
+
+namespace {
+
+// A receiver (root 0) at z = 0 whose factor to source A (root 1) is the given field of the
+// point, whatever the geometry; every other pair has its point-to-polygon factor. What the
+// gather and push-pull make of a known field.
+struct FieldEstimator {
+  std::function<double(const glm::dvec3&)> field;
+  hrad::FormFactorEstimate operator()(const hrad::PatchNode& r, const glm::vec3& nr,
+                                      const hrad::PatchNode& s, const glm::vec3& ns) const {
+    if (r.root == 0 && s.root == 1) return hrad::detail::point_estimate(r, s, ns, field);
+    return hrad::PointPolygonEstimator{}(r, nr, s, ns);
+  }
+};
+
+// Keeps every link from a bright source at its root and splits the receiver of a link from a
+// black one down to `area` of the scene: the receiver's leaves then take source A's light only
+// through the field pushed down from its root.
+struct SplitUnderBlack {
+  double area = 0.1;  // the receiver's 16 children of children, in both scenes
+  double min_area = 1e-9;
+  static constexpr bool uses_radiosity = true;
+  hrad::Refine operator()(const hrad::LinkState& l, const hrad::OracleContext& c) const {
+    if (l.source_radiosity == 0.0 && l.receiver_splittable && l.receiver_area > area * c.total_area)
+      return hrad::Refine::receiver;
+    return hrad::Refine::keep;
+  }
+};
+static_assert(hrad::RefinementOracle<SplitUnderBlack>);
+
+// The receiver (ρ 0.5), source A above it (E 1) and a black source B beside A, all facing.
+hrad::Scene field_scene(const std::vector<glm::vec3>& receiver) {
+  hrad::SceneBuilder sb("field");
+  const std::uint32_t m[] = {sb.add_material(grey_material("receiver", 0.5f)),
+                             sb.add_material(grey_material("A", 0.0f, kE)),
+                             sb.add_material(grey_material("B", 0.0f))};
+  const std::uint32_t quad[] = {0, 1, 2, 3}, tri[] = {0, 1, 2};
+  const std::uint32_t rsize[] = {std::uint32_t(receiver.size())}, qsize[] = {4};
+  sb.add_mesh({"receiver", receiver, receiver.size() == 4 ? std::span<const std::uint32_t>(quad)
+                                                          : std::span<const std::uint32_t>(tri),
+               rsize, std::span<const std::uint32_t>(&m[0], 1), {}});
+  const std::vector<glm::vec3> a = {{0.3f, 0.3f, 1}, {0.3f, 0.7f, 1}, {0.7f, 0.7f, 1},
+                                    {0.7f, 0.3f, 1}},
+                               b = {{0.3f, 1.2f, 1}, {0.3f, 1.6f, 1}, {0.7f, 1.6f, 1},
+                                    {0.7f, 1.2f, 1}};
+  sb.add_mesh({"A", a, quad, qsize, std::span<const std::uint32_t>(&m[1], 1), {}});
+  sb.add_mesh({"B", b, quad, qsize, std::span<const std::uint32_t>(&m[2], 1), {}});
+  return std::move(sb).build("field");
+}
+
+// The largest |leaf field − expected| over the receiver's leaves, at each leaf's corners and
+// centre, relative to the field's size there; with the leaves' count.
+template <class Solver>
+std::pair<double, std::size_t> worst_field_error(const Solver& s,
+                                                 const std::function<double(const glm::dvec3&)>& expected) {
+  double worst = 0.0;
+  std::size_t leaves = 0;
+  s.forest().for_each_leaf([&](std::uint32_t i) {
+    const hrad::PatchNode& n = s.forest().node(i);
+    if (n.root != 0) return;
+    ++leaves;
+    std::vector<glm::vec3> points(n.polygon().begin(), n.polygon().end());
+    points.push_back(n.centre);
+    for (const glm::vec3& p : points) {
+      const double want = expected(glm::dvec3(p));
+      worst = std::max(worst, std::abs(double(s.forest().linear_radiosity(i, p).x) - want) / want);
+    }
+  });
+  return {worst, leaves};
+}
+
+}  // namespace
+
+TEST_CASE("Quadratic irradiance: a quadratic factor over the receiver reaches its leaves exactly",
+          "[hierarchical][linear][quadratic]") {
+  // The factor to A over the unit receiver: 0.2 + 0.05u − 0.03v + 0.04(u² + v²) + 0.03uv about
+  // its centre, the curvatures its sample points along the two diagonals see. Gathered at the
+  // root and pushed through two levels of children, each leaf's field must be ρ times it, less
+  // the constant that keeps the root's mean the centre's factor (0.04 · ⟨u² + v²⟩ = 0.04/6).
+  auto field = [](const glm::dvec3& x) {
+    const double u = x.x - 0.5, v = x.y - 0.5;
+    return 0.2 + 0.05 * u - 0.03 * v + 0.04 * (u * u + v * v) + 0.03 * u * v;
+  };
+  const hrad::Scene scene = field_scene({{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}});
+  const hrad::Unoccluded vis;
+  double worst[3] = {0, 0, 0};
+  for (const int degree : {1, 2}) {
+    hrad::HierarchicalOptions o = degree_option(degree);
+    o.clusters = false;
+    hrad::HierarchicalSolver<hrad::DefaultTraits, SplitUnderBlack, FieldEstimator, hrad::Unoccluded>
+        s(scene.faces(), scene.materials(), vis, {}, o, FieldEstimator{field});
+    REQUIRE(s.solve().status == hrad::SolveStatus::converged);
+    const auto [w, leaves] = worst_field_error(
+        s, [&](const glm::dvec3& x) { return 0.5 * kE * (field(x) - 0.04 / 6.0); });
+    REQUIRE(leaves == 16);  // the root split twice, under B's links
+    worst[degree] = w;
+  }
+  WARN("a quadratic factor, 16 leaves: worst relative error of the leaves' fields "
+       << worst[1] << " linear, " << worst[2] << " quadratic");
+  CHECK(worst[1] > 0.05);   // measured 0.099: the plane misses the curvature
+  CHECK(worst[2] < 2e-5);   // 1.6e-6, the deviations' 16-bit rounding
+}
+
+TEST_CASE("Quadratic irradiance: a linear factor over a triangle stays linear",
+          "[hierarchical][linear][quadratic]") {
+  // Three samples a link on a triangle: the Hessian explains only what the plane through them
+  // leaves, which for a linear factor is nothing.
+  auto field = [](const glm::dvec3& x) { return 0.2 + 0.06 * x.x - 0.04 * x.y; };
+  const hrad::Scene scene = field_scene({{0, 0, 0}, {1, 0, 0}, {0, 1, 0}});
+  const hrad::Unoccluded vis;
+  hrad::HierarchicalOptions o = degree_option(2);
+  o.clusters = false;
+  hrad::HierarchicalSolver<hrad::DefaultTraits, SplitUnderBlack, FieldEstimator, hrad::Unoccluded>
+      s(scene.faces(), scene.materials(), vis, {}, o, FieldEstimator{field});
+  REQUIRE(s.solve().status == hrad::SolveStatus::converged);
+  const auto [worst, leaves] =
+      worst_field_error(s, [&](const glm::dvec3& x) { return 0.5 * kE * field(x); });
+  REQUIRE(leaves == 16);
+  double curvature = 0.0;
+  s.forest().for_each_leaf([&](std::uint32_t i) {
+    if (s.forest().node(i).root == 0)
+      for (const auto& h : s.forest().curvature()[i]) curvature = std::max(curvature, double(std::abs(h.x)));
+  });
+  CHECK(worst < 2e-4);
+  CHECK(curvature < 1e-4);  // against the field's gradient of 0.03
 }

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include <glm/geometric.hpp>
+#include <glm/vec2.hpp>
 #include <glm/vec3.hpp>
 
 #include "hrad/core/check.hpp"
@@ -140,15 +141,81 @@ class PatchForest {
     slope_.assign(on ? nodes_.size() : 0, Slope{});
     if (!on) slope_.shrink_to_fit();
   }
-  /// B at point p (on the plane) of leaf i: its linear field when the forest has slopes, else its
-  /// constant B. Not clamped: a steep field may dip below 0 at a corner.
+  /// How B curves over a leaf, when a solver gives curvatures (HierarchicalOptions::
+  /// quadratic_irradiance): the Hessian {h_uu, h_uv, h_vv} of B along the slopes' axes, so that
+  /// B(x) = B + slope·d + ½dᵀHd − ½⟨dᵀHd⟩ with d = x − c in the axes and ⟨·⟩ the mean over the
+  /// leaf (second_moments), whose mean over the leaf is still B. Empty otherwise.
+  using Curvature = std::array<Color, 3>;
+  std::span<Curvature> curvature() { return curvature_; }
+  std::span<const Curvature> curvature() const { return curvature_; }
+  bool has_curvatures() const { return !curvature_.empty(); }
+  /// Gives every node a curvature, 0 (or none, when `on` is false).
+  void enable_curvatures(bool on = true) {
+    curvature_.assign(on ? nodes_.size() : 0, Curvature{});
+    if (!on) curvature_.shrink_to_fit();
+  }
+
+  /// The means over node i of d_u², d_u·d_v and d_v², d = x − centre in the axes of
+  /// tangent_frame(root normal): exact, the quad taken as its two triangles (for a triangle the
+  /// mean of x·xᵀ about any origin is (Σ p_k p_kᵀ + (Σ p_k)(Σ p_k)ᵀ)/12).
+  std::array<double, 3> second_moments(std::uint32_t i) const {
+    const PatchNode& n = nodes_[i];
+    const auto t = tangent_frame(glm::dvec3(roots_[n.root].normal));
+    std::array<glm::dvec2, 4> q{};
+    for (std::uint32_t k = 0; k < n.count; ++k) {
+      const glm::dvec3 d = glm::dvec3(n.corner[k]) - glm::dvec3(n.centre);
+      q[k] = {glm::dot(d, t[0]), glm::dot(d, t[1])};
+    }
+    std::array<double, 3> m{};
+    glm::dvec2 first(0.0);
+    double area = 0.0;
+    auto triangle = [&](const glm::dvec2& a, const glm::dvec2& b, const glm::dvec2& c) {
+      const double w = 0.5 * std::abs((b.x - a.x) * (c.y - a.y) - (b.y - a.y) * (c.x - a.x));
+      const glm::dvec2 s = a + b + c;
+      m[0] += w * (a.x * a.x + b.x * b.x + c.x * c.x + s.x * s.x) / 12.0;
+      m[1] += w * (a.x * a.y + b.x * b.y + c.x * c.y + s.x * s.y) / 12.0;
+      m[2] += w * (a.y * a.y + b.y * b.y + c.y * c.y + s.y * s.y) / 12.0;
+      first += w * s / 3.0;
+      area += w;
+    };
+    triangle(q[0], q[1], q[2]);
+    if (n.count == 4) triangle(q[0], q[2], q[3]);
+    if (!(area > 0.0)) return {};
+    // About the exact centroid (the float centre is within rounding of it).
+    const glm::dvec2 c = first / area;
+    return {m[0] / area - c.x * c.x, m[1] / area - c.x * c.y, m[2] / area - c.y * c.y};
+  }
+
+  /// B at point p (on the plane) of leaf i: its field (linear, or quadratic with curvatures) when
+  /// the forest has slopes, else its constant B. Not clamped: a steep field may dip below 0 at a
+  /// corner.
   Color linear_radiosity(std::uint32_t i, const glm::vec3& p) const {
     if (slope_.empty()) return b_[i];
     const auto t = tangent_frame(roots_[nodes_[i].root].normal);
     const glm::vec3 d = p - nodes_[i].centre;
     using Accum = typename ColorTraits<Color>::Accum;
-    return Color(Accum(b_[i]) + Accum(slope_[i][0]) * double(glm::dot(d, t[0])) +
-                 Accum(slope_[i][1]) * double(glm::dot(d, t[1])));
+    const double du = glm::dot(d, t[0]), dv = glm::dot(d, t[1]);
+    Accum b = Accum(b_[i]) + Accum(slope_[i][0]) * du + Accum(slope_[i][1]) * dv;
+    if (!curvature_.empty()) {
+      const std::array<double, 3> m = second_moments(i);
+      const Curvature& h = curvature_[i];
+      b += Accum(h[0]) * (0.5 * (du * du - m[0])) + Accum(h[1]) * (du * dv - m[1]) +
+           Accum(h[2]) * (0.5 * (dv * dv - m[2]));
+    }
+    return Color(b);
+  }
+  /// The gradient of leaf i's field at p, along the slopes' axes: its slope, plus H·d with
+  /// curvatures.
+  Slope slope_at(std::uint32_t i, const glm::vec3& p) const {
+    if (slope_.empty()) return Slope{};
+    if (curvature_.empty()) return slope_[i];
+    const auto t = tangent_frame(roots_[nodes_[i].root].normal);
+    const glm::vec3 d = p - nodes_[i].centre;
+    using Accum = typename ColorTraits<Color>::Accum;
+    const double du = glm::dot(d, t[0]), dv = glm::dot(d, t[1]);
+    const Curvature& h = curvature_[i];
+    return {Color(Accum(slope_[i][0]) + Accum(h[0]) * du + Accum(h[1]) * dv),
+            Color(Accum(slope_[i][1]) + Accum(h[1]) * du + Accum(h[2]) * dv)};
   }
 
   /// Sets the emission of root r (a lighting change).
@@ -216,6 +283,7 @@ class PatchForest {
       gathered_.push_back(Color{});
       irradiance_.push_back(irradiance_[i]);
       if (!slope_.empty()) slope_.push_back(slope_[i]);
+      if (!curvature_.empty()) curvature_.push_back(curvature_[i]);
     }
     return first;
   }
@@ -310,13 +378,14 @@ class PatchForest {
     gathered_.shrink_to_fit();
     irradiance_.shrink_to_fit();
     slope_.shrink_to_fit();
+    curvature_.shrink_to_fit();
   }
 
   /// Bytes held by the forest (nodes and their colours).
   std::size_t memory_bytes() const {
     return nodes_.capacity() * sizeof(PatchNode) + roots_.capacity() * sizeof(RootPatch<Color>) +
            (b_.capacity() + gathered_.capacity() + irradiance_.capacity()) * sizeof(Color) +
-           slope_.capacity() * sizeof(Slope);
+           slope_.capacity() * sizeof(Slope) + curvature_.capacity() * sizeof(Curvature);
   }
 
   static constexpr int max_depth = 19;  // 2 bits per level in the 40-bit path of a key
@@ -362,12 +431,14 @@ class PatchForest {
     gathered_.push_back(Color{});
     irradiance_.push_back(Color{});
     if (!slope_.empty()) slope_.push_back(Slope{});
+    if (!curvature_.empty()) curvature_.push_back(Curvature{});
   }
 
   std::vector<RootPatch<Color>> roots_;
   std::vector<PatchNode> nodes_;
   std::vector<Color> b_, gathered_, irradiance_;
   std::vector<Slope> slope_;
+  std::vector<Curvature> curvature_;
   double total_area_ = 0.0;
   std::vector<std::uint32_t> root_index_;  ///< per face and side: its root patch
 };

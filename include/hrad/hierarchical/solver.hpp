@@ -183,6 +183,17 @@ struct HierarchicalOptions {
   /// in 0.79 s at ε 1e-5), as four samples see too little of what the plane misses and the whole
   /// deviations stand in for it (docs/decisions.md, "The error the basis leaves").
   bool basis_error = false;
+  /// With linear irradiance, each node's gathered irradiance is a quadratic field, not a plane:
+  /// beside the gradient, a Hessian from the same deviations (the two-scale relation of a
+  /// quadratic basis on the receiver, Gortler, Schröder, Cohen, Hanrahan 1993; Zatz 1993), pushed
+  /// to the children with it, and the leaves' curvatures shown by the reconstruction
+  /// (PatchForest::curvature). Four samples a link (three on a triangle), the centre's value
+  /// beside them, do not fix the six coefficients of a quadratic: the gradient is what a plane
+  /// needs, and the Hessian the one of least Frobenius norm that explains what the plane leaves
+  /// (on a parallelogram the curvatures along its two diagonals; the one that vanishes on both
+  /// is not seen). The links stay 28 bytes; the nodes hold 72 bytes more (RGB in float).
+  /// Incompatible with basis_error, whose rest it would leave zero.
+  bool quadratic_irradiance = false;
   /// Start from a cluster hierarchy over the root patches (one link, the root cluster to itself),
   /// so that the cost follows what the light needs rather than the square of the face count
   /// (Smits, Arvo, Greenberg 1994; Sillion 1995). Off: link every pair of root patches, O(k²),
@@ -263,6 +274,8 @@ class HierarchicalSolver {
   using Color = typename Traits::Color;
   using Accum = typename ColorTraits<Color>::Accum;
   using Slope = typename PatchForest<Traits>::Slope;  ///< a gradient along the root's tangent frame
+  /// A Hessian {h_uu, h_uv, h_vv} along the same frame (quadratic_irradiance).
+  using Curvature = typename PatchForest<Traits>::Curvature;
   static constexpr int kChannels = ColorTraits<Color>::channels;
   /// A cluster's Σ B_m·A_m·n_m, one vector per channel (projected_sum).
   using PowerScalar = typename Color::value_type;
@@ -298,6 +311,10 @@ class HierarchicalSolver {
     HRAD_CHECK_GE(options_.visibility_samples, 1);
     HRAD_CHECK_GE(options_.hidden_link_samples, 0);
     HRAD_CHECK_GE(options_.cluster_separation, 1.0);
+    HRAD_CHECK_MSG(!options_.quadratic_irradiance || options_.linear_irradiance,
+                   "quadratic_irradiance needs linear_irradiance");
+    HRAD_CHECK_MSG(!(options_.quadratic_irradiance && options_.basis_error),
+                   "basis_error with quadratic_irradiance: the quadratic leaves no rest");
     HRAD_CHECK_GE(oracle_.min_area, 0.0);
     Bounds b;
     for (const InputFace& f : faces)
@@ -319,6 +336,7 @@ class HierarchicalSolver {
     }
     update_context();
     forest_.enable_slopes(options_.linear_irradiance);
+    forest_.enable_curvatures(options_.quadratic_irradiance);
   }
 
   /// Links, refines and solves; returns how it ended. Calling it again continues from the current
@@ -488,7 +506,8 @@ class HierarchicalSolver {
            (offsets_.capacity() + cluster_offsets_.capacity()) * sizeof(std::uint32_t) +
            clusters_.memory_bytes() + cluster_b_.capacity() * sizeof(Color) +
            cluster_power_.capacity() * sizeof(Power) + cluster_scale_.capacity() * sizeof(float) +
-           gathered_slope_.capacity() * sizeof(Slope) + spread_.capacity() * sizeof(float);
+           gathered_slope_.capacity() * sizeof(Slope) +
+           gathered_curvature_.capacity() * sizeof(Curvature) + spread_.capacity() * sizeof(float);
   }
 
   void finish_counts() {
@@ -1945,6 +1964,7 @@ class HierarchicalSolver {
     const std::size_t n = forest_.nodes().size();
     auto g = forest_.gathered();
     if (options_.linear_irradiance) gathered_slope_.resize(n);
+    if (options_.quadratic_irradiance) gathered_curvature_.resize(n);
     exec_.for_each(n, [&](std::size_t i) {
       Accum sum{};
       std::array<Accum, kVariationSamples> dev{};
@@ -1961,8 +1981,14 @@ class HierarchicalSolver {
         any_slope = true;
       }
       g[i] = Color(sum);
-      if (options_.linear_irradiance)
+      if (options_.quadratic_irradiance) {
+        gathered_slope_[i] = Slope{};
+        gathered_curvature_[i] = Curvature{};
+        if (any_slope) quadratic_of(std::uint32_t(i), dev, gathered_slope_[i],
+                                    gathered_curvature_[i]);
+      } else if (options_.linear_irradiance) {
         gathered_slope_[i] = any_slope ? slope_of(std::uint32_t(i), dev) : Slope{};
+      }
     });
     // A cluster's links, each as the irradiance B_s·V·G that a member facing the source squarely
     // gathers, and the direction u it comes from (from the same B as the patches' gather).
@@ -1996,7 +2022,8 @@ class HierarchicalSolver {
                                : double(std::max(0.0f, glm::dot(normal, from[j])));
           down += w * Accum(arriving[j]);
         }
-      push_pull(static_cast<std::uint32_t>(r), Accum(Color(down)), AccumSlope{}, change[r]);
+      push_pull(static_cast<std::uint32_t>(r), Accum(Color(down)), AccumSlope{},
+                AccumCurvature{}, change[r]);
     });
     pull_clusters();
     const double biggest = *std::max_element(change.begin(), change.end());
@@ -2058,6 +2085,99 @@ class HierarchicalSolver {
     return Slope{Color(g[0]), Color(g[1])};
   }
 
+  // The quadratic field of a receiver's gathered irradiance (quadratic_irradiance), from its
+  // links' deviations weighted by V·B_s at each sample point (`dev`), as its gradient and
+  // Hessian in the root's tangent frame. With L the samples' offsets [u v] and Q their quadratic
+  // terms [u²/2, uv/√2, v²/2] (the Hessian's entries {h_uu, √2·h_uv, h_vv}, whose Euclidean norm
+  // is its Frobenius norm, so the rule does not depend on the frame): the Hessian is the
+  // least-norm z with Nᵀ·Q·z = Nᵀ·d, N an orthonormal basis of the samples' vectors that no
+  // plane through 0 makes (the complement of L's columns), and the gradient L's least squares of
+  // d − Q·z. A linear field gives Nᵀ·d = 0, so z = 0 and the plane's gradient, exactly. The mean
+  // stays the links' F·V·B_s (push_pull keeps it).
+  void quadratic_of(std::uint32_t i, const std::array<Accum, kVariationSamples>& dev, Slope& slope,
+                    Curvature& curvature) const {
+    const std::array<glm::dvec2, kVariationSamples> o = sample_offsets(i);
+    const std::uint32_t n = forest_.node(i).count;
+    // (LᵀL)⁻¹.
+    double a = 0.0, b = 0.0, c = 0.0;
+    for (std::uint32_t k = 0; k < n; ++k) {
+      a += o[k].x * o[k].x;
+      b += o[k].x * o[k].y;
+      c += o[k].y * o[k].y;
+    }
+    const double det = a * c - b * b;
+    if (!(det > 1e-12 * a * c)) return;
+    const double li[2][2] = {{c / det, -b / det}, {-b / det, a / det}};
+    // The projector off L's columns, P = I − L(LᵀL)⁻¹Lᵀ, and N by Gram–Schmidt on P's columns.
+    double p[4][4] = {};
+    for (std::uint32_t r = 0; r < n; ++r)
+      for (std::uint32_t s = 0; s < n; ++s) {
+        const double lr[2] = {o[r].x, o[r].y}, ls[2] = {o[s].x, o[s].y};
+        double q = 0.0;
+        for (int x = 0; x < 2; ++x)
+          for (int y = 0; y < 2; ++y) q += lr[x] * li[x][y] * ls[y];
+        p[r][s] = (r == s ? 1.0 : 0.0) - q;
+      }
+    std::array<std::array<double, 4>, 2> basis{};
+    int m = 0;
+    for (std::uint32_t s = 0; s < n && m < int(n) - 2; ++s) {
+      std::array<double, 4> v{};
+      for (std::uint32_t r = 0; r < n; ++r) v[r] = p[r][s];
+      for (int e = 0; e < m; ++e) {
+        double dot = 0.0;
+        for (std::uint32_t r = 0; r < n; ++r) dot += v[r] * basis[std::size_t(e)][r];
+        for (std::uint32_t r = 0; r < n; ++r) v[r] -= dot * basis[std::size_t(e)][r];
+      }
+      double len = 0.0;
+      for (std::uint32_t r = 0; r < n; ++r) len += v[r] * v[r];
+      if (!(len > 1e-6)) continue;  // P's columns have length up to 1
+      len = std::sqrt(len);
+      for (std::uint32_t r = 0; r < n; ++r) v[r] /= len;
+      basis[std::size_t(m++)] = v;
+    }
+    if (m == 0) return;
+    // M = NᵀQ (m × 3), and z = Mᵀ(MMᵀ)⁻¹·Nᵀd as an operator on d: Z (3 × n).
+    std::array<std::array<double, 3>, 4> q{};
+    for (std::uint32_t k = 0; k < n; ++k)
+      q[k] = {0.5 * o[k].x * o[k].x, o[k].x * o[k].y / std::numbers::sqrt2, 0.5 * o[k].y * o[k].y};
+    double mm[2][3] = {};
+    for (int e = 0; e < m; ++e)
+      for (int x = 0; x < 3; ++x)
+        for (std::uint32_t k = 0; k < n; ++k) mm[e][x] += basis[std::size_t(e)][k] * q[k][std::size_t(x)];
+    double g[2][2] = {};
+    for (int e = 0; e < m; ++e)
+      for (int f = 0; f < m; ++f)
+        for (int x = 0; x < 3; ++x) g[e][f] += mm[e][x] * mm[f][x];
+    double gi[2][2] = {};
+    if (m == 1) {
+      if (!(g[0][0] > 0.0)) return;
+      gi[0][0] = 1.0 / g[0][0];
+    } else {
+      const double dg = g[0][0] * g[1][1] - g[0][1] * g[1][0];
+      if (!(std::abs(dg) > 1e-12 * g[0][0] * g[1][1])) return;
+      gi[0][0] = g[1][1] / dg;
+      gi[1][1] = g[0][0] / dg;
+      gi[0][1] = -g[0][1] / dg;
+      gi[1][0] = -g[1][0] / dg;
+    }
+    std::array<Accum, 2> r{};  // Nᵀd
+    for (int e = 0; e < m; ++e)
+      for (std::uint32_t k = 0; k < n; ++k) r[std::size_t(e)] += basis[std::size_t(e)][k] * dev[k];
+    std::array<Accum, 3> z{};
+    for (int x = 0; x < 3; ++x)
+      for (int e = 0; e < m; ++e)
+        for (int f = 0; f < m; ++f) z[std::size_t(x)] += mm[e][x] * gi[e][f] * r[std::size_t(f)];
+    // The gradient: (LᵀL)⁻¹Lᵀ(d − Qz).
+    std::array<Accum, 2> lt{};
+    for (std::uint32_t k = 0; k < n; ++k) {
+      const Accum rest = dev[k] - (q[k][0] * z[0] + q[k][1] * z[1] + q[k][2] * z[2]);
+      lt[0] += o[k].x * rest;
+      lt[1] += o[k].y * rest;
+    }
+    slope = {Color(li[0][0] * lt[0] + li[0][1] * lt[1]), Color(li[1][0] * lt[0] + li[1][1] * lt[1])};
+    curvature = {Color(z[0]), Color(z[1] / std::numbers::sqrt2), Color(z[2])};
+  }
+
   // Whether the receiver's gather takes link l's deviations as a gradient (iterate): with linear
   // irradiance, for a patch receiver, but for the point model of a cluster source, whose
   // deviations bound the variation rather than give the factor's gradient.
@@ -2086,14 +2206,26 @@ class HierarchicalSolver {
   // (and the slope to ρ times H's), and pulls area-weighted means back up; returns node i's new B.
   // Only the nodes of one root are touched, so roots run in parallel.
   using AccumSlope = std::array<Accum, 2>;
+  using AccumCurvature = std::array<Accum, 3>;
   Color push_pull(std::uint32_t i, const Accum& down, const AccumSlope& down_slope,
-                  double& change) {
+                  const AccumCurvature& down_curvature, double& change) {
     const PatchNode& n = forest_.node(i);
     const RootPatch<Color>& root = forest_.roots()[n.root];
     Accum h;
     AccumSlope hs{};
+    AccumCurvature hc{};
+    std::array<double, 3> moments{};
     const auto frame = tangent_frame(glm::dvec3(root.normal));
-    if (options_.linear_irradiance) {
+    if (options_.quadratic_irradiance) {
+      h = down + Accum(forest_.gathered()[i]);
+      hs = {down_slope[0] + Accum(gathered_slope_[i][0]),
+            down_slope[1] + Accum(gathered_slope_[i][1])};
+      for (int x = 0; x < 3; ++x)
+        hc[std::size_t(x)] = down_curvature[std::size_t(x)] +
+                             Accum(gathered_curvature_[i][std::size_t(x)]);
+      moments = forest_.second_moments(i);
+      limit_quadratic(n, frame, moments, h, hs, hc);
+    } else if (options_.linear_irradiance) {
       h = down + Accum(forest_.gathered()[i]);
       hs = {down_slope[0] + Accum(gathered_slope_[i][0]),
             down_slope[1] + Accum(gathered_slope_[i][1])};
@@ -2108,6 +2240,10 @@ class HierarchicalSolver {
       if (options_.linear_irradiance)
         forest_.slope()[i] = {Color(Accum(root.reflectance) * hs[0]),
                               Color(Accum(root.reflectance) * hs[1])};
+      if (options_.quadratic_irradiance)
+        forest_.curvature()[i] = {Color(Accum(root.reflectance) * hc[0]),
+                                  Color(Accum(root.reflectance) * hc[1]),
+                                  Color(Accum(root.reflectance) * hc[2])};
       change = std::max(change, double(ColorTraits<Color>::max_channel(
                                     glm::abs(b - forest_.radiosity()[i]))));
     } else {
@@ -2116,10 +2252,21 @@ class HierarchicalSolver {
       for (std::uint32_t k = 0; k < 4; ++k) {
         const std::uint32_t c = n.first_child + k;
         const double a = forest_.node(c).area;
-        // The field at the child's centre is its mean over the child.
-        const glm::dvec3 d = glm::dvec3(forest_.node(c).centre) - glm::dvec3(n.centre);
-        const Accum hc = h + hs[0] * glm::dot(d, frame[0]) + hs[1] * glm::dot(d, frame[1]);
-        sum += a * Accum(push_pull(c, hc, hs, change));
+        // The field at the child's centre is its mean over the child (a plane's); a quadratic's
+        // mean over the child is its value at the centre plus ½⟨yᵀHy⟩ over the child, less
+        // the parent's ½⟨xᵀHx⟩, and its gradient there is g + H·d.
+        const glm::dvec3 d3 = glm::dvec3(forest_.node(c).centre) - glm::dvec3(n.centre);
+        const double du = glm::dot(d3, frame[0]), dv = glm::dot(d3, frame[1]);
+        Accum child = h + hs[0] * du + hs[1] * dv;
+        AccumSlope child_slope = hs;
+        if (options_.quadratic_irradiance) {
+          const std::array<double, 3> mc = forest_.second_moments(c);
+          child += hc[0] * (0.5 * (du * du + mc[0] - moments[0])) +
+                   hc[1] * (du * dv + mc[1] - moments[1]) +
+                   hc[2] * (0.5 * (dv * dv + mc[2] - moments[2]));
+          child_slope = {hs[0] + hc[0] * du + hc[1] * dv, hs[1] + hc[1] * du + hc[2] * dv};
+        }
+        sum += a * Accum(push_pull(c, child, child_slope, hc, change));
         area += a;
       }
       b = Color(sum / area);
@@ -2144,6 +2291,32 @@ class HierarchicalSolver {
         const double scale = h[ch] > 0.0 ? h[ch] / -lowest[ch] : 0.0;
         g[0][ch] *= scale;
         g[1][ch] *= scale;
+      }
+  }
+
+  // limit_slope for a quadratic field h + g·x + ½xᵀHx − ½⟨xᵀHx⟩ (`m`: the node's second
+  // moments): g and H are scaled together, per channel, so that the field is at or above 0 at
+  // the corners, the edges' midpoints and the centre (a quadratic's least can lie inside).
+  static void limit_quadratic(const PatchNode& n, const std::array<glm::dvec3, 2>& t,
+                              const std::array<double, 3>& m, const Accum& h, AccumSlope& g,
+                              AccumCurvature& hc) {
+    Accum lowest(0.0);
+    auto at = [&](const glm::dvec3& p) {
+      const glm::dvec3 d = p - glm::dvec3(n.centre);
+      const double du = glm::dot(d, t[0]), dv = glm::dot(d, t[1]);
+      lowest = glm::min(lowest, g[0] * du + g[1] * dv + hc[0] * (0.5 * (du * du - m[0])) +
+                                    hc[1] * (du * dv - m[1]) + hc[2] * (0.5 * (dv * dv - m[2])));
+    };
+    at(glm::dvec3(n.centre));
+    for (std::uint32_t k = 0; k < n.count; ++k) {
+      at(glm::dvec3(n.corner[k]));
+      at(0.5 * (glm::dvec3(n.corner[k]) + glm::dvec3(n.corner[(k + 1) % n.count])));
+    }
+    for (int ch = 0; ch < Accum::length(); ++ch)
+      if (h[ch] + lowest[ch] < 0.0) {
+        const double scale = h[ch] > 0.0 ? h[ch] / -lowest[ch] : 0.0;
+        for (auto& x : g) x[ch] *= scale;
+        for (auto& x : hc) x[ch] *= scale;
       }
   }
 
@@ -2172,6 +2345,7 @@ class HierarchicalSolver {
   std::vector<Power> cluster_power_;  ///< per cluster, Σ B_m·A_m·n_m per channel (pull_clusters)
   std::vector<float> cluster_scale_;  ///< per link of a cluster receiver (normalise_cluster_links)
   std::vector<Slope> gathered_slope_;  ///< per patch node, the gradient of its gathered irradiance
+  std::vector<Curvature> gathered_curvature_;  ///< per patch node, its Hessian (quadratic_irradiance)
   HierarchicalCounts counts_;
 };
 

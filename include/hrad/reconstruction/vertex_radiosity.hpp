@@ -478,7 +478,7 @@ class VertexRadiosity {
       weight += w;
       if (!gradient) continue;
       const auto t = tangent_frame(f.root_of(j).normal);
-      const auto& sj = f.slope()[j];
+      const auto sj = f.slope_at(j, v);  // its slope, and H·(v − c) with curvatures
       for (int a = 0; a < 3; ++a)
         slope[a] += w * (Accum(sj[0]) * double(t[0][a]) + Accum(sj[1]) * double(t[1][a]));
     }
