@@ -24,7 +24,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
 METHODS = [("hierarchical", "tab:blue"), ("hierarchical-f", "tab:cyan"),
-           ("hierarchical-constant", "tab:purple"), ("classic", "tab:red"),
+           ("hierarchical-constant", "tab:purple"), ("hierarchical-quadratic", "tab:olive"),
+           ("classic", "tab:red"),
            ("progressive", "tab:green")]
 
 # RenderPark (its C++ port: Galerkin radiosity, a linear basis per element, shaft culling,

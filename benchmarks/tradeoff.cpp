@@ -439,13 +439,13 @@ template <class Forest>
 void measure(Row& row, const hrad::Scene& scene, const hrad::EmbreeVisibility& vis, const Forest& forest,
              const Reference& ref, const hrad::Enclosure& enclosure,
              std::span<const hrad::LeafEnclosure> enclosed) {
-  const hrad::VertexRadiosity<> smooth(forest, scene.faces(), g_smooth, enclosed);
+  const hrad::VertexRadiosity smooth(forest, scene.faces(), g_smooth, enclosed);
   // The solution as a baker samples it (enclosure_aware_sampler): a point inside a solid, such
   // as the floor under a block, gets no light (the reference gives it none either).
   const auto smooth_at = hrad::enclosure_aware_sampler(
       enclosure, forest, enclosed,
       [&](std::uint32_t leaf, const glm::vec3& p) { return smooth.value(leaf, p); });
-  const hrad::ConstantRadiosity<> constant(forest, enclosed);
+  const hrad::ConstantRadiosity constant(forest, enclosed);
   const auto constant_at = hrad::enclosure_aware_sampler(
       enclosure, forest, enclosed,
       [&](std::uint32_t leaf, const glm::vec3& p) { return constant.value(leaf, p); });
@@ -509,14 +509,16 @@ int run_one(const std::string& scene_name, const std::string& method, double a, 
     const glm::dvec3 d = e.emitted - e.absorbed - esc.escaped();
     return std::abs(d.x + d.y + d.z) / 3.0 / emitted;
   };
-  auto hierarchical = [&](auto oracle, hrad::HierarchicalOptions options = {}) {
+  auto hierarchical = [&]<class Traits = hrad::DefaultTraits>(
+                          auto oracle, hrad::HierarchicalOptions options = {},
+                          std::type_identity<Traits> = {}) {
     row.eps = a;
     oracle.eps = a;
     if (method != "hierarchical-memory" && method != "hierarchical-rounds")
       oracle.min_area = b;  // else b was the limit or the rounds
     row.min_area = oracle.min_area;
     const auto t = clock_type::now();
-    hrad::HierarchicalSolver<hrad::DefaultTraits, decltype(oracle), hrad::PointPolygonEstimator,
+    hrad::HierarchicalSolver<Traits, decltype(oracle), hrad::PointPolygonEstimator,
                              hrad::EmbreeVisibility, hrad::TbbExecutor>
         solver(scene.faces(), scene.materials(), vis, oracle, options);
     const hrad::SolveResult r = solver.solve();
@@ -527,7 +529,7 @@ int run_one(const std::string& scene_name, const std::string& method, double a, 
     row.leaves = c.leaves;
     row.links = c.links;
     row.solver_mb = double(c.memory_bytes) / 1e6;
-    row.bytes_per_link = sizeof(hrad::Link);
+    row.bytes_per_link = sizeof(typename decltype(solver)::Link);
     row.status = hrad::to_string(r.status);
     row.balance = balance(solver);
     row.peak = peak_mb();
@@ -550,12 +552,19 @@ int run_one(const std::string& scene_name, const std::string& method, double a, 
     hrad::HierarchicalOptions o;
     o.basis_error = true;
     hierarchical(hrad::BFOracle{}, o);
-  } else if (method == "hierarchical-quadratic") {
+  } else if (method == "hierarchical-quadratic" || method == "hierarchical-quadratic4" ||
+             method == "hierarchical-linear8" || method == "hierarchical-quadratic-rest") {
     // Each node's gathered irradiance a quadratic field (HierarchicalOptions::
-    // quadratic_irradiance).
+    // quadratic_irradiance) from links of eight samples (hrad::QuadraticTraits), or of four
+    // (quadratic4); linear8 is the linear field from links of eight; quadratic-rest the oracle
+    // judging what the quadratic leaves (HierarchicalOptions::basis_error).
     hrad::HierarchicalOptions o;
-    o.quadratic_irradiance = true;
-    hierarchical(hrad::BFOracle{}, o);
+    o.quadratic_irradiance = method != "hierarchical-linear8";
+    o.basis_error = method == "hierarchical-quadratic-rest";
+    if (method == "hierarchical-quadratic4")
+      hierarchical(hrad::BFOracle{}, o);
+    else
+      hierarchical(hrad::BFOracle{}, o, std::type_identity<hrad::QuadraticTraits>{});
   } else if (method == "hierarchical-rounds") {
     // The default with B refinement rounds at most (HierarchicalOptions::max_rounds), the
     // oracle's minimum area its default.
@@ -781,6 +790,10 @@ int main(int argc, char** argv) {
       // the linear field buys at each ε.
       if (!mode.quick)
         for (double e : eps) configs.push_back({"hierarchical-constant", {e, 1e-5}});
+      // The quadratic basis on links of eight samples (hrad::QuadraticTraits), at the default
+      // minimum area: its curve beside the default's.
+      if (!mode.quick)
+        for (double e : eps) configs.push_back({"hierarchical-quadratic", {e, 1e-5}});
       // The F-oracle (the factor's error times the receiver's area, Hanrahan et al. 1991) over its
       // ε with a minimum area that never binds: the scaling of links with leaves at a fixed error
       // per link, which the theory puts at O(n).

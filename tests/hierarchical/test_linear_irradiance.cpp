@@ -74,8 +74,8 @@ PointErrors point_errors(const Solver& s, const hrad::Scene& scene,
   hrad::ReconstructionOptions gouraud, cubic;
   gouraud.interpolation = hrad::ReconstructionOptions::Interpolation::linear;
   cubic.interpolation = hrad::ReconstructionOptions::Interpolation::cubic;
-  const hrad::VertexRadiosity<> smooth(s.forest(), scene.faces(), gouraud);
-  const hrad::VertexRadiosity<> patches(s.forest(), scene.faces(), cubic);
+  const hrad::VertexRadiosity smooth(s.forest(), scene.faces(), gouraud);
+  const hrad::VertexRadiosity patches(s.forest(), scene.faces(), cubic);
   const hrad::RootIndex root(0);
   double dc = 0, dl = 0, ds = 0, dp = 0, r2 = 0;
   for (int i = 0; i < n; ++i)
@@ -95,7 +95,9 @@ PointErrors point_errors(const Solver& s, const hrad::Scene& scene,
 }
 
 // point_errors of the F-oracle's solution at `eps` (independent of B, so the same hierarchy
-// whatever the basis), with constant ([0]), linear ([1]) and quadratic ([2]) irradiance.
+// whatever the basis), with constant ([0]), linear ([1]) and quadratic ([2]) irradiance; links
+// of Traits::link_samples samples.
+template <class Traits = hrad::DefaultTraits>
 std::array<PointErrors, 3> by_degree(const hrad::Scene& scene, double eps,
                                      const std::function<double(double, double)>& exact) {
   const hrad::Unoccluded vis;
@@ -103,8 +105,8 @@ std::array<PointErrors, 3> by_degree(const hrad::Scene& scene, double eps,
   oracle.eps = eps;
   std::array<PointErrors, 3> e;
   for (const int degree : {0, 1, 2}) {
-    FreeSolver<hrad::FOracle> s(scene.faces(), scene.materials(), vis, oracle,
-                                degree_option(degree));
+    FreeSolver<hrad::FOracle, hrad::PointPolygonEstimator, Traits> s(
+        scene.faces(), scene.materials(), vis, oracle, degree_option(degree));
     REQUIRE(s.solve().status == hrad::SolveStatus::converged);
     e[std::size_t(degree)] = point_errors(s, scene, exact);
   }
@@ -188,6 +190,19 @@ TEST_CASE("Linear irradiance: two perpendicular squares sharing an edge, against
   CHECK(e[1].smooth < 0.6 * e[0].smooth);    // 0.043 against 0.084
   CHECK(e[1].cubic < 0.6 * e[0].cubic);      // 0.050 against 0.090
   CHECK(e[1].linear < 0.06);
+  // The factor falls across the shared edge and not along it: a curvature the four samples on
+  // the diagonals cannot tell from an even one, so their quadratic gains nothing; eight samples
+  // (towards the edges too) see it.
+  const std::array<PointErrors, 3> e8 = by_degree<hrad::QuadraticTraits>(scene, 3e-4, exact);
+  WARN("perpendicular squares, eight samples a link, " << e8[1].leaves << " leaves: own field "
+                                                       << e8[1].linear << " / " << e8[2].linear
+                                                       << ", smooth " << e8[1].smooth << " / "
+                                                       << e8[2].smooth << ", cubic "
+                                                       << e8[1].cubic << " / " << e8[2].cubic
+                                                       << " (linear / quadratic)");
+  CHECK(e8[2].links == e8[1].links);
+  CHECK(e[2].linear > 0.95 * e[1].linear);
+  CHECK(e8[2].linear < 0.8 * e8[1].linear);
 }
 
 TEST_CASE("Linear irradiance: a small square over a large parallel one, against the closed form",
@@ -222,6 +237,12 @@ TEST_CASE("Linear irradiance: a small square over a large parallel one, against 
   // The peak's curvature, which the plane misses, the quadratic holds.
   CHECK(e[2].linear < 0.85 * e[1].linear);   // 0.0079 against 0.0099
   CHECK(e[2].cubic < 0.9 * e[1].cubic);      // 0.0078 against 0.0090
+  const std::array<PointErrors, 3> e8 = by_degree<hrad::QuadraticTraits>(scene, 1e-4, exact);
+  WARN("small square over a large one, eight samples a link, "
+       << e8[1].leaves << " leaves: own field " << e8[1].linear << " / " << e8[2].linear
+       << ", smooth " << e8[1].smooth << " / " << e8[2].smooth << ", cubic " << e8[1].cubic
+       << " / " << e8[2].cubic << " (linear / quadratic)");
+  CHECK(e8[2].linear < 0.85 * e8[1].linear);
 }
 
 TEST_CASE("Linear irradiance: the Cornell box's leaves along its concave edges, against the "
@@ -479,10 +500,12 @@ namespace {
 // gather and push-pull make of a known field.
 struct FieldEstimator {
   std::function<double(const glm::dvec3&)> field;
+  bool edge_samples = false;
   hrad::FormFactorEstimate operator()(const hrad::PatchNode& r, const glm::vec3& nr,
                                       const hrad::PatchNode& s, const glm::vec3& ns) const {
-    if (r.root == 0 && s.root == 1) return hrad::detail::point_estimate(r, s, ns, field);
-    return hrad::PointPolygonEstimator{}(r, nr, s, ns);
+    if (r.root == 0 && s.root == 1)
+      return hrad::detail::point_estimate(r, s, ns, field, edge_samples);
+    return hrad::PointPolygonEstimator{edge_samples}(r, nr, s, ns);
   }
 };
 
@@ -596,4 +619,48 @@ TEST_CASE("Quadratic irradiance: a linear factor over a triangle stays linear",
   });
   CHECK(worst < 2e-4);
   CHECK(curvature < 1e-4);  // against the field's gradient of 0.03
+}
+
+TEST_CASE("Quadratic irradiance: eight samples a link see the whole Hessian",
+          "[hierarchical][linear][quadratic]") {
+  // A factor curving along u only, 0.2 + 0.05u + 0.08u² (a wall's beside a concave edge, say):
+  // along the diagonals it looks like an even curvature, so four samples a link spread it over
+  // both axes; eight see it as it is, on the square and on a triangle.
+  auto field = [](const glm::dvec3& x) {
+    const double u = x.x - 0.5;
+    return 0.2 + 0.05 * u + 0.08 * u * u;
+  };
+  const hrad::Unoccluded vis;
+  for (const bool triangle : {false, true}) {
+    const hrad::Scene scene =
+        triangle ? field_scene({{0, 0, 0}, {1, 0, 0}, {0, 1, 0}})
+                 : field_scene({{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}});
+    // The mean kept is the centre's factor: the expected field is less the curvature's mean.
+    const double centre_x = triangle ? 1.0 / 3.0 : 0.5;
+    const double mean_u2 = triangle ? 1.0 / 18.0 + (centre_x - 0.5) * (centre_x - 0.5)
+                                    : 1.0 / 12.0;
+    auto expected = [&](const glm::dvec3& x) {
+      return 0.5 * kE * (field(x) - 0.08 * (mean_u2 - std::pow(centre_x - 0.5, 2)));
+    };
+    hrad::HierarchicalOptions o = degree_option(2);
+    o.clusters = false;
+    hrad::HierarchicalSolver<hrad::DefaultTraits, SplitUnderBlack, FieldEstimator,
+                             hrad::Unoccluded>
+        four(scene.faces(), scene.materials(), vis, {}, o, FieldEstimator{field});
+    hrad::HierarchicalSolver<hrad::QuadraticTraits, SplitUnderBlack, FieldEstimator,
+                             hrad::Unoccluded>
+        eight(scene.faces(), scene.materials(), vis, {}, o, FieldEstimator{field});
+    REQUIRE(four.solve().status == hrad::SolveStatus::converged);
+    REQUIRE(eight.solve().status == hrad::SolveStatus::converged);
+    const auto [w4, leaves4] = worst_field_error(four, expected);
+    const auto [w8, leaves8] = worst_field_error(eight, expected);
+    REQUIRE(leaves4 == 16);
+    REQUIRE(leaves8 == 16);
+    WARN((triangle ? "triangle" : "square") << ", a curvature along u: worst relative error of "
+                                               "the leaves' fields "
+                                            << w4 << " with four samples, " << w8
+                                            << " with eight");
+    if (!triangle) CHECK(w4 > 0.02);  // the diagonals see half of it on each axis
+    CHECK(w8 < 2e-5);
+  }
 }

@@ -19,6 +19,18 @@ struct DefaultTraits {
   /// The precision links store their form factors and visibilities in. Sums are made in double
   /// whatever it is; float keeps a link at 28 bytes.
   using Real = float;
+  /// How many samples of the factor's departure over the receiver a hierarchical link holds
+  /// (hierarchical/link.hpp): 4, at the receiver's corners (28 bytes a link in float), or 8,
+  /// towards its edges' midpoints too (36 bytes, four more contour integrals a link), which a
+  /// quadratic receiver basis needs to see all of its curvature
+  /// (HierarchicalOptions::quadratic_irradiance).
+  static constexpr int link_samples = 4;
+};
+
+/// Links of eight samples, for HierarchicalOptions::quadratic_irradiance: with four, the
+/// quadratic cannot tell a curvature across a receiver from one along it.
+struct QuadraticTraits : DefaultTraits {
+  static constexpr int link_samples = 8;
 };
 
 /// Everything in double: B, E and ρ (RgbD) and the links' factors (40 bytes a link). For the

@@ -70,6 +70,10 @@ inline FrontPart front_part(const PatchNode& r, const PatchNode& s, const glm::v
 /// The receiver points at which an estimate samples the factor's variation: one per corner (a
 /// triangle leaves the fourth unused).
 inline constexpr int kVariationSamples = 4;
+/// With edge samples (the estimators' `edge_samples`, for links of eight samples,
+/// Traits::link_samples): one more per edge, towards its midpoint. A quadratic over the
+/// receiver has six coefficients; the centre and four corner samples fix five of them at most.
+inline constexpr int kMaxVariationSamples = 8;
 
 /// What an estimator says of a link: the factor, and how the point factor departs from it over
 /// the receiver, the oracle's estimate of the error of carrying the link with one constant value
@@ -82,12 +86,27 @@ inline constexpr int kVariationSamples = 4;
 struct FormFactorEstimate {
   double value = 0.0;      ///< F_rs, unoccluded
   double variation = 0.0;  ///< the norm of the deviations, √Σ deviation²
-  std::array<double, kVariationSamples> deviation{};  ///< F(sample k) − value
+  /// F(sample k) − value: k below the receiver's corner count at its corners' sample points,
+  /// then (with edge samples) at its edges' (detail::sample_point).
+  std::array<double, kMaxVariationSamples> deviation{};
   FormFactorEstimate() = default;
   FormFactorEstimate(double v) : value(v) {}  // NOLINT: a double is an estimate without variation
 };
 
 namespace detail {
+/// What sample point k of node r heads for: corner k, or for k ≥ r.count the midpoint of edge
+/// (k − count, k − count + 1).
+inline glm::dvec3 sample_target(const PatchNode& r, std::uint32_t k) {
+  return k < r.count ? glm::dvec3(r.corner[k])
+                     : 0.5 * (glm::dvec3(r.corner[k - r.count]) +
+                              glm::dvec3(r.corner[(k - r.count + 1) % r.count]));
+}
+/// Sample point k of node r: three quarters of the way from its centroid to sample_target.
+inline glm::dvec3 sample_point(const PatchNode& r, std::uint32_t k) {
+  const glm::dvec3 c(r.centre);
+  return c + 0.75 * (sample_target(r, k) - c);
+}
+
 /// The estimate from a point kernel `kernel(point) -> F`: its value at the centroid of the part of
 /// the receiver in front of the source, times that part's share (front_part); and its departures
 /// from that value at the points q_k = c + (3/4)(corner_k − c) three quarters of the way from the
@@ -97,19 +116,23 @@ namespace detail {
 /// more of their view. (Averaging the five values as a quadrature was tried, a rule exact for
 /// factors quadratic over the receiver: it moved the Cornell box's energy balance from 0.45 % to
 /// 1.2 %, since near a shared edge the quadratic model is poor.)
+/// With `edges`, also at the edges' sample points (sample_point), and the variation the norm
+/// over all of them scaled to the corners' count (√(Σ d² · count / samples)), so that a
+/// threshold on it means what it does with four.
 template <class Kernel>
 FormFactorEstimate point_estimate(const PatchNode& r, const PatchNode& s, const glm::vec3& ns,
-                                  Kernel&& kernel) {
+                                  Kernel&& kernel, bool edges = false) {
   const FrontPart front = front_part(r, s, ns);
   if (!(front.fraction > 0.0)) return {};
   FormFactorEstimate e(front.fraction * kernel(front.centre));
-  const glm::dvec3 c(r.centre), n(ns), o(s.centre);
-  for (std::uint32_t k = 0; k < r.count; ++k) {
-    const glm::dvec3 q = c + 0.75 * (glm::dvec3(r.corner[k]) - c);
+  const glm::dvec3 n(ns), o(s.centre);
+  const std::uint32_t samples = edges ? 2 * r.count : r.count;
+  for (std::uint32_t k = 0; k < samples; ++k) {
+    const glm::dvec3 q = sample_point(r, k);
     e.deviation[k] = (glm::dot(n, q - o) > 0.0 ? kernel(q) : 0.0) - e.value;
     e.variation += e.deviation[k] * e.deviation[k];
   }
-  e.variation = std::sqrt(e.variation);
+  e.variation = std::sqrt(e.variation * double(r.count) / double(samples));
   return e;
 }
 }  // namespace detail
@@ -137,11 +160,14 @@ FormFactorEstimate point_estimate(const PatchNode& r, const PatchNode& s, const 
 /// Cost: five contour integrals a link; one more where the receiver's kernel varies (the source's
 /// centre), and five more where the two also differ grossly (the source's samples).
 struct PointPolygonEstimator {
+  /// Also the departures at the edges' sample points (four more contour integrals a link): set
+  /// by a solver whose links hold eight samples (Traits::link_samples).
+  bool edge_samples = false;
   FormFactorEstimate operator()(const PatchNode& r, const glm::vec3& nr, const PatchNode& s,
                                 const glm::vec3& ns) const {
     FormFactorEstimate e = detail::point_estimate(r, s, ns, [&](const glm::dvec3& x) {
       return point_polygon_form_factor<double>(x, glm::dvec3(nr), s.polygon());
-    });
+    }, edge_samples);
     if (!(e.value > 0.0) || e.variation <= 0.1 * e.value) return e;
     auto from_source = [&](const glm::dvec3& x) {
       return point_polygon_form_factor<double>(x, glm::dvec3(ns), r.polygon());
@@ -157,11 +183,12 @@ struct PointPolygonEstimator {
     if (!(back.variation * e.value < 0.5 * e.variation * back.value)) return e;
     const double value = std::min(1.0, other);
     e.variation = 0.0;
-    for (std::uint32_t k = 0; k < r.count; ++k) {
+    const std::uint32_t samples = edge_samples ? 2 * r.count : r.count;
+    for (std::uint32_t k = 0; k < samples; ++k) {
       e.deviation[k] += e.value - value;
       e.variation += e.deviation[k] * e.deviation[k];
     }
-    e.variation = std::sqrt(e.variation);
+    e.variation = std::sqrt(e.variation * double(r.count) / double(samples));
     e.value = value;
     return e;
   }
@@ -171,13 +198,14 @@ struct PointPolygonEstimator {
 /// cheaper than the contour integral, and poor when the source is large seen from the receiver.
 /// A straddling receiver is handled as by PointPolygonEstimator.
 struct PointDiskEstimator {
+  bool edge_samples = false;  ///< as PointPolygonEstimator's
   FormFactorEstimate operator()(const PatchNode& r, const glm::vec3& nr, const PatchNode& s,
                                 const glm::vec3& ns) const {
     return detail::point_estimate(r, s, ns, [&](const glm::dvec3& x) {
       return std::clamp(point_disk_form_factor<double>(x, glm::dvec3(nr), glm::dvec3(s.centre),
                                                        glm::dvec3(ns), double(s.area)),
                         0.0, 1.0);
-    });
+    }, edge_samples);
   }
 };
 

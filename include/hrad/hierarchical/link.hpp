@@ -14,8 +14,12 @@
 
 namespace hrad {
 
-template <class Real>
+/// `Samples`: the departures it holds, 4 (at the receiver's corners) or 8 (and its edges, for a
+/// quadratic receiver basis: Traits::link_samples), 8 bytes more.
+template <class Real, int Samples = kVariationSamples>
 struct BasicLink {
+  static_assert(Samples == kVariationSamples || Samples == kMaxVariationSamples);
+  static constexpr int samples = Samples;
   std::uint32_t receiver = 0;  ///< node index
   std::uint32_t source = 0;    ///< node index
   Real form_factor = 0;        ///< F_rs, unoccluded, from the receiver to the source
@@ -29,7 +33,7 @@ struct BasicLink {
   /// whose kernel is even ("Sampled cluster links" in hierarchical/solver.hpp), clear for the point
   /// model; a link costs no byte more for it.
   Real deviation_scale = 0;
-  std::array<std::int16_t, kVariationSamples> deviation{};
+  std::array<std::int16_t, Samples> deviation{};
 
   /// The factor the receiver gathers with: F · V.
   Real transport() const { return form_factor * visibility; }
@@ -42,18 +46,19 @@ struct BasicLink {
   bool sampled() const { return std::signbit(deviation_scale); }
   /// Marks the link as made by the sampled model; after set_deviation.
   void set_sampled() { deviation_scale = -std::abs(deviation_scale); }
-  /// The norm of the departures over the sample points: the link's own error estimate.
+  /// The norm of the departures over the sample points, scaled to four samples
+  /// (point_estimate's): the link's own error estimate.
   double variation() const {
     double s = 0.0;
-    for (int k = 0; k < kVariationSamples; ++k) s += deviation_at(k) * deviation_at(k);
-    return std::sqrt(s);
+    for (int k = 0; k < Samples; ++k) s += deviation_at(k) * deviation_at(k);
+    return std::sqrt(s * double(kVariationSamples) / double(Samples));
   }
   /// Stores an estimate's departures.
   void set_deviation(const FormFactorEstimate& e) {
     double m = 0.0;
-    for (double d : e.deviation) m = std::max(m, std::abs(d));
+    for (int k = 0; k < Samples; ++k) m = std::max(m, std::abs(e.deviation[std::size_t(k)]));
     deviation_scale = Real(m);
-    for (int k = 0; k < kVariationSamples; ++k)
+    for (int k = 0; k < Samples; ++k)
       deviation[k] = m > 0.0 ? std::int16_t(std::lround(32767.0 * e.deviation[k] / m)) : 0;
   }
 };
@@ -61,5 +66,6 @@ struct BasicLink {
 /// The link of the default traits (float).
 using Link = BasicLink<float>;
 static_assert(sizeof(Link) == 28, "a link is 28 bytes");
+static_assert(sizeof(BasicLink<float, kMaxVariationSamples>) == 36, "eight samples: 36 bytes");
 
 }  // namespace hrad

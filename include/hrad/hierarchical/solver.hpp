@@ -281,8 +281,18 @@ class HierarchicalSolver {
   using PowerScalar = typename Color::value_type;
   using PowerVector = glm::vec<3, PowerScalar>;
   using Power = std::array<PowerVector, kChannels>;
-  /// Links store their factors in Traits::Real (hierarchical/link.hpp).
-  using Link = BasicLink<typename Traits::Real>;
+  /// Samples of the factor's departure a link holds (Traits::link_samples; 4 for traits
+  /// that do not say).
+  static constexpr int kSamples = [] {
+    if constexpr (requires { Traits::link_samples; }) return int(Traits::link_samples);
+    return kVariationSamples;
+  }();
+  /// Links store their factors in Traits::Real and kSamples departures (hierarchical/link.hpp).
+  using Link = BasicLink<typename Traits::Real, kSamples>;
+  static_assert(kSamples == kVariationSamples ||
+                    requires(Estimator e) { e.edge_samples = true; },
+                "links of eight samples need an estimator with edge_samples "
+                "(hierarchical/estimator.hpp)");
   static_assert(RefinementOracle<Oracle>,
                 "Oracle must be callable as Refine(const LinkState&, const OracleContext&) and "
                 "have min_area and a static uses_radiosity (hierarchical/oracle.hpp)");
@@ -313,8 +323,11 @@ class HierarchicalSolver {
     HRAD_CHECK_GE(options_.cluster_separation, 1.0);
     HRAD_CHECK_MSG(!options_.quadratic_irradiance || options_.linear_irradiance,
                    "quadratic_irradiance needs linear_irradiance");
-    HRAD_CHECK_MSG(!(options_.quadratic_irradiance && options_.basis_error),
-                   "basis_error with quadratic_irradiance: the quadratic leaves no rest");
+    HRAD_CHECK_MSG(!(options_.quadratic_irradiance && options_.basis_error &&
+                     kSamples == kVariationSamples),
+                   "basis_error with quadratic_irradiance needs links of eight samples "
+                   "(Traits::link_samples): with four the quadratic leaves no rest");
+    if constexpr (kSamples != kVariationSamples) estimator_.edge_samples = true;
     HRAD_CHECK_GE(oracle_.min_area, 0.0);
     Bounds b;
     for (const InputFace& f : faces)
@@ -933,16 +946,18 @@ class HierarchicalSolver {
         glm::dvec3(-0.57735026918962584, -0.57735026918962584, 0.57735026918962584)};
     const double rr = 0.75 * radius_of(r), rs = 0.75 * radius_of(s);
     FormFactorEstimate e(factor);
-    for (int k = 0; k < kVariationSamples; ++k) {
+    for (int k = 0; k < kSamples; ++k) {
+      // Eight samples: the cube's corners, the tetrahedron's and their opposites.
+      const glm::dvec3 dir = k < 4 ? tetra[std::size_t(k)] : -tetra[std::size_t(k - 4)];
       glm::dvec3 q;
       if (cluster_r) {
-        q = cr + rr * tetra[k];
+        q = cr + rr * dir;
       } else {
         const PatchNode& n = forest_.node(r);
-        if (std::uint32_t(k) >= n.count) continue;
-        q = cr + 0.75 * (glm::dvec3(n.corner[k]) - cr);
+        if (std::uint32_t(k) >= samples_of(n)) continue;
+        q = detail::sample_point(n, std::uint32_t(k));
       }
-      const glm::dvec3 p = cs - rs * tetra[k];
+      const glm::dvec3 p = cs - rs * dir;
       const double dk = glm::length(p - q);
       double fk = 0.0;
       if (dk > 0.0) {
@@ -1161,15 +1176,16 @@ class HierarchicalSolver {
   // patch's): a patch's own sample points, three quarters of the way from its centre to each
   // corner; for a cluster, four points drawn by area on its members from its key alone.
   struct ReceiverPoints {
-    std::array<glm::vec3, kVariationSamples> point{}, normal{};
+    std::array<glm::vec3, kSamples> point{}, normal{};
     std::uint32_t count = 0;
   };
   ReceiverPoints receiver_points(std::uint32_t r) const {
     ReceiverPoints out;
     if (!is_cluster_id(r)) {
       const PatchNode& n = forest_.node(r);
-      for (std::uint32_t k = 0; k < n.count && k < std::uint32_t(kVariationSamples); ++k) {
-        out.point[k] = n.centre + 0.75f * (n.corner[k] - n.centre);
+      for (std::uint32_t k = 0; k < samples_of(n); ++k) {
+        out.point[k] = k < n.count ? n.centre + 0.75f * (n.corner[k] - n.centre)
+                                   : glm::vec3(detail::sample_point(n, k));
         out.normal[k] = normal_of(r);
         ++out.count;
       }
@@ -1179,13 +1195,13 @@ class HierarchicalSolver {
     // One point in each of its four grandchildren (or children, where a child is a patch), so
     // that the points spread over the cluster: random ones may all miss the part where the light
     // changes (the members by a box's edge).
-    std::array<std::uint32_t, kVariationSamples> part{};
+    std::array<std::uint32_t, kSamples> part{};
     const ClusterNode& c = cluster_of(r);
-    for (int k = 0; k < kVariationSamples; ++k) {
-      const std::uint32_t child = c.child[k / 2];
+    for (int k = 0; k < kSamples; ++k) {
+      const std::uint32_t child = c.child[(k % 4) / 2];
       part[k] = is_cluster_id(child) ? cluster_of(child).child[k % 2] : child;
     }
-    for (int k = 0; k < kVariationSamples; ++k) {
+    for (int k = 0; k < kSamples; ++k) {
       const std::uint32_t id = draw_member(part[k], rng);
       const glm::vec2 u(rng.uniform_float(), rng.uniform_float());
       out.point[k] = RegionSampler(forest_.node(id).polygon()).map(u);
@@ -1507,9 +1523,10 @@ class HierarchicalSolver {
     LinkState st;
     st.form_factor = factor_of(l);
     {
+      // Scaled to four samples, as the estimators' and Link::variation are.
       double v2 = 0.0;
       for (double d : error_deviation(l)) v2 += d * d;
-      st.variation = std::sqrt(v2);
+      st.variation = std::sqrt(v2 * double(kVariationSamples) / double(kSamples));
     }
     st.uncancelled = uncancelled;
     // A cluster link errs also by what is left of the point model's bias after the pieces
@@ -1551,12 +1568,12 @@ class HierarchicalSolver {
   // oracle that does not use radiosities, as if every source were equally bright); Σ |c_l|; and
   // how far the links' 16-bit deviations may have rounded the sum (Link::deviation).
   struct Group {
-    std::array<Accum, kVariationSamples> sum{};
+    std::array<Accum, kSamples> sum{};
     double norms = 0.0;
     double rounding = 0.0;
   };
   struct Weighted {
-    std::array<Accum, kVariationSamples> c{};
+    std::array<Accum, kSamples> c{};
     double norm = 0.0;      // |c| = |w| · |d|
     double rounding = 0.0;
   };
@@ -1566,8 +1583,8 @@ class HierarchicalSolver {
     const double w_norm = std::sqrt(double(glm::dot(w, w)));
     Weighted out;
     double d2 = 0.0;
-    const std::array<double, kVariationSamples> e = error_deviation(l);
-    for (int k = 0; k < kVariationSamples; ++k) {
+    const std::array<double, kSamples> e = error_deviation(l);
+    for (int k = 0; k < kSamples; ++k) {
       const double d = e[std::size_t(k)];
       out.c[k] = d * w;
       d2 += d * d;
@@ -1575,22 +1592,22 @@ class HierarchicalSolver {
     out.norm = w_norm * std::sqrt(d2);
     // Half a step of 1/32767 of the scale per sample and channel: √(K·channels)/2 steps, bounded
     // by √K/2 · |w| (|w| is the channels' norm).
-    out.rounding = std::sqrt(double(kVariationSamples)) * 0.5 * w_norm *
+    out.rounding = std::sqrt(double(kSamples)) * 0.5 * w_norm *
                    double(std::abs(l.deviation_scale)) / 32767.0;
     return out;
   }
-  static double norm(const std::array<Accum, kVariationSamples>& c) {
+  static double norm(const std::array<Accum, kSamples>& c) {
     double s = 0.0;
     for (const Accum& x : c) s += glm::dot(x, x);
     return std::sqrt(s);
   }
   static void add(Group& g, const Weighted& w) {
-    for (int k = 0; k < kVariationSamples; ++k) g.sum[k] += w.c[k];
+    for (int k = 0; k < kSamples; ++k) g.sum[k] += w.c[k];
     g.norms += w.norm;
     g.rounding += w.rounding;
   }
   static void subtract(Group& g, const Weighted& w) {
-    for (int k = 0; k < kVariationSamples; ++k) g.sum[k] -= w.c[k];
+    for (int k = 0; k < kSamples; ++k) g.sum[k] -= w.c[k];
     g.norms -= w.norm;
     g.rounding -= w.rounding;
   }
@@ -1606,7 +1623,7 @@ class HierarchicalSolver {
     const double surviving = total - g.rounding;
     if (!(own > 0.0) || !(surviving > 0.0) || !(g.norms > 0.0)) return 0.0;
     double dot = 0.0;
-    for (int k = 0; k < kVariationSamples; ++k) dot += glm::dot(w.c[k], g.sum[k]);
+    for (int k = 0; k < kSamples; ++k) dot += glm::dot(w.c[k], g.sum[k]);
     return std::clamp(dot / (own * total), 0.0, 1.0) * std::min(1.0, surviving / g.norms);
   }
 
@@ -1967,7 +1984,7 @@ class HierarchicalSolver {
     if (options_.quadratic_irradiance) gathered_curvature_.resize(n);
     exec_.for_each(n, [&](std::size_t i) {
       Accum sum{};
-      std::array<Accum, kVariationSamples> dev{};
+      std::array<Accum, kSamples> dev{};
       bool any_slope = false;
       for (std::uint32_t k = offsets_[i]; k < offsets_[i + 1]; ++k) {
         const Link& l = links_[k];
@@ -1977,7 +1994,7 @@ class HierarchicalSolver {
         // a bound on the variation, not the factor's gradient over the receiver.
         if (!gathers_gradient(l)) continue;
         const Accum w = double(l.visibility) * b;
-        for (int q = 0; q < kVariationSamples; ++q) dev[std::size_t(q)] += l.deviation_at(q) * w;
+        for (int q = 0; q < kSamples; ++q) dev[std::size_t(q)] += l.deviation_at(q) * w;
         any_slope = true;
       }
       g[i] = Color(sum);
@@ -2030,14 +2047,21 @@ class HierarchicalSolver {
     return brightest_ > 0.0 ? biggest / brightest_ : biggest;
   }
 
-  // The offsets of node i's sample points (the estimator's, 0.75·(corner_k − centre)) from its
-  // centre, in its root's tangent frame: where a link's deviations are.
-  std::array<glm::dvec2, kVariationSamples> sample_offsets(std::uint32_t i) const {
+  // The sample points a link of node i's holds departures at (the estimator's: its corners',
+  // then with eight samples its edges'; detail::sample_point).
+  static std::uint32_t samples_of(const PatchNode& n) {
+    return kSamples == kVariationSamples ? n.count : 2u * n.count;
+  }
+
+  // The offsets of node i's sample points (the estimator's, 0.75·(corner_k − centre), then
+  // towards the edges' midpoints) from its centre, in its root's tangent frame: where a link's
+  // deviations are.
+  std::array<glm::dvec2, kSamples> sample_offsets(std::uint32_t i) const {
     const PatchNode& n = forest_.node(i);
     const auto t = tangent_frame(glm::dvec3(forest_.roots()[n.root].normal));
-    std::array<glm::dvec2, kVariationSamples> out{};
-    for (std::uint32_t k = 0; k < n.count; ++k) {
-      const glm::dvec3 o = 0.75 * (glm::dvec3(n.corner[k]) - glm::dvec3(n.centre));
+    std::array<glm::dvec2, kSamples> out{};
+    for (std::uint32_t k = 0; k < samples_of(n); ++k) {
+      const glm::dvec3 o = 0.75 * (detail::sample_target(n, k) - glm::dvec3(n.centre));
       out[k] = {glm::dot(o, t[0]), glm::dot(o, t[1])};
     }
     return out;
@@ -2049,12 +2073,12 @@ class HierarchicalSolver {
   // V·B_s, per channel).
   template <class V>
   std::array<V, 2> plane_gradient(std::uint32_t i,
-                                  const std::array<V, kVariationSamples>& d) const {
-    const std::array<glm::dvec2, kVariationSamples> o = sample_offsets(i);
+                                  const std::array<V, kSamples>& d) const {
+    const std::array<glm::dvec2, kSamples> o = sample_offsets(i);
     // Normal equations of [1 x y].
     double m[3][3] = {};
     V r[3] = {};
-    for (std::uint32_t k = 0; k < forest_.node(i).count; ++k) {
+    for (std::uint32_t k = 0; k < samples_of(forest_.node(i)); ++k) {
       const double row[3] = {1.0, o[k].x, o[k].y};
       for (int a = 0; a < 3; ++a) {
         for (int c = 0; c < 3; ++c) m[a][c] += row[a] * row[c];
@@ -2080,36 +2104,41 @@ class HierarchicalSolver {
   // V·B_s and added up at each sample point (`dev`): plane_gradient, in the root's tangent frame
   // (the mean stays the links' F·V·B_s, whose factors from the centre sum to 1 in a closed
   // scene).
-  Slope slope_of(std::uint32_t i, const std::array<Accum, kVariationSamples>& dev) const {
+  Slope slope_of(std::uint32_t i, const std::array<Accum, kSamples>& dev) const {
     const std::array<Accum, 2> g = plane_gradient(i, dev);
     return Slope{Color(g[0]), Color(g[1])};
   }
 
-  // The quadratic field of a receiver's gathered irradiance (quadratic_irradiance), from its
-  // links' deviations weighted by V·B_s at each sample point (`dev`), as its gradient and
-  // Hessian in the root's tangent frame. With L the samples' offsets [u v] and Q their quadratic
-  // terms [u²/2, uv/√2, v²/2] (the Hessian's entries {h_uu, √2·h_uv, h_vv}, whose Euclidean norm
-  // is its Frobenius norm, so the rule does not depend on the frame): the Hessian is the
-  // least-norm z with Nᵀ·Q·z = Nᵀ·d, N an orthonormal basis of the samples' vectors that no
-  // plane through 0 makes (the complement of L's columns), and the gradient L's least squares of
-  // d − Q·z. A linear field gives Nᵀ·d = 0, so z = 0 and the plane's gradient, exactly. The mean
-  // stays the links' F·V·B_s (push_pull keeps it).
-  void quadratic_of(std::uint32_t i, const std::array<Accum, kVariationSamples>& dev, Slope& slope,
-                    Curvature& curvature) const {
-    const std::array<glm::dvec2, kVariationSamples> o = sample_offsets(i);
-    const std::uint32_t n = forest_.node(i).count;
-    // (LᵀL)⁻¹.
-    double a = 0.0, b = 0.0, c = 0.0;
+  // The quadratic field of a receiver's gathered irradiance (quadratic_irradiance) as a linear
+  // operator on the deviations at node i's sample points: rows g_u, g_v (the gradient) and
+  // h_uu, h_uv, h_vv (the Hessian), in the root's tangent frame. With L the samples' offsets
+  // [u v] and Q their quadratic terms [u²/2, uv/√2, v²/2] (so that the unknowns {h_uu, √2·h_uv,
+  // h_vv} have the Hessian's Frobenius norm as their length, and the rule does not depend on
+  // the frame): z is the least-squares, least-norm solution of P·Q·z = P·d, P = I − L(LᵀL)⁻¹Lᵀ
+  // the projector off the planes through 0, that is z = (QᵀPQ)⁺·QᵀP·d, and the gradient L's
+  // least squares of d − Q·z: together the least squares of [L Q] over the samples, the
+  // centre's value exact. A linear field gives P·d = 0, so z = 0 and the plane's gradient. Eight
+  // samples (Traits::link_samples) fix all five on a quad or a triangle, with three and one to
+  // spare; four fix the Hessian's part along a parallelogram's two diagonals only (its least-norm
+  // completion), three (a triangle) one combination.
+  struct QuadraticOperator {
+    std::array<std::array<double, kSamples>, 5> row{};
+    bool ok = false;
+  };
+  QuadraticOperator quadratic_operator(std::uint32_t i) const {
+    QuadraticOperator out;
+    const std::array<glm::dvec2, kSamples> o = sample_offsets(i);
+    const std::uint32_t n = samples_of(forest_.node(i));
+    double a = 0.0, b = 0.0, c = 0.0;  // LᵀL
     for (std::uint32_t k = 0; k < n; ++k) {
       a += o[k].x * o[k].x;
       b += o[k].x * o[k].y;
       c += o[k].y * o[k].y;
     }
     const double det = a * c - b * b;
-    if (!(det > 1e-12 * a * c)) return;
+    if (!(det > 1e-12 * a * c)) return out;
     const double li[2][2] = {{c / det, -b / det}, {-b / det, a / det}};
-    // The projector off L's columns, P = I − L(LᵀL)⁻¹Lᵀ, and N by Gram–Schmidt on P's columns.
-    double p[4][4] = {};
+    std::array<std::array<double, kSamples>, kSamples> p{};
     for (std::uint32_t r = 0; r < n; ++r)
       for (std::uint32_t s = 0; s < n; ++s) {
         const double lr[2] = {o[r].x, o[r].y}, ls[2] = {o[s].x, o[s].y};
@@ -2118,64 +2147,151 @@ class HierarchicalSolver {
           for (int y = 0; y < 2; ++y) q += lr[x] * li[x][y] * ls[y];
         p[r][s] = (r == s ? 1.0 : 0.0) - q;
       }
-    std::array<std::array<double, 4>, 2> basis{};
-    int m = 0;
-    for (std::uint32_t s = 0; s < n && m < int(n) - 2; ++s) {
-      std::array<double, 4> v{};
-      for (std::uint32_t r = 0; r < n; ++r) v[r] = p[r][s];
-      for (int e = 0; e < m; ++e) {
-        double dot = 0.0;
-        for (std::uint32_t r = 0; r < n; ++r) dot += v[r] * basis[std::size_t(e)][r];
-        for (std::uint32_t r = 0; r < n; ++r) v[r] -= dot * basis[std::size_t(e)][r];
-      }
-      double len = 0.0;
-      for (std::uint32_t r = 0; r < n; ++r) len += v[r] * v[r];
-      if (!(len > 1e-6)) continue;  // P's columns have length up to 1
-      len = std::sqrt(len);
-      for (std::uint32_t r = 0; r < n; ++r) v[r] /= len;
-      basis[std::size_t(m++)] = v;
-    }
-    if (m == 0) return;
-    // M = NᵀQ (m × 3), and z = Mᵀ(MMᵀ)⁻¹·Nᵀd as an operator on d: Z (3 × n).
-    std::array<std::array<double, 3>, 4> q{};
+    std::array<std::array<double, 3>, kSamples> q{};
     for (std::uint32_t k = 0; k < n; ++k)
-      q[k] = {0.5 * o[k].x * o[k].x, o[k].x * o[k].y / std::numbers::sqrt2, 0.5 * o[k].y * o[k].y};
-    double mm[2][3] = {};
-    for (int e = 0; e < m; ++e)
-      for (int x = 0; x < 3; ++x)
-        for (std::uint32_t k = 0; k < n; ++k) mm[e][x] += basis[std::size_t(e)][k] * q[k][std::size_t(x)];
-    double g[2][2] = {};
-    for (int e = 0; e < m; ++e)
-      for (int f = 0; f < m; ++f)
-        for (int x = 0; x < 3; ++x) g[e][f] += mm[e][x] * mm[f][x];
-    double gi[2][2] = {};
-    if (m == 1) {
-      if (!(g[0][0] > 0.0)) return;
-      gi[0][0] = 1.0 / g[0][0];
-    } else {
-      const double dg = g[0][0] * g[1][1] - g[0][1] * g[1][0];
-      if (!(std::abs(dg) > 1e-12 * g[0][0] * g[1][1])) return;
-      gi[0][0] = g[1][1] / dg;
-      gi[1][1] = g[0][0] / dg;
-      gi[0][1] = -g[0][1] / dg;
-      gi[1][0] = -g[1][0] / dg;
-    }
-    std::array<Accum, 2> r{};  // Nᵀd
-    for (int e = 0; e < m; ++e)
-      for (std::uint32_t k = 0; k < n; ++k) r[std::size_t(e)] += basis[std::size_t(e)][k] * dev[k];
-    std::array<Accum, 3> z{};
+      q[k] = {0.5 * o[k].x * o[k].x, o[k].x * o[k].y / std::numbers::sqrt2,
+              0.5 * o[k].y * o[k].y};
+    // B = QᵀP (3 × n), A = B·Q (3 × 3, symmetric).
+    std::array<std::array<double, kSamples>, 3> bq{};
     for (int x = 0; x < 3; ++x)
-      for (int e = 0; e < m; ++e)
-        for (int f = 0; f < m; ++f) z[std::size_t(x)] += mm[e][x] * gi[e][f] * r[std::size_t(f)];
-    // The gradient: (LᵀL)⁻¹Lᵀ(d − Qz).
-    std::array<Accum, 2> lt{};
+      for (std::uint32_t s = 0; s < n; ++s)
+        for (std::uint32_t r = 0; r < n; ++r) bq[x][s] += q[r][std::size_t(x)] * p[r][s];
+    std::array<std::array<double, 3>, 3> am{};
+    for (int x = 0; x < 3; ++x)
+      for (int y = 0; y < 3; ++y)
+        for (std::uint32_t k = 0; k < n; ++k) am[x][y] += bq[x][k] * q[k][std::size_t(y)];
+    const std::array<std::array<double, 3>, 3> ai = pseudo_inverse(am);
+    std::array<std::array<double, kSamples>, 3> z{};  // A⁺B
+    for (int x = 0; x < 3; ++x)
+      for (std::uint32_t k = 0; k < n; ++k)
+        for (int y = 0; y < 3; ++y) z[x][k] += ai[x][y] * bq[y][k];
+    // The gradient: (LᵀL)⁻¹Lᵀ(I − Q·Z).
     for (std::uint32_t k = 0; k < n; ++k) {
-      const Accum rest = dev[k] - (q[k][0] * z[0] + q[k][1] * z[1] + q[k][2] * z[2]);
-      lt[0] += o[k].x * rest;
-      lt[1] += o[k].y * rest;
+      double lt[2] = {0.0, 0.0};  // column k of Lᵀ(I − QZ)
+      for (std::uint32_t r = 0; r < n; ++r) {
+        double m = (r == k ? 1.0 : 0.0);
+        for (int x = 0; x < 3; ++x) m -= q[r][std::size_t(x)] * z[x][k];
+        lt[0] += o[r].x * m;
+        lt[1] += o[r].y * m;
+      }
+      out.row[0][k] = li[0][0] * lt[0] + li[0][1] * lt[1];
+      out.row[1][k] = li[1][0] * lt[0] + li[1][1] * lt[1];
+      out.row[2][k] = z[0][k];
+      out.row[3][k] = z[1][k] / std::numbers::sqrt2;
+      out.row[4][k] = z[2][k];
     }
-    slope = {Color(li[0][0] * lt[0] + li[0][1] * lt[1]), Color(li[1][0] * lt[0] + li[1][1] * lt[1])};
-    curvature = {Color(z[0]), Color(z[1] / std::numbers::sqrt2), Color(z[2])};
+    out.ok = true;
+    return out;
+  }
+
+  // The pseudo-inverse of a symmetric positive semi-definite 3 × 3 matrix, by Jacobi's
+  // eigenvalue iteration; eigenvalues under 1e-10 of the largest count as 0.
+  static std::array<std::array<double, 3>, 3> pseudo_inverse(std::array<std::array<double, 3>, 3> a) {
+    std::array<std::array<double, 3>, 3> v{};
+    for (int x = 0; x < 3; ++x) v[x][x] = 1.0;
+    for (int sweep = 0; sweep < 30; ++sweep) {
+      const double off = a[0][1] * a[0][1] + a[0][2] * a[0][2] + a[1][2] * a[1][2];
+      const double diag = a[0][0] * a[0][0] + a[1][1] * a[1][1] + a[2][2] * a[2][2];
+      if (!(off > 1e-30 * diag)) break;
+      for (int p = 0; p < 2; ++p)
+        for (int r = p + 1; r < 3; ++r) {
+          if (a[p][r] == 0.0) continue;
+          const double theta = (a[r][r] - a[p][p]) / (2.0 * a[p][r]);
+          const double t = (theta >= 0.0 ? 1.0 : -1.0) /
+                           (std::abs(theta) + std::sqrt(theta * theta + 1.0));
+          const double cs = 1.0 / std::sqrt(t * t + 1.0), sn = t * cs;
+          for (int k = 0; k < 3; ++k) {  // A ← A·J
+            const double akp = a[k][p], akr = a[k][r];
+            a[k][p] = cs * akp - sn * akr;
+            a[k][r] = sn * akp + cs * akr;
+          }
+          for (int k = 0; k < 3; ++k) {  // A ← Jᵀ·A
+            const double apk = a[p][k], ark = a[r][k];
+            a[p][k] = cs * apk - sn * ark;
+            a[r][k] = sn * apk + cs * ark;
+          }
+          for (int k = 0; k < 3; ++k) {  // V ← V·J
+            const double vkp = v[k][p], vkr = v[k][r];
+            v[k][p] = cs * vkp - sn * vkr;
+            v[k][r] = sn * vkp + cs * vkr;
+          }
+        }
+    }
+    const double top = std::max({a[0][0], a[1][1], a[2][2]});
+    std::array<std::array<double, 3>, 3> out{};
+    if (!(top > 0.0)) return out;
+    for (int e = 0; e < 3; ++e) {
+      if (!(a[e][e] > 1e-10 * top)) continue;
+      for (int x = 0; x < 3; ++x)
+        for (int y = 0; y < 3; ++y) out[x][y] += v[x][e] * v[y][e] / a[e][e];
+    }
+    return out;
+  }
+
+  // The gradient and Hessian of a receiver's gathered irradiance (quadratic_irradiance), from
+  // its links' deviations weighted by V·B_s at each sample point (`dev`): quadratic_operator.
+  // The mean stays the links' F·V·B_s (push_pull keeps it).
+  void quadratic_of(std::uint32_t i, const std::array<Accum, kSamples>& dev, Slope& slope,
+                    Curvature& curvature) const {
+    if constexpr (kSamples != kVariationSamples) {
+      // Eight samples determine all five: the plain least squares, by the normal equations of
+      // [L Q] in offsets scaled to unit size (a fifth of quadratic_operator's work, which runs
+      // every iteration for every node).
+      if (quadratic_by_normal_equations(i, dev, slope, curvature)) return;
+    }
+    const QuadraticOperator op = quadratic_operator(i);
+    if (!op.ok) return;
+    std::array<Accum, 5> c{};
+    for (int x = 0; x < 5; ++x)
+      for (int k = 0; k < kSamples; ++k) c[std::size_t(x)] += op.row[std::size_t(x)][std::size_t(k)] * dev[std::size_t(k)];
+    slope = {Color(c[0]), Color(c[1])};
+    curvature = {Color(c[2]), Color(c[3]), Color(c[4])};
+  }
+
+  // quadratic_of's least squares where [L Q] has full rank; false where it has not (the
+  // Cholesky factor's pivot falls under 1e-9 of the diagonal).
+  bool quadratic_by_normal_equations(std::uint32_t i, const std::array<Accum, kSamples>& dev,
+                                     Slope& slope, Curvature& curvature) const {
+    const std::array<glm::dvec2, kSamples> o = sample_offsets(i);
+    const std::uint32_t n = samples_of(forest_.node(i));
+    double size2 = 0.0;
+    for (std::uint32_t k = 0; k < n; ++k) size2 += glm::dot(o[k], o[k]);
+    size2 /= double(n);
+    if (!(size2 > 0.0)) return false;
+    const double inv = 1.0 / std::sqrt(size2);
+    double a[5][5] = {};
+    std::array<Accum, 5> r{};
+    for (std::uint32_t k = 0; k < n; ++k) {
+      const double u = o[k].x * inv, v = o[k].y * inv;
+      const double row[5] = {u, v, 0.5 * u * u, u * v, 0.5 * v * v};
+      for (int x = 0; x < 5; ++x) {
+        for (int y = 0; y <= x; ++y) a[x][y] += row[x] * row[y];
+        r[std::size_t(x)] += row[x] * dev[k];
+      }
+    }
+    // Cholesky, A = C·Cᵀ, in the lower triangle.
+    for (int x = 0; x < 5; ++x) {
+      const double diag = a[x][x];
+      for (int y = 0; y < x; ++y) a[x][x] -= a[x][y] * a[x][y];
+      if (!(a[x][x] > 1e-9 * diag)) return false;
+      a[x][x] = std::sqrt(a[x][x]);
+      for (int z = x + 1; z < 5; ++z) {
+        for (int y = 0; y < x; ++y) a[z][x] -= a[z][y] * a[x][y];
+        a[z][x] /= a[x][x];
+      }
+    }
+    for (int x = 0; x < 5; ++x) {  // C·w = r
+      for (int y = 0; y < x; ++y) r[std::size_t(x)] -= a[x][y] * r[std::size_t(y)];
+      r[std::size_t(x)] /= a[x][x];
+    }
+    for (int x = 4; x >= 0; --x) {  // Cᵀ·c = w
+      for (int y = x + 1; y < 5; ++y) r[std::size_t(x)] -= a[y][x] * r[std::size_t(y)];
+      r[std::size_t(x)] /= a[x][x];
+    }
+    const double inv2 = inv * inv;
+    slope = {Color(r[0] * inv), Color(r[1] * inv)};
+    curvature = {Color(r[2] * inv2), Color(r[3] * inv2), Color(r[4] * inv2)};
+    return true;
   }
 
   // Whether the receiver's gather takes link l's deviations as a gradient (iterate): with linear
@@ -2190,13 +2306,27 @@ class HierarchicalSolver {
   // receiver's basis leaves of its deviations. A linear field carries their plane's gradient, so
   // the error is the deviations less it: its constant term (the kernel's curvature, which the
   // centre's factor misses on average) and the rest (a twist). One value carries nothing of them.
-  std::array<double, kVariationSamples> error_deviation(const Link& l) const {
-    std::array<double, kVariationSamples> d{};
-    for (int k = 0; k < kVariationSamples; ++k) d[std::size_t(k)] = l.deviation_at(k);
+  std::array<double, kSamples> error_deviation(const Link& l) const {
+    std::array<double, kSamples> d{};
+    for (int k = 0; k < kSamples; ++k) d[std::size_t(k)] = l.deviation_at(k);
     if (!options_.basis_error || !gathers_gradient(l)) return d;
+    const std::array<glm::dvec2, kSamples> o = sample_offsets(l.receiver);
+    const std::uint32_t n = samples_of(forest_.node(l.receiver));
+    if (options_.quadratic_irradiance) {
+      // What the quadratic leaves: eight samples, three numbers on a quad, one on a triangle.
+      const QuadraticOperator op = quadratic_operator(l.receiver);
+      if (!op.ok) return d;
+      double c[5] = {};
+      for (int x = 0; x < 5; ++x)
+        for (std::uint32_t k = 0; k < n; ++k) c[x] += op.row[std::size_t(x)][k] * d[k];
+      std::array<double, kSamples> rest = d;
+      for (std::uint32_t k = 0; k < n; ++k)
+        rest[k] -= c[0] * o[k].x + c[1] * o[k].y + 0.5 * c[2] * o[k].x * o[k].x +
+                   c[3] * o[k].x * o[k].y + 0.5 * c[4] * o[k].y * o[k].y;
+      return rest;
+    }
     const std::array<double, 2> g = plane_gradient(l.receiver, d);
-    const std::array<glm::dvec2, kVariationSamples> o = sample_offsets(l.receiver);
-    for (std::uint32_t k = 0; k < forest_.node(l.receiver).count; ++k)
+    for (std::uint32_t k = 0; k < n; ++k)
       d[k] -= g[0] * o[k].x + g[1] * o[k].y;
     return d;
   }
