@@ -257,6 +257,12 @@ int main(int argc, char** argv) {
                   "its gradient is that of the visible light, so the light falls on the side that "
                   "sees the source; --no-visibility-gradient takes the form factor's alone")
       ->capture_default_str();
+  solve->add_flag("--quadratic-irradiance,!--no-quadratic-irradiance",
+                  bo.hierarchical.quadratic_irradiance,
+                  "hierarchical, with linear irradiance: each element's gathered light is a "
+                  "quadratic field (links of eight samples, 36 bytes); --no-quadratic-irradiance "
+                  "a linear one (28 bytes)")
+      ->capture_default_str();
   solve->add_flag("--basis-error,!--no-basis-error", bo.hierarchical.basis_error,
                   "hierarchical, with linear irradiance: the oracle judges a link by what an "
                   "element's linear field leaves of its variation (coarser; no better on the "

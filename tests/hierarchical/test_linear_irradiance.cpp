@@ -7,6 +7,9 @@
 // the Monte Carlo reference. Then the visibility's part of the gradient
 // (HierarchicalOptions::visibility_gradient) across a shadow boundary, against the closed-form
 // factor of the part of the lamp each point sees, and the oracles' split rule that goes with it.
+// Then quadratic irradiance (HierarchicalOptions::quadratic_irradiance): the closed forms at three
+// degrees on links of four and eight samples (hrad::QuadraticTraits), and known quadratic factors
+// pushed to the leaves exactly.
 #include <algorithm>
 #include <array>
 #include <cmath>

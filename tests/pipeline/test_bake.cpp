@@ -6,6 +6,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -44,6 +45,24 @@ hrad::BakeOptions quick() {
   return o;
 }
 
+// The solve quick() asks the bake for, made by hand on the Cornell box with `options` and
+// Traits, and checked to be the bake's `r`: the same iterations, leaves and links.
+template <class Traits = hrad::DefaultTraits>
+std::unique_ptr<hrad::EmbreeHierarchicalSolver<hrad::BFOracle, Traits>> solve_by_hand(
+    const hrad::EmbreeVisibility& vis, const hrad::BakeResult& r,
+    const hrad::HierarchicalOptions& options = {}) {
+  hrad::BFOracle oracle;
+  oracle.eps = 1e-4;
+  auto solver = std::make_unique<hrad::EmbreeHierarchicalSolver<hrad::BFOracle, Traits>>(
+      cornell().faces(), cornell().materials(), vis, oracle, options,
+      hrad::PointPolygonEstimator{}, hrad::TbbExecutor(2));
+  const hrad::SolveResult sr = solver->solve();
+  CHECK(sr.iterations == r.solve.iterations);
+  CHECK(solver->counts().leaves == r.statistics.leaves);
+  CHECK(solver->counts().links == r.statistics.links);
+  return solver;
+}
+
 }  // namespace
 
 TEST_CASE("bake: the one call equals the parts composed by hand", "[pipeline][bake]") {
@@ -58,14 +77,8 @@ TEST_CASE("bake: the one call equals the parts composed by hand", "[pipeline][ba
   // By hand: the same solver, the enclosure-aware smooth reconstruction (serial, where bake fits
   // the corners on its TbbExecutor: the picture must not differ by a bit), the render.
   const hrad::EmbreeVisibility vis(cornell().faces());
-  hrad::BFOracle oracle;
-  oracle.eps = 1e-4;
-  hrad::EmbreeHierarchicalSolver<> solver(cornell().faces(), cornell().materials(), vis, oracle,
-                                          {}, {}, hrad::TbbExecutor(2));
-  const hrad::SolveResult sr = solver.solve();
-  CHECK(sr.iterations == r.solve.iterations);
-  CHECK(solver.counts().leaves == r.statistics.leaves);
-  CHECK(solver.counts().links == r.statistics.links);
+  const auto made = solve_by_hand(vis, r);
+  const auto& solver = *made;
   const hrad::Enclosure enclosure(vis, cornell().faces(), cornell().materials());
   const auto enclosed = enclosure.leaf_enclosure(solver.forest(), hrad::TbbExecutor(2));
   const hrad::VertexRadiosity<> smooth(solver.forest(), cornell().faces(), {}, enclosed);
@@ -128,6 +141,39 @@ TEST_CASE("bake: the one call equals the parts composed by hand", "[pipeline][ba
   CHECK(e["escaped_w"].get<double>() > 0.2 * e["emitted_w"].get<double>());  // the open front
   CHECK(e["balance_error"].get<double>() < 2e-2);
   CHECK(e["balance_standard_error"].get<double>() < 2e-3);
+}
+
+TEST_CASE("bake: the quadratic basis solves on links of eight samples", "[pipeline][bake]") {
+  const fs::path dir = fresh_dir("bake_quadratic");
+  hrad::BakeOptions o = quick();
+  o.hierarchical.quadratic_irradiance = true;
+  o.images = {dir / "view.exr"};
+  o.statistics = dir / "stats.json";
+  const hrad::BakeResult r = hrad::bake(cornell(), o);
+  REQUIRE(r.solve.status == hrad::SolveStatus::converged);
+  // The same as the solver of QuadraticTraits by hand; its links are 36 bytes.
+  const hrad::EmbreeVisibility vis(cornell().faces());
+  hrad::HierarchicalOptions ho;
+  ho.quadratic_irradiance = true;
+  const auto solver = solve_by_hand<hrad::QuadraticTraits>(vis, r, ho);
+  CHECK(r.statistics.bytes_per_link == 36);
+  REQUIRE(solver->forest().has_curvatures());
+  const nlohmann::json j = read_json(dir / "stats.json");
+  CHECK(j["options"]["quadratic_irradiance"] == "on");
+  CHECK(j["bytes_per_link"] == 36);
+  // The picture is the default's within the two bases' difference: the mean over it within 2 %.
+  hrad::BakeOptions d = quick();
+  d.images = {dir / "default.exr"};
+  const hrad::BakeResult rd = hrad::bake(cornell(), d);
+  CHECK(rd.statistics.bytes_per_link == 28);
+  double sum = 0.0, sum_d = 0.0;
+  for (int y = 0; y < r.image.height(); ++y)
+    for (int x = 0; x < r.image.width(); ++x) {
+      sum += hrad::luminance(glm::dvec3(r.image.at(x, y)));
+      sum_d += hrad::luminance(glm::dvec3(rd.image.at(x, y)));
+    }
+  CAPTURE(sum / sum_d);
+  CHECK(std::abs(sum / sum_d - 1.0) < 0.02);
 }
 
 TEST_CASE("bake: classic and progressive, and lightmaps from a glTF scene", "[pipeline][bake]") {
@@ -210,6 +256,10 @@ TEST_CASE("bake: bad options are refused before any work, naming what is wrong",
   add("an image too wide", [&](auto& o) { o.images = {dir / "x.png"}; o.render.width = 20000; },
       "at most 16384 pixels");
   add("one escape replica", [&](auto& o) { o.escape.replicas = 1; }, "at least 2 replicas");
+  add("a quadratic field without the linear one", [&](auto& o) {
+        o.hierarchical.linear_irradiance = false;
+        o.hierarchical.quadratic_irradiance = true;
+      }, "quadratic_irradiance needs linear_irradiance");
   for (const Case& c : cases) {
     CAPTURE(c.name);
     bool called = false;

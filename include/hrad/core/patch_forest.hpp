@@ -61,6 +61,7 @@ struct RootPatch {
 template <class Traits = DefaultTraits>
 class PatchForest {
  public:
+  using TraitsType = Traits;
   using Color = typename Traits::Color;
   static_assert(ColorType<Color>, "Traits::Color must satisfy hrad::ColorType (core/color.hpp)");
 

@@ -187,12 +187,16 @@ struct HierarchicalOptions {
   /// beside the gradient, a Hessian from the same deviations (the two-scale relation of a
   /// quadratic basis on the receiver, Gortler, Schröder, Cohen, Hanrahan 1993; Zatz 1993), pushed
   /// to the children with it, and the leaves' curvatures shown by the reconstruction
-  /// (PatchForest::curvature). Four samples a link (three on a triangle), the centre's value
-  /// beside them, do not fix the six coefficients of a quadratic: the gradient is what a plane
-  /// needs, and the Hessian the one of least Frobenius norm that explains what the plane leaves
-  /// (on a parallelogram the curvatures along its two diagonals; the one that vanishes on both
-  /// is not seen). The links stay 28 bytes; the nodes hold 72 bytes more (RGB in float).
-  /// Incompatible with basis_error, whose rest it would leave zero.
+  /// (PatchForest::curvature). Meant for links of eight samples (QuadraticTraits, 36 bytes a
+  /// link), which fix the whole quadratic by least squares. Four (three on a triangle) and the
+  /// centre's value do not fix its six coefficients: the Hessian is then the one of least
+  /// Frobenius norm that explains what the plane leaves (on a parallelogram the curvatures
+  /// along its two diagonals), and a curvature across a wall's foot spreads over both axes. The
+  /// nodes hold 72 bytes more (RGB in float). Off by default: on the study scenes the
+  /// eight-sample quadratic is on the linear basis's curve of error against time (better at
+  /// equal ε, slower), with half the furnished room's bias, for 25 % more memory
+  /// (docs/decisions.md, "The quadratic basis"). With four samples, incompatible with
+  /// basis_error, whose rest it would leave zero.
   bool quadratic_irradiance = false;
   /// Start from a cluster hierarchy over the root patches (one link, the root cluster to itself),
   /// so that the cost follows what the light needs rather than the square of the face count

@@ -22,6 +22,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
@@ -197,6 +198,9 @@ inline void check_bake_outputs(const BakeOptions& o) {
     throw Error("hidden_link_samples must be 0 (drop hidden links at once) or more");
   if (!(o.hierarchical.cluster_separation >= 1.0))
     throw Error("cluster_separation must be at least 1");
+  if (o.hierarchical.quadratic_irradiance && !o.hierarchical.linear_irradiance)
+    throw Error("quadratic_irradiance needs linear_irradiance (it adds a curvature to each "
+                "element's linear field)");
   if (o.classic.elements < 1 || o.progressive.elements < 1)
     throw Error("the element count must be at least 1");
   if (o.hemisphere_rays < 0) throw Error("hemisphere_rays must be 0 (hemicubes) or more");
@@ -360,6 +364,7 @@ void finish_bake(const Scene& scene, const BakeOptions& o, const EmbreeVisibilit
                  const Solver& solver, BakeResult& out, double solve_seconds,
                  const std::function<bool(const char*, double)>& report) {
   const auto& forest = solver.forest();
+  using ForestTraits = typename std::remove_cvref_t<decltype(forest)>::TraitsType;
   const TbbExecutor exec(o.threads);
   Statistics& st = out.statistics;
   st = statistics_of(solver, out.solve);
@@ -395,7 +400,7 @@ void finish_bake(const Scene& scene, const BakeOptions& o, const EmbreeVisibilit
     bool done = false;
     if (o.reconstruction == ReconstructionKind::smooth) {
       // Its share done reported too (the corners' fits and T-vertex walk take seconds at 10⁶).
-      const std::optional<VertexRadiosity<>> smooth = VertexRadiosity<>::make(
+      const std::optional<VertexRadiosity<ForestTraits>> smooth = VertexRadiosity<ForestTraits>::make(
           forest, scene.faces(), o.smoothing, enclosed, exec,
           [&](double share) { return report("reconstruction", share); });
       if (!smooth) return cancelled();  // its last share, 1, ends the phase
@@ -405,7 +410,7 @@ void finish_bake(const Scene& scene, const BakeOptions& o, const EmbreeVisibilit
       st.time_s.reconstruction = seconds_since(t);
       if (!report("reconstruction", -1.0)) return cancelled();
       done = write_bake_outputs(scene, o, vis, forest, enclosure, enclosed,
-                                ConstantRadiosity<>(forest, enclosed), report, out);
+                                ConstantRadiosity<ForestTraits>(forest, enclosed), report, out);
     }
     if (!done) return cancelled();
   }
@@ -445,6 +450,7 @@ inline void record_options(const BakeOptions& o, double eps, Statistics& st) {
     m["linear_irradiance"] = o.hierarchical.linear_irradiance ? "on" : "off";
     m["visibility_gradient"] = o.hierarchical.visibility_gradient ? "on" : "off";
     m["basis_error"] = o.hierarchical.basis_error ? "on" : "off";
+    m["quadratic_irradiance"] = o.hierarchical.quadratic_irradiance ? "on" : "off";
     m["max_memory_bytes"] = std::to_string(o.hierarchical.max_memory_bytes);
   } else if (o.method == Method::classic) {
     m["elements"] = std::to_string(o.classic.elements);
@@ -498,11 +504,13 @@ inline BakeResult bake_in_arena(const Scene& scene, const BakeOptions& options) 
   const EmbreeVisibility vis(scene.faces());
   double eps = 0.0;
   if (options.method == Method::hierarchical) {
-    auto run = [&](auto oracle) {
+    // The quadratic basis on links of eight samples (QuadraticTraits); every other basis on the
+    // default's four.
+    auto run = [&]<class Traits>(auto oracle, std::type_identity<Traits>) {
       if (options.eps) oracle.eps = *options.eps;
       oracle.min_area = options.min_area;
       eps = oracle.eps;
-      EmbreeHierarchicalSolver<decltype(oracle)> solver(
+      EmbreeHierarchicalSolver<decltype(oracle), Traits> solver(
           scene.faces(), scene.materials(), vis, oracle, options.hierarchical, {},
           TbbExecutor(options.threads));
       try {
@@ -512,10 +520,16 @@ inline BakeResult bake_in_arena(const Scene& scene, const BakeOptions& options) 
       }
       finish_bake(scene, options, vis, solver, out, seconds_since(t0), report);
     };
+    auto with_traits = [&](auto oracle) {
+      if (options.hierarchical.quadratic_irradiance)
+        run(oracle, std::type_identity<QuadraticTraits>{});
+      else
+        run(oracle, std::type_identity<DefaultTraits>{});
+    };
     if (options.oracle == OracleKind::f)
-      run(FOracle{});
+      with_traits(FOracle{});
     else
-      run(BFOracle{});
+      with_traits(BFOracle{});
   } else if (options.method == Method::classic) {
     const std::unique_ptr<TbbGatheringSolver<>> made = naming_scene(scene, [&] {
       return std::make_unique<TbbGatheringSolver<>>(scene.faces(), scene.materials(),
