@@ -550,8 +550,8 @@ hrad::Scene field_scene(const std::vector<glm::vec3>& receiver) {
 // The largest |leaf field − expected| over the receiver's leaves, at each leaf's corners and
 // centre, relative to the field's size there; with the leaves' count.
 template <class Solver>
-std::pair<double, std::size_t> worst_field_error(const Solver& s,
-                                                 const std::function<double(const glm::dvec3&)>& expected) {
+std::pair<double, std::size_t> worst_field_error(
+    const Solver& s, const std::function<double(const glm::dvec3&)>& expected) {
   double worst = 0.0;
   std::size_t leaves = 0;
   s.forest().for_each_leaf([&](std::uint32_t i) {
@@ -618,7 +618,8 @@ TEST_CASE("Quadratic irradiance: a linear factor over a triangle stays linear",
   double curvature = 0.0;
   s.forest().for_each_leaf([&](std::uint32_t i) {
     if (s.forest().node(i).root == 0)
-      for (const auto& h : s.forest().curvature()[i]) curvature = std::max(curvature, double(std::abs(h.x)));
+      for (const auto& h : s.forest().curvature()[i])
+        curvature = std::max(curvature, double(std::abs(h.x)));
   });
   CHECK(worst < 2e-4);
   CHECK(curvature < 1e-4);  // against the field's gradient of 0.03
@@ -666,4 +667,54 @@ TEST_CASE("Quadratic irradiance: eight samples a link see the whole Hessian",
     if (!triangle) CHECK(w4 > 0.02);  // the diagonals see half of it on each axis
     CHECK(w8 < 2e-5);
   }
+}
+
+TEST_CASE("Quadratic irradiance: one link's gradient and Hessian against the closed form's",
+          "[hierarchical][linear][quadratic]") {
+  // A receiver 0.1 wide at the origin under a unit source at height 1, offset so that the factor
+  // slopes and curves both ways: one link (no refinement), whose coefficients over the receiver,
+  // times ρ = 0.5, are the leaf's slope and curvature. Against the closed-form point-to-rectangle
+  // factor's derivatives at the receiver's centre by central differences: the least squares over
+  // eight samples at 3/4 of the half-width differ from the Taylor coefficients by the factor's
+  // fourth derivatives times the samples' spread squared, (0.0375 / 1)² relative.
+  const float s = 0.05f;
+  const double x0 = 0.2, x1 = 1.2, y0 = -0.3, y1 = 0.7, h = 1.0;
+  const hrad::Scene scene = two_quads({{-s, -s, 0}, {s, -s, 0}, {s, s, 0}, {-s, s, 0}},
+                                      {{float(x0), float(y0), float(h)},
+                                       {float(x0), float(y1), float(h)},
+                                       {float(x1), float(y1), float(h)},
+                                       {float(x1), float(y0), float(h)}});
+  auto exact = [&](double x, double y) {
+    return closed_form::parallel_rectangle(x, y, x0, x1, y0, y1, h);
+  };
+  const hrad::Unoccluded vis;
+  hrad::HierarchicalOptions o = degree_option(2);
+  o.clusters = false;
+  hrad::HierarchicalSolver<hrad::QuadraticTraits, hrad::NoRefinementOracle,
+                           hrad::PointPolygonEstimator, hrad::Unoccluded>
+      solver(scene.faces(), scene.materials(), vis, {}, o);
+  REQUIRE(solver.solve().status == hrad::SolveStatus::converged);
+  REQUIRE(solver.forest().node(0).is_leaf());
+  const auto t = hrad::tangent_frame(glm::dvec3(0, 0, 1));
+  const double d = 1e-3;
+  auto f = [&](double a, double b) {
+    const glm::dvec3 p = a * t[0] + b * t[1];
+    return 0.5 * exact(p.x, p.y);
+  };
+  const double gu = (f(d, 0) - f(-d, 0)) / (2 * d), gv = (f(0, d) - f(0, -d)) / (2 * d);
+  const double huu = (f(d, 0) - 2 * f(0, 0) + f(-d, 0)) / (d * d);
+  const double hvv = (f(0, d) - 2 * f(0, 0) + f(0, -d)) / (d * d);
+  const double huv = (f(d, d) - f(d, -d) - f(-d, d) + f(-d, -d)) / (4 * d * d);
+  const auto& slope = solver.forest().slope()[0];
+  const auto& curvature = solver.forest().curvature()[0];
+  WARN("one link's coefficients: gradient " << slope[0].x << ", " << slope[1].x << " (closed form "
+                                            << gu << ", " << gv << "); Hessian " << curvature[0].x
+                                            << ", " << curvature[1].x << ", " << curvature[2].x
+                                            << " (" << huu << ", " << huv << ", " << hvv << ")");
+  const double gnorm = std::hypot(gu, gv), hnorm = std::hypot(huu, huv, hvv);
+  REQUIRE(gnorm > 0.01);
+  REQUIRE(hnorm > 0.01);
+  CHECK(std::hypot(slope[0].x - gu, slope[1].x - gv) < 0.01 * gnorm);
+  CHECK(std::hypot(curvature[0].x - huu, curvature[1].x - huv, curvature[2].x - hvv) <
+        0.02 * hnorm);
 }

@@ -939,10 +939,10 @@ class HierarchicalSolver {
     if (!(transfer > 0.0)) return false;
     const double factor = transfer / area_r;
     const double g = factor / share;
-    // The kernel's variation over the ends: at four pairs of points, each end's centre moved by
-    // 3/4 of its bounding radius along a tetrahedron's directions, the source's the opposite way
-    // (a patch receiver takes its own sample points, 3/4 of the way to each corner, as the patch
-    // estimators do).
+    // The kernel's variation over the ends: at four pairs of points (eight with eight samples),
+    // each end's centre moved by 3/4 of its bounding radius along a tetrahedron's directions
+    // (and their opposites), the source's the opposite way (a patch receiver takes its own
+    // sample points, as the patch estimators do).
     static constexpr std::array<glm::dvec3, 4> tetra = {
         glm::dvec3(0.57735026918962584, 0.57735026918962584, 0.57735026918962584),
         glm::dvec3(0.57735026918962584, -0.57735026918962584, -0.57735026918962584),
@@ -1178,7 +1178,8 @@ class HierarchicalSolver {
   // The points of receiver r at which a sampled link gives its deviations, the same for all of
   // r's sampled links (so that the oracle's sum over r's links can cancel them as it does a
   // patch's): a patch's own sample points, three quarters of the way from its centre to each
-  // corner; for a cluster, four points drawn by area on its members from its key alone.
+  // corner (and with eight samples to each edge's midpoint); for a cluster, four (eight) points
+  // drawn by area on its members from its key alone.
   struct ReceiverPoints {
     std::array<glm::vec3, kSamples> point{}, normal{};
     std::uint32_t count = 0;
@@ -2160,11 +2161,11 @@ class HierarchicalSolver {
     for (int x = 0; x < 3; ++x)
       for (std::uint32_t s = 0; s < n; ++s)
         for (std::uint32_t r = 0; r < n; ++r) bq[x][s] += q[r][std::size_t(x)] * p[r][s];
-    std::array<std::array<double, 3>, 3> am{};
+    Matrix3 am{};
     for (int x = 0; x < 3; ++x)
       for (int y = 0; y < 3; ++y)
         for (std::uint32_t k = 0; k < n; ++k) am[x][y] += bq[x][k] * q[k][std::size_t(y)];
-    const std::array<std::array<double, 3>, 3> ai = pseudo_inverse(am);
+    const Matrix3 ai = pseudo_inverse(am);
     std::array<std::array<double, kSamples>, 3> z{};  // A⁺B
     for (int x = 0; x < 3; ++x)
       for (std::uint32_t k = 0; k < n; ++k)
@@ -2190,8 +2191,9 @@ class HierarchicalSolver {
 
   // The pseudo-inverse of a symmetric positive semi-definite 3 × 3 matrix, by Jacobi's
   // eigenvalue iteration; eigenvalues under 1e-10 of the largest count as 0.
-  static std::array<std::array<double, 3>, 3> pseudo_inverse(std::array<std::array<double, 3>, 3> a) {
-    std::array<std::array<double, 3>, 3> v{};
+  using Matrix3 = std::array<std::array<double, 3>, 3>;
+  static Matrix3 pseudo_inverse(Matrix3 a) {
+    Matrix3 v{};
     for (int x = 0; x < 3; ++x) v[x][x] = 1.0;
     for (int sweep = 0; sweep < 30; ++sweep) {
       const double off = a[0][1] * a[0][1] + a[0][2] * a[0][2] + a[1][2] * a[1][2];
@@ -2222,7 +2224,7 @@ class HierarchicalSolver {
         }
     }
     const double top = std::max({a[0][0], a[1][1], a[2][2]});
-    std::array<std::array<double, 3>, 3> out{};
+    Matrix3 out{};
     if (!(top > 0.0)) return out;
     for (int e = 0; e < 3; ++e) {
       if (!(a[e][e] > 1e-10 * top)) continue;
@@ -2247,7 +2249,8 @@ class HierarchicalSolver {
     if (!op.ok) return;
     std::array<Accum, 5> c{};
     for (int x = 0; x < 5; ++x)
-      for (int k = 0; k < kSamples; ++k) c[std::size_t(x)] += op.row[std::size_t(x)][std::size_t(k)] * dev[std::size_t(k)];
+      for (int k = 0; k < kSamples; ++k)
+        c[std::size_t(x)] += op.row[std::size_t(x)][std::size_t(k)] * dev[std::size_t(k)];
     slope = {Color(c[0]), Color(c[1])};
     curvature = {Color(c[2]), Color(c[3]), Color(c[4])};
   }
@@ -2479,7 +2482,7 @@ class HierarchicalSolver {
   std::vector<Power> cluster_power_;  ///< per cluster, Σ B_m·A_m·n_m per channel (pull_clusters)
   std::vector<float> cluster_scale_;  ///< per link of a cluster receiver (normalise_cluster_links)
   std::vector<Slope> gathered_slope_;  ///< per patch node, the gradient of its gathered irradiance
-  std::vector<Curvature> gathered_curvature_;  ///< per patch node, its Hessian (quadratic_irradiance)
+  std::vector<Curvature> gathered_curvature_;  ///< per patch node, its Hessian (quadratic only)
   HierarchicalCounts counts_;
 };
 

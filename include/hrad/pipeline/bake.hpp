@@ -400,7 +400,8 @@ void finish_bake(const Scene& scene, const BakeOptions& o, const EmbreeVisibilit
     bool done = false;
     if (o.reconstruction == ReconstructionKind::smooth) {
       // Its share done reported too (the corners' fits and T-vertex walk take seconds at 10⁶).
-      const std::optional<VertexRadiosity<ForestTraits>> smooth = VertexRadiosity<ForestTraits>::make(
+      using Smooth = VertexRadiosity<ForestTraits>;
+      const std::optional<Smooth> smooth = Smooth::make(
           forest, scene.faces(), o.smoothing, enclosed, exec,
           [&](double share) { return report("reconstruction", share); });
       if (!smooth) return cancelled();  // its last share, 1, ends the phase
