@@ -32,3 +32,4 @@
 #include "hrad/hierarchical.hpp"
 #include "hrad/reconstruction.hpp"
 #include "hrad/bake.hpp"
+#include "hrad/discontinuity.hpp"

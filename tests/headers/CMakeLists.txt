@@ -6,11 +6,13 @@ set(_hrad_inc "${PROJECT_SOURCE_DIR}/include")
 file(GLOB_RECURSE _headers RELATIVE "${_hrad_inc}" CONFIGURE_DEPENDS "${_hrad_inc}/hrad/*.hpp")
 
 function(_hrad_header_target header out_target)
-  # The folder decides the target: hrad/core, hrad/form_factor, hrad/hierarchical, hrad/classic, hrad/reconstruction, hrad/bake -> core, hrad/X -> X; the umbrella
+  # The folder decides the target: hrad/core, hrad/form_factor, hrad/hierarchical, hrad/classic,
+  # hrad/reconstruction, hrad/bake, hrad/discontinuity -> core, hrad/X -> X; the umbrella
   # headers hrad/X.hpp -> X, hrad/hrad.hpp -> everything.
   string(REGEX REPLACE "^hrad/([^/.]+).*" "\\1" part "${header}")
   if(part STREQUAL "form_factor" OR part STREQUAL "core" OR part STREQUAL "hierarchical" OR
-     part STREQUAL "classic" OR part STREQUAL "reconstruction" OR part STREQUAL "bake")
+     part STREQUAL "classic" OR part STREQUAL "reconstruction" OR part STREQUAL "bake" OR
+     part STREQUAL "discontinuity")
     set(part core)
   elseif(part STREQUAL "hrad" OR part STREQUAL "pipeline")
     set(part all)

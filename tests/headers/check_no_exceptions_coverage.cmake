@@ -1,10 +1,10 @@
 # Fails when a header of the core (hrad/core, hrad/form_factor, hrad/hierarchical, hrad/classic,
-# hrad/reconstruction, hrad/bake) or of hrad/embree, or one of their umbrella headers, is not
+# hrad/reconstruction, hrad/bake, hrad/discontinuity) or of hrad/embree, or one of their umbrella headers, is not
 # included, directly or through other hrad headers, by tests/headers/no_exceptions.cpp: that file is
 # the build of these parts with -fno-exceptions -fno-rtti, and a new header must not escape it.
 # Run as: cmake -DINCLUDE_DIR=.../include -DSOURCE=.../no_exceptions.cpp -P this file
 cmake_minimum_required(VERSION 3.25)  # a -P script sets its own policies (IN_LIST)
-set(parts core form_factor hierarchical classic reconstruction bake embree)
+set(parts core form_factor hierarchical classic reconstruction bake discontinuity embree)
 set(wanted "")
 foreach(part IN LISTS parts)
   file(GLOB_RECURSE found RELATIVE "${INCLUDE_DIR}" "${INCLUDE_DIR}/hrad/${part}/*.hpp")
