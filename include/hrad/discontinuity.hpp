@@ -1,5 +1,6 @@
 // hrad::core's discontinuity meshing: the critical surfaces of emitters and occluders and their
-// traces on receivers (GLM only).
+// traces on receivers, and where occluders touch receivers (GLM only).
 #pragma once
 
+#include "hrad/discontinuity/contact.hpp"
 #include "hrad/discontinuity/wedge.hpp"

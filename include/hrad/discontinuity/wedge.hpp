@@ -53,6 +53,34 @@ namespace detail {
 struct WedgeSide {
   glm::dvec3 point, inward;
 };
+// The parameter interval [lo, hi] of the line x0 + u·along that lies in a set of half-planes
+// k·(x − q) ≥ 0 (the line in their plane).
+struct LineClip {
+  glm::dvec3 x0, along;
+  double lo = -HUGE_VAL, hi = HUGE_VAL;
+  void clip(const glm::dvec3& q, const glm::dvec3& k) {
+    const double c = glm::dot(k, x0 - q), d = glm::dot(k, along);
+    if (d > 0.0)
+      lo = std::max(lo, -c / d);
+    else if (d < 0.0)
+      hi = std::min(hi, -c / d);
+    else if (c < 0.0)
+      hi = -HUGE_VAL;  // parallel to the side and outside it
+  }
+  // To the convex polygon `poly` of unit normal `n`, the line lying in its plane.
+  void clip_to(std::span<const glm::dvec3> poly, const glm::dvec3& n) {
+    glm::dvec3 centre(0.0);
+    for (const glm::dvec3& p : poly) centre += p;
+    centre /= double(poly.size());
+    for (std::size_t i = 0; i < poly.size(); ++i) {
+      const glm::dvec3 &p = poly[i], &q = poly[(i + 1) % poly.size()];
+      glm::dvec3 k = glm::cross(n, q - p);
+      if (glm::dot(k, centre - p) < 0.0) k = -k;
+      clip(p, k);
+    }
+  }
+};
+
 inline std::vector<WedgeSide> wedge_sides(const Wedge& w) {
   const glm::dvec3 inside = 0.5 * (w.base0 + w.base1) + 0.5 * (w.dir0 + w.dir1);
   std::vector<WedgeSide> sides;
@@ -127,32 +155,13 @@ inline std::optional<WedgeTrace> trace(const Wedge& w, std::span<const glm::dvec
   const glm::dvec3 m = glm::cross(nr, along);
   const double mn = glm::dot(w.normal, m);
   if (!(std::abs(mn) > 1e-15)) return std::nullopt;
-  const glm::dvec3 x0 = r0 + (glm::dot(w.normal, w.base0 - r0) / mn) * m;
-  // Clip x(u) = x0 + u·along to the half-planes k·(x − q) ≥ 0 of both regions.
-  double lo = -HUGE_VAL, hi = HUGE_VAL;
-  auto clip = [&](const glm::dvec3& q, const glm::dvec3& k) {
-    const double c = glm::dot(k, x0 - q), d = glm::dot(k, along);
-    if (d > 0.0)
-      lo = std::max(lo, -c / d);
-    else if (d < 0.0)
-      hi = std::min(hi, -c / d);
-    else if (c < 0.0)
-      hi = -HUGE_VAL;  // parallel to the side and outside it
-  };
-  for (const detail::WedgeSide& s : detail::wedge_sides(w)) clip(s.point, s.inward);
-  glm::dvec3 centre(0.0);
-  for (const glm::dvec3& p : receiver) centre += p;
-  centre /= double(receiver.size());
-  for (std::size_t i = 0; i < receiver.size(); ++i) {
-    const glm::dvec3 &p = receiver[i], &q = receiver[(i + 1) % receiver.size()];
-    glm::dvec3 k = glm::cross(nr, q - p);
-    if (glm::dot(k, centre - p) < 0.0) k = -k;
-    clip(p, k);
-  }
-  if (!(hi - lo > min_length)) return std::nullopt;
-  return WedgeTrace{x0 + lo * along, x0 + hi * along};
+  // Clip x(u) = x0 + u·along to both regions.
+  detail::LineClip line{r0 + (glm::dot(w.normal, w.base0 - r0) / mn) * m, along};
+  for (const detail::WedgeSide& s : detail::wedge_sides(w)) line.clip(s.point, s.inward);
+  line.clip_to(receiver, nr);
+  if (!(line.hi - line.lo > min_length)) return std::nullopt;
+  return WedgeTrace{line.x0 + line.lo * along, line.x0 + line.hi * along};
 }
-
 
 /// The point where the line through a trace point `x` and its wedge's apex feature meets the
 /// other feature: for a VE wedge, the point y of the occluder edge on the line from the emitter
