@@ -5,6 +5,7 @@
 #include "hrad/embree/device.hpp"
 #include "hrad/embree/tbb_executor.hpp"
 #include "hrad/core.hpp"
+#include "hrad/embree/discontinuities.hpp"
 #include "hrad/embree/enclosure.hpp"
 #include "hrad/embree/escape.hpp"
 #include "hrad/embree/hemisphere_factors.hpp"
