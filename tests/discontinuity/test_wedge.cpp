@@ -1,7 +1,8 @@
 // Tests of hrad/discontinuity/wedge.hpp: the critical surfaces of a square emitter over a square
 // occluder parallel to a floor, whose traces are known in closed form (the projections of the
 // occluder's edges from the emitter's vertices, and of its vertices from the emitter's edges),
-// the cases where there is no trace, and the parts of a trace whose critical lines a tile blocks.
+// the cases where there is no trace, the parts of a trace whose critical lines a tile blocks, and
+// tilted and triangle occluders and one touching the emitter's plane.
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -173,4 +174,52 @@ TEST_CASE("A trace is kept where its critical lines are clear of other surfaces"
   const glm::dvec3 d1 = glm::normalize(el.occluder_point - q),
                    d2 = glm::normalize(el.emitter_point - el.occluder_point);
   CHECK(glm::length(glm::cross(d1, d2)) < 1e-9);
+}
+
+TEST_CASE("Wedges of tilted and triangle occluders, and of a wall touching the emitter's plane",
+          "[discontinuity][wedge]") {
+  const LampOverPlate scene;
+  const auto& [down, up, lamp, plate, floor, ws] = scene;
+  // A triangle and a tilted quad: every trace is still the projection of the occluder's
+  // features from the lamp's, whatever their heights.
+  const std::vector<std::vector<glm::dvec3>> occluders = {
+      {{0.3, 0.3, 0.5}, {0.5, 0.35, 0.6}, {0.35, 0.55, 0.4}},
+      {{0.3, 0.3, 0.4}, {0.3, 0.5, 0.4}, {0.5, 0.5, 0.6}, {0.5, 0.3, 0.6}}};
+  for (const auto& occ : occluders) {
+    CAPTURE(occ.size());
+    const std::vector<hrad::Wedge> own = hrad::wedges(lamp, down, occ);
+    REQUIRE(own.size() == 2 * 4 * occ.size());
+    for (const hrad::Wedge& w : own) {
+      const auto t = hrad::trace(w, floor, up);
+      REQUIRE(t);
+      const std::size_t k = occ.size();
+      // VE: the edge's ends from the lamp's vertex; EV: the vertex from the lamp edge's ends.
+      const glm::dvec3 p = onto_floor(lamp[w.emitter_feature], occ[w.occluder_feature]);
+      const glm::dvec3 q =
+          w.kind == hrad::Wedge::Kind::vertex_edge
+              ? onto_floor(lamp[w.emitter_feature], occ[(w.occluder_feature + 1) % k])
+              : onto_floor(lamp[(w.emitter_feature + 1) % 4], occ[w.occluder_feature]);
+      CHECK(same_segment(*t, p, q, 1e-9));
+    }
+  }
+  // A wall x = 0.7, y ∈ [0.3, 0.7], from the floor up to the lamp's plane z = 1. The lamp's
+  // vertex (0.6, 0.6) past its edge at y = 0.3 casts a line from the wall's foot (0.7, 0.3)
+  // away from the lamp, along (0.1, −0.3), to the floor's edge y = −2 at x = 0.7 + 2.3 / 3; the
+  // top of that edge, in the lamp's plane, projects to infinity.
+  const std::vector<glm::dvec3> wall = {
+      {0.7, 0.7, 0}, {0.7, 0.3, 0}, {0.7, 0.3, 1}, {0.7, 0.7, 1}};
+  const std::vector<hrad::Wedge> own = hrad::wedges(lamp, down, wall);
+  const auto it = std::find_if(own.begin(), own.end(), [](const hrad::Wedge& w) {
+    return w.kind == hrad::Wedge::Kind::vertex_edge && w.emitter_feature == 2 &&
+           w.occluder_feature == 1;
+  });
+  REQUIRE(it != own.end());
+  const auto t = hrad::trace(*it, floor, up);
+  REQUIRE(t);
+  CHECK(same_segment(*t, {0.7, 0.3, 0}, {0.7 + 2.3 / 3.0, -2.0, 0}, 1e-9));
+  // Its top edge lies in the lamp's plane, its vertices there make no EV wedge.
+  for (const hrad::Wedge& w : own) {
+    if (w.kind == hrad::Wedge::Kind::vertex_edge) CHECK(w.occluder_feature != 2);
+    if (w.kind == hrad::Wedge::Kind::edge_vertex) CHECK(w.occluder_feature < 2);
+  }
 }

@@ -99,8 +99,10 @@ inline std::vector<WedgeSide> wedge_sides(const Wedge& w) {
 /// The wedges of an emitter polygon and an occluder polygon (each convex and planar, counter-
 /// clockwise about its normal): every emitter vertex with every occluder edge (VE), every
 /// emitter edge with every occluder vertex (EV), but for those whose three points are collinear
-/// (no plane) and the occluder's features that lie in the emitter's plane or behind it (they cast
-/// no shadow towards the emitter's front). `emitter_normal`: the side the emitter lights.
+/// (no plane) and the occluder's features behind the emitter's plane or in it (they cast no
+/// shadow towards the emitter's front); an edge with one end in the plane (a wall the emitter is
+/// mounted against) makes VE wedges, which reach the receivers far off. `emitter_normal`: the
+/// side the emitter lights.
 inline std::vector<Wedge> wedges(std::span<const glm::dvec3> emitter,
                                  const glm::dvec3& emitter_normal,
                                  std::span<const glm::dvec3> occluder) {
@@ -114,11 +116,14 @@ inline std::vector<Wedge> wedges(std::span<const glm::dvec3> emitter,
   auto in_front = [&](const glm::dvec3& x) {
     return glm::dot(emitter_normal, x - emitter[0]) > 1e-9 * size;
   };
+  auto behind = [&](const glm::dvec3& x) {
+    return glm::dot(emitter_normal, x - emitter[0]) < -1e-9 * size;
+  };
   for (std::size_t i = 0; i < ne; ++i)
     for (std::size_t j = 0; j < no; ++j) {
       const glm::dvec3 &a = occluder[j], &b = occluder[(j + 1) % no];
       // VE: emitter vertex i, occluder edge j.
-      if (in_front(a) && in_front(b)) {
+      if (!behind(a) && !behind(b) && (in_front(a) || in_front(b))) {
         const glm::dvec3 p = emitter[i];
         const glm::dvec3 n = glm::cross(a - p, b - p);
         if (glm::length(n) > tiny)
