@@ -71,11 +71,9 @@ inline DiscontinuitySet find_discontinuities(std::span<const InputFace> faces,
                                              const DiscontinuityOptions& options = {}) {
   const auto t0 = std::chrono::steady_clock::now();
   DiscontinuitySet out;
-  auto corners = [&](std::uint32_t f) {
-    std::vector<glm::dvec3> v;
-    for (const glm::vec3& p : faces[f].vertices()) v.emplace_back(p);
-    return v;
-  };
+  std::vector<std::vector<glm::dvec3>> poly(faces.size());  // each face's corners, in double
+  for (std::size_t f = 0; f < faces.size(); ++f)
+    for (const glm::vec3& p : faces[f].vertices()) poly[f].emplace_back(p);
   auto keep = [&](DiscontinuitySegment s) {
     if (out.segments.size() < options.max_segments)
       out.segments.push_back(s);
@@ -95,12 +93,10 @@ inline DiscontinuitySet find_discontinuities(std::span<const InputFace> faces,
   if (!faces.empty()) size = glm::length(hi - lo);
   // Contacts: every face against every other's plane.
   for (std::uint32_t r = 0; r < faces.size(); ++r) {
-    const std::vector<glm::dvec3> receiver = corners(r);
     for (std::uint32_t o = 0; o < faces.size(); ++o) {
       if (o == r) continue;
       const std::optional<WedgeTrace> c =
-          contact(corners(o), receiver, glm::dvec3(faces[r].normal),
-                  options.contact_tolerance * size);
+          contact(poly[o], poly[r], glm::dvec3(faces[r].normal), options.contact_tolerance * size);
       if (c) keep({c->a, c->b, r, o, o, DiscontinuitySegment::Kind::contact, 0, 0});
     }
   }
@@ -111,15 +107,15 @@ inline DiscontinuitySet find_discontinuities(std::span<const InputFace> faces,
         double(faces[e].area) * (double(em.x) + double(em.y) + double(em.z)) / 3.0;
     if (!(power > 0.0) || power < options.min_power_share * total_power) continue;
     ++out.emitters;
-    const std::vector<glm::dvec3> emitter = corners(e);
+    const std::vector<glm::dvec3>& emitter = poly[e];
     const glm::dvec3 ne(faces[e].normal);
     for (std::uint32_t o = 0; o < faces.size(); ++o) {
       if (o == e) continue;
-      const std::vector<Wedge> ws = wedges(emitter, ne, corners(o));
+      const std::vector<Wedge> ws = wedges(emitter, ne, poly[o]);
       out.wedges += ws.size();
       for (std::uint32_t r = 0; r < faces.size(); ++r) {
         if (r == e || r == o) continue;
-        const std::vector<glm::dvec3> receiver = corners(r);
+        const std::vector<glm::dvec3>& receiver = poly[r];
         const glm::dvec3 nr(faces[r].normal);
         // A receiver every point of the emitter is behind sees none of it.
         bool lit = false;
