@@ -5,14 +5,13 @@
 #include <catch2/catch.hpp>
 #include <glm/geometric.hpp>
 
+#include "discontinuity_test.hpp"
 #include "hrad/discontinuity/contact.hpp"
 
 namespace {
 
 bool same_segment(const hrad::WedgeTrace& t, const glm::dvec3& p, const glm::dvec3& q) {
-  const double tol = 1e-12;
-  return (glm::distance(t.a, p) < tol && glm::distance(t.b, q) < tol) ||
-         (glm::distance(t.a, q) < tol && glm::distance(t.b, p) < tol);
+  return hrad_test::same_segment(t, p, q, 1e-12);
 }
 
 const std::vector<glm::dvec3> kFloor = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}};

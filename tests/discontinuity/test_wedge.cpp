@@ -12,20 +12,16 @@
 #include <catch2/catch.hpp>
 #include <glm/geometric.hpp>
 
+#include "discontinuity_test.hpp"
 #include "hrad/discontinuity/wedge.hpp"
+
+using hrad_test::same_segment;
 
 namespace {
 
 // The point where the line from `from` through `x` meets the plane z = 0.
 glm::dvec3 onto_floor(const glm::dvec3& from, const glm::dvec3& x) {
   return from + (x - from) * (from.z / (from.z - x.z));
-}
-
-// Whether segment [a, b] is [p, q] (either way round) within `tol`.
-bool same_segment(const hrad::WedgeTrace& t, const glm::dvec3& p, const glm::dvec3& q,
-                  double tol) {
-  return (glm::distance(t.a, p) < tol && glm::distance(t.b, q) < tol) ||
-         (glm::distance(t.a, q) < tol && glm::distance(t.b, p) < tol);
 }
 
 // A square [lo, hi]² at height z, counter-clockwise seen from below (its normal −z).

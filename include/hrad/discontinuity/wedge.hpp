@@ -47,12 +47,6 @@ struct WedgeTrace {
 };
 
 namespace detail {
-// The in-plane inward normals of a wedge's boundary lines, each with a point on it: the two rays,
-// and for a VE wedge the occluder edge between them (points between the emitter and the edge are
-// not in it).
-struct WedgeSide {
-  glm::dvec3 point, inward;
-};
 // The parameter interval [lo, hi] of the line x0 + u·along that lies in a set of half-planes
 // k·(x − q) ≥ 0 (the line in their plane).
 struct LineClip {
@@ -81,6 +75,12 @@ struct LineClip {
   }
 };
 
+// The in-plane inward normals of a wedge's boundary lines, each with a point on it: the two rays,
+// and for a VE wedge the occluder edge between them (points between the emitter and the edge are
+// not in it).
+struct WedgeSide {
+  glm::dvec3 point, inward;
+};
 inline std::vector<WedgeSide> wedge_sides(const Wedge& w) {
   const glm::dvec3 inside = 0.5 * (w.base0 + w.base1) + 0.5 * (w.dir0 + w.dir1);
   std::vector<WedgeSide> sides;

@@ -2344,8 +2344,11 @@ class HierarchicalSolver {
   // Only the nodes of one root are touched, so roots run in parallel.
   using AccumSlope = std::array<Accum, 2>;
   using AccumCurvature = std::array<Accum, 3>;
+  // With quadratic irradiance `known_moments` is node i's second moments when its parent has
+  // them already (nullptr: computed here).
   Color push_pull(std::uint32_t i, const Accum& down, const AccumSlope& down_slope,
-                  const AccumCurvature& down_curvature, double& change) {
+                  const AccumCurvature& down_curvature, double& change,
+                  const std::array<double, 3>* known_moments = nullptr) {
     const PatchNode& n = forest_.node(i);
     const RootPatch<Color>& root = forest_.roots()[n.root];
     Accum h;
@@ -2360,7 +2363,7 @@ class HierarchicalSolver {
       for (int x = 0; x < 3; ++x)
         hc[std::size_t(x)] = down_curvature[std::size_t(x)] +
                              Accum(gathered_curvature_[i][std::size_t(x)]);
-      moments = forest_.second_moments(i);
+      moments = known_moments ? *known_moments : forest_.second_moments(i);
       limit_quadratic(n, frame, moments, h, hs, hc);
     } else if (options_.linear_irradiance) {
       h = down + Accum(forest_.gathered()[i]);
@@ -2396,14 +2399,16 @@ class HierarchicalSolver {
         const double du = glm::dot(d3, frame[0]), dv = glm::dot(d3, frame[1]);
         Accum child = h + hs[0] * du + hs[1] * dv;
         AccumSlope child_slope = hs;
+        std::array<double, 3> mc{};
         if (options_.quadratic_irradiance) {
-          const std::array<double, 3> mc = forest_.second_moments(c);
+          mc = forest_.second_moments(c);
           child += hc[0] * (0.5 * (du * du + mc[0] - moments[0])) +
                    hc[1] * (du * dv + mc[1] - moments[1]) +
                    hc[2] * (0.5 * (dv * dv + mc[2] - moments[2]));
           child_slope = {hs[0] + hc[0] * du + hc[1] * dv, hs[1] + hc[1] * du + hc[2] * dv};
         }
-        sum += a * Accum(push_pull(c, child, child_slope, hc, change));
+        sum += a * Accum(push_pull(c, child, child_slope, hc, change,
+                                   options_.quadratic_irradiance ? &mc : nullptr));
         area += a;
       }
       b = Color(sum / area);
