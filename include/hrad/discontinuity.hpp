@@ -3,4 +3,6 @@
 #pragma once
 
 #include "hrad/discontinuity/contact.hpp"
+#include "hrad/discontinuity/cut_polygon.hpp"
+#include "hrad/discontinuity/segment.hpp"
 #include "hrad/discontinuity/wedge.hpp"
