@@ -10,7 +10,8 @@
 // or quad (the union's area equals the area of the convex hull of the faces' corners, which has
 // three or four corners). Otherwise two triangles that make a convex quad across the longest edge
 // of both are merged into that quad (a grid of quads cut along their diagonals gets its quads
-// back), and any other face stays a root of its own.
+// back), and any other face stays a root of its own. A face marked InputFace::keep_apart (a piece
+// of a discontinuity mesh) is never merged.
 #pragma once
 
 #include <algorithm>
@@ -185,7 +186,8 @@ inline FaceMerge merge_coplanar_faces(std::span<const InputFace> faces,
   });
   auto compatible = [&](std::uint32_t a, std::uint32_t b) {
     const InputFace &fa = faces[a], &fb = faces[b];
-    return fa.material == fb.material && fa.surface == fb.surface &&
+    return !fa.keep_apart && !fb.keep_apart && fa.material == fb.material &&
+           fa.surface == fb.surface &&
            double(glm::dot(fa.normal, fb.normal)) >= 1.0 - options.normal_tolerance;
   };
   // Adjacency in compressed rows: (face, neighbour across its edge `side`), for compatible pairs

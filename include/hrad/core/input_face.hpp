@@ -27,6 +27,10 @@ struct InputFace {
   std::uint32_t material = 0;  ///< index into the scene's materials
   std::uint32_t surface = 0;   ///< which surface (mesh) of the scene it came from
   std::uint32_t face = 0;      ///< its face index in that surface's mesh
+  /// A piece of a discontinuity mesh (openmesh/discontinuity_mesh.hpp): a root of its own, never
+  /// merged with its coplanar neighbours (core/coplanar_merge.hpp), so that the discontinuities
+  /// it was cut along stay element edges.
+  bool keep_apart = false;
 
   std::span<const glm::vec3> vertices() const { return {vertex.data(), vertex_count}; }
 };

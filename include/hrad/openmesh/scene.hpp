@@ -29,6 +29,10 @@ struct Surface {
   OpenMesh::FPropHandleT<std::uint32_t> material;  ///< per face: index into Scene::materials()
   OpenMesh::VPropHandleT<OpenMesh::Vec2f> uv1;     ///< per vertex; valid only when has_uv1
   bool has_uv1 = false;
+  /// Per face: 1 for a piece of a discontinuity mesh (InputFace::keep_apart); valid only when
+  /// has_keep_apart.
+  OpenMesh::FPropHandleT<std::uint8_t> keep_apart;
+  bool has_keep_apart = false;
 
   std::uint32_t face_material(Mesh::FaceHandle f) const { return mesh.property(material, f); }
 };

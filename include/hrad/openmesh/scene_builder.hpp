@@ -144,6 +144,11 @@ class SceneBuilder {
   std::uint32_t add_mesh(const MeshInput& in) { return add(in); }
   /// The same with positions in double (MeshInput says what the arrays hold).
   std::uint32_t add_mesh(const MeshInputDouble& in) { return add(in); }
+  /// The same with a flag per face (empty: none): 1 for a face that must stay a root of its own
+  /// (InputFace::keep_apart: the pieces of a discontinuity mesh), 0 otherwise.
+  std::uint32_t add_mesh(const MeshInputDouble& in, std::span<const std::uint8_t> keep_apart) {
+    return add(in, keep_apart);
+  }
 
   /// Finishes the scene: chooses its origin, makes the faces of every mesh, checks the scene is
   /// not empty, reports a scene without emitters, and collects the faces and bounds. The builder
@@ -176,7 +181,8 @@ class SceneBuilder {
       local.resize(m.positions.size());
       for (std::size_t v = 0; v < local.size(); ++v)
         local[v] = glm::vec3(m.positions[v] - sc.origin_);
-      if (!make_surface({m.name, local, m.indices, m.face_sizes, m.materials, m.uv1}, tick))
+      if (!make_surface({m.name, local, m.indices, m.face_sizes, m.materials, m.uv1}, m.keep_apart,
+                        tick))
         return std::nullopt;
       m = PendingMesh();  // its memory is not needed any more
     }
@@ -201,6 +207,7 @@ class SceneBuilder {
         f.material = s.face_material(fh);
         f.surface = si;
         f.face = static_cast<std::uint32_t>(fh.idx());
+        f.keep_apart = s.has_keep_apart && s.mesh.property(s.keep_apart, fh) != 0;
         for (const glm::vec3& p : f.vertices()) sc.bounds_.extend(p);
         if (sc.materials_[f.material].emits()) ++sc.report_.emitting_faces;
         sc.faces_.push_back(f);
@@ -234,7 +241,7 @@ class SceneBuilder {
  private:
   // add_mesh: the arrays checked, then kept (in double) until build() makes the faces.
   template <class Vec>
-  std::uint32_t add(const BasicMeshInput<Vec>& in) {
+  std::uint32_t add(const BasicMeshInput<Vec>& in, std::span<const std::uint8_t> keep_apart = {}) {
     const std::string where = "mesh '" + in.name + "'";
     auto bad = [&](const std::string& what) { throw InputError(source_, where + ": " + what); };
 
@@ -265,6 +272,9 @@ class SceneBuilder {
       if (m >= scene_.materials_.size())
         bad("material index " + std::to_string(m) + " but the scene has " +
             std::to_string(scene_.materials_.size()) + " materials");
+    if (!keep_apart.empty() && keep_apart.size() != nf)
+      bad(std::to_string(keep_apart.size()) + " keep-apart flags for " + std::to_string(nf) +
+          " faces (give one per face, or none)");
     if (!in.uv1.empty() && in.uv1.size() != nv)
       bad(std::to_string(in.uv1.size()) + " lightmap coordinates for " + std::to_string(nv) +
           " vertices");
@@ -292,6 +302,7 @@ class SceneBuilder {
     m.face_sizes.assign(in.face_sizes.begin(), in.face_sizes.end());
     m.materials.assign(in.materials.begin(), in.materials.end());
     m.uv1.assign(in.uv1.begin(), in.uv1.end());
+    m.keep_apart.assign(keep_apart.begin(), keep_apart.end());
     m.warnings_before = scene_.report_.warnings.size();
     meshes_.push_back(std::move(m));
     return static_cast<std::uint32_t>(meshes_.size() - 1);
@@ -318,7 +329,8 @@ class SceneBuilder {
 
   // Makes mesh `in`'s faces (positions now float, from the origin) as its Surface; false when
   // the progress callback said to stop.
-  bool make_surface(const MeshInput& in, FaceProgress& tick) {
+  bool make_surface(const MeshInput& in, std::span<const std::uint8_t> keep_apart,
+                    FaceProgress& tick) {
     const std::string where = "mesh '" + in.name + "'";
     const std::size_t nv = in.positions.size();
     const std::size_t nf = in.face_sizes.empty() ? in.indices.size() / 3 : in.face_sizes.size();
@@ -327,6 +339,8 @@ class SceneBuilder {
     s.mesh.add_property(s.material, "hrad:material");
     s.has_uv1 = !in.uv1.empty();
     if (s.has_uv1) s.mesh.add_property(s.uv1, "hrad:uv1");
+    s.has_keep_apart = !keep_apart.empty();
+    if (s.has_keep_apart) s.mesh.add_property(s.keep_apart, "hrad:keep_apart");
     // Mesh vertices are made on first use, so unused input vertices do not enter the scene.
     std::vector<Mesh::VertexHandle> vh(nv);
     auto vertex = [&](std::uint32_t i) {
@@ -342,6 +356,7 @@ class SceneBuilder {
       if (!tick.add_one()) return false;
       const std::size_t k = in.face_sizes.empty() ? 3 : in.face_sizes[f];
       const std::uint32_t material = in.materials.size() == 1 ? in.materials[0] : in.materials[f];
+      const bool apart = !keep_apart.empty() && keep_apart[f] != 0;
       ++scene_.report_.input_polygons;
       // Repeated corners (the same index or position twice in a row) carry no area.
       poly.clear();
@@ -360,7 +375,7 @@ class SceneBuilder {
       }
       const glm::dvec3 n = newell_normal(std::span<const glm::vec3>(pts));
       if (pts.size() == 3 || (pts.size() == 4 && keep_quad(pts, n))) {
-        add_face(s, poly, material, vertex);
+        add_face(s, poly, material, apart, vertex);
         continue;
       }
       ++scene_.report_.triangulated;
@@ -384,7 +399,7 @@ class SceneBuilder {
           ++backwards;
           continue;
         }
-        add_face(s, {poly[t[0]], poly[t[1]], poly[t[2]]}, material, vertex);
+        add_face(s, {poly[t[0]], poly[t[1]], poly[t[2]]}, material, apart, vertex);
       }
       if (backwards > 0) {
         ++scene_.report_.nonsimple;
@@ -428,7 +443,7 @@ class SceneBuilder {
 
   template <class VertexOf>
   void add_face(Surface& s, const std::vector<std::uint32_t>& idx, std::uint32_t material,
-                VertexOf& vertex_of) {
+                bool keep_apart, VertexOf& vertex_of) {
     std::vector<Mesh::VertexHandle> vs;
     for (std::uint32_t i : idx) vs.push_back(vertex_of(i));
     // OpenMesh refuses a face that would make an edge or vertex non-manifold (or that uses a
@@ -446,6 +461,7 @@ class SceneBuilder {
     }
     HRAD_CHECK(fh.is_valid());
     s.mesh.property(s.material, fh) = material;
+    if (s.has_keep_apart) s.mesh.property(s.keep_apart, fh) = keep_apart ? 1 : 0;
     std::vector<glm::vec3> pts;
     for (Mesh::VertexHandle v : vs) {
       const auto& p = s.mesh.point(v);
@@ -493,6 +509,7 @@ class SceneBuilder {
     std::vector<glm::dvec3> positions;
     std::vector<std::uint32_t> indices, face_sizes, materials;
     std::vector<glm::vec2> uv1;
+    std::vector<std::uint8_t> keep_apart;
     std::size_t warnings_before = 0;  // how many warnings were added before it
   };
   struct PendingCamera {
