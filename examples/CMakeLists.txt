@@ -116,7 +116,7 @@ if(TARGET hrad_cli)
       "--hemisphere-rays 0|--hemisphere-rays must be at least 1"
       "--max-memory 0|--max-memory must be a positive number"
       "--method classic --elements 30000 --max-memory 100|elements need a form-factor matrix of"
-      "--max-memory 0.001|cornell: hierarchical solver: linking 17 root patches .* MB, more than the limit of 0.001048[0-9]* MB"
+      "--max-memory 0.001|cornell: hierarchical solver: linking [0-9]+ root patches .* MB, more than the limit of 0.001048[0-9]* MB"
       "--method classic --elements 1000000000000|cornell: classic solver: [0-9]+ elements need a form-factor matrix"
       "--method progressive --elements 1000000000000|cornell: progressive solver: [0-9]+ elements need about"
       "--render /no/such/dir/x.png|directory '/no/such/dir' does not exist"

@@ -41,6 +41,7 @@ struct Options {
   std::string oracle = hrad::to_string(hrad::BakeOptions{}.oracle);
   std::string reconstruction = hrad::to_string(hrad::BakeOptions{}.reconstruction);
   std::string interpolation = "cubic";
+  std::string discontinuity_meshing = hrad::to_string(hrad::BakeOptions{}.discontinuity_meshing);
   double eps = 0.0;  // 0: the oracle's default
   double tolerance = hrad::HierarchicalOptions{}.tolerance;
   int max_iterations = hrad::HierarchicalOptions{}.max_iterations;
@@ -63,8 +64,9 @@ class Progress {
     const double t = seconds_since(start_);
     const std::string phase = p.phase;
     const bool iterating = phase == "solve" || phase == "shoot";
-    // The load's phases (hrad::load_scene): no leaves or links yet.
-    const bool loading = phase == "read" || phase == "faces" || phase == "overlaps";
+    // The load's phases (hrad::load_scene) and the discontinuity mesh: no leaves or links yet.
+    const bool loading = phase == "read" || phase == "faces" || phase == "overlaps" ||
+                         phase == "discontinuities";
     // A slice of a phase that knows its share done: the link phase (candidate links), the
     // enclosure test (leaves), the reconstruction, the load's faces.
     const bool partial = p.done >= 0.0 && p.done < 1.0;
@@ -165,6 +167,12 @@ void print_summary(const hrad::BakeResult& r, std::FILE* f) {
                 st.time_s.load, st.time_s.form_factors, st.time_s.solve, st.time_s.render,
                 outputs, st.time_s.total);
   }
+  if (st.discontinuities.on) {
+    const auto& d = st.discontinuities;
+    std::fprintf(f, "  discontinuities: %zu segments, %zu cut along (%zu light, %zu limited, %zu "
+                 "skipped); %zu faces cut into %zu pieces; %.3fs\n", d.segments, d.used,
+                 d.light, d.limited, d.skipped, d.faces_cut, d.pieces, d.seconds);
+  }
   std::fprintf(f, "  memory: solver %.1f MB, process peak %.1f MB\n", double(st.solver_bytes) / 1e6,
               double(st.peak_memory_bytes) / 1e6);
   if (st.energy.escape_rays > 0)
@@ -263,6 +271,18 @@ int main(int argc, char** argv) {
                   "quadratic field (links of eight samples, 36 bytes); --no-quadratic-irradiance "
                   "a linear one (28 bytes)")
       ->capture_default_str();
+  solve->add_option("--discontinuity-meshing", o.discontinuity_meshing,
+                    "hierarchical: first cut the faces along the contact lines (contacts: where "
+                    "a solid stands on a surface), also along the main emitters' shadow "
+                    "boundaries (all), where the light asks (segments weighed against eps), so "
+                    "that no element straddles them; or off")
+      ->capture_default_str();
+  solve->add_option("--discontinuity-min-area", bo.discontinuity_mesh.min_area,
+                    "--discontinuity-meshing: the smallest piece, a share of the scene's area")
+      ->capture_default_str();
+  solve->add_option("--discontinuity-max-pieces", bo.discontinuity_mesh.max_pieces,
+                    "--discontinuity-meshing: the most pieces a face is cut into")
+      ->capture_default_str();
   solve->add_flag("--basis-error,!--no-basis-error", bo.hierarchical.basis_error,
                   "hierarchical, with linear irradiance: the oracle judges a link by what an "
                   "element's linear field leaves of its variation (coarser; no better on the "
@@ -270,6 +290,9 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   solve->add_option("--render", o.render, "image from the scene camera: OUT.exr (linear B/π) or "
                                           "OUT.png (tone-mapped); may be given more than once");
+  solve->add_flag("--render-discontinuities", bo.render_discontinuities,
+                  "--render: draw the discontinuity segments cut along (red) and the elements' "
+                  "edges (grey) over the pictures");
   solve->add_option("--reconstruction", o.reconstruction,
                     "images: smooth (corner radiosities interpolated over each element) or "
                     "constant (each element flat)")
@@ -325,6 +348,15 @@ int main(int argc, char** argv) {
       throw hrad::Error("--reconstruction " + o.reconstruction + ": unknown (smooth or constant)");
     bo.reconstruction = o.reconstruction == "smooth" ? hrad::ReconstructionKind::smooth
                                                      : hrad::ReconstructionKind::constant;
+    if (o.discontinuity_meshing == "off")
+      bo.discontinuity_meshing = hrad::DiscontinuityMeshing::off;
+    else if (o.discontinuity_meshing == "contacts")
+      bo.discontinuity_meshing = hrad::DiscontinuityMeshing::contacts;
+    else if (o.discontinuity_meshing == "all")
+      bo.discontinuity_meshing = hrad::DiscontinuityMeshing::all;
+    else
+      throw hrad::Error("--discontinuity-meshing " + o.discontinuity_meshing +
+                        ": unknown (off, contacts or all)");
     if (o.interpolation != "cubic" && o.interpolation != "linear")
       throw hrad::Error("--interpolation " + o.interpolation + ": unknown (cubic or linear)");
     bo.smoothing.interpolation = o.interpolation == "cubic"

@@ -9,6 +9,7 @@
 #include "hrad/embree/enclosure.hpp"
 #include "hrad/embree/escape.hpp"
 #include "hrad/embree/hemisphere_factors.hpp"
+#include "hrad/embree/overlay.hpp"
 #include "hrad/embree/path_reference.hpp"
 #include "hrad/embree/render.hpp"
 #include "hrad/embree/solvers.hpp"

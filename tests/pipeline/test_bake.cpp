@@ -36,6 +36,22 @@ const hrad::Scene& cornell() {
   return s;
 }
 
+// The Cornell box as bake() solves it at quick()'s ε: cut along its contact lines first
+// (BakeOptions::discontinuity_meshing's default, contacts).
+const hrad::Scene& cornell_cut() {
+  static const hrad::Scene s = [] {
+    const hrad::EmbreeVisibility vis(cornell().faces());
+    hrad::DiscontinuityOptions d;
+    d.shadows = false;
+    const hrad::DiscontinuitySet set =
+        hrad::find_discontinuities(cornell().faces(), cornell().materials(), vis, d);
+    hrad::DiscontinuityMeshOptions mo;
+    mo.eps = 1e-4;
+    return hrad::discontinuity_mesh(cornell(), set, mo).scene;
+  }();
+  return s;
+}
+
 hrad::BakeOptions quick() {
   hrad::BakeOptions o;
   o.eps = 1e-4;  // a coarse solve: the tests look at the plumbing, tests/hierarchical at B
@@ -45,8 +61,9 @@ hrad::BakeOptions quick() {
   return o;
 }
 
-// The solve quick() asks the bake for, made by hand on the Cornell box with `options` and
-// Traits, and checked to be the bake's `r`: the same iterations, leaves and links.
+// The solve quick() asks the bake for, made by hand on the Cornell box cut along its contacts
+// with `options` and Traits, and checked to be the bake's `r`: the same iterations, leaves and
+// links.
 template <class Traits = hrad::DefaultTraits>
 std::unique_ptr<hrad::EmbreeHierarchicalSolver<hrad::BFOracle, Traits>> solve_by_hand(
     const hrad::EmbreeVisibility& vis, const hrad::BakeResult& r,
@@ -54,7 +71,7 @@ std::unique_ptr<hrad::EmbreeHierarchicalSolver<hrad::BFOracle, Traits>> solve_by
   hrad::BFOracle oracle;
   oracle.eps = 1e-4;
   auto solver = std::make_unique<hrad::EmbreeHierarchicalSolver<hrad::BFOracle, Traits>>(
-      cornell().faces(), cornell().materials(), vis, oracle, options,
+      cornell_cut().faces(), cornell_cut().materials(), vis, oracle, options,
       hrad::PointPolygonEstimator{}, hrad::TbbExecutor(2));
   const hrad::SolveResult sr = solver->solve();
   CHECK(sr.iterations == r.solve.iterations);
@@ -74,17 +91,22 @@ TEST_CASE("bake: the one call equals the parts composed by hand", "[pipeline][ba
   const hrad::BakeResult r = hrad::bake(cornell(), o);
   REQUIRE(r.solve.status == hrad::SolveStatus::converged);
 
-  // By hand: the same solver, the enclosure-aware smooth reconstruction (serial, where bake fits
-  // the corners on its TbbExecutor: the picture must not differ by a bit), the render.
-  const hrad::EmbreeVisibility vis(cornell().faces());
+  // By hand: the scene cut along its contacts, the same solver, the enclosure-aware smooth
+  // reconstruction (serial, where bake fits the corners on its TbbExecutor: the picture must not
+  // differ by a bit), the render.
+  CHECK(r.statistics.discontinuities.on);
+  CHECK(r.statistics.discontinuities.faces_cut == 1);  // the floor, along the blocks' feet
+  CHECK(r.statistics.roots == cornell_cut().faces().size());
+  const hrad::EmbreeVisibility vis(cornell_cut().faces());
   const auto made = solve_by_hand(vis, r);
   const auto& solver = *made;
-  const hrad::Enclosure enclosure(vis, cornell().faces(), cornell().materials());
+  const hrad::Enclosure enclosure(vis, cornell_cut().faces(), cornell_cut().materials());
   const auto enclosed = enclosure.leaf_enclosure(solver.forest(), hrad::TbbExecutor(2));
-  const hrad::VertexRadiosity<> smooth(solver.forest(), cornell().faces(), {}, enclosed);
+  const hrad::VertexRadiosity<> smooth(solver.forest(), cornell_cut().faces(), {}, enclosed);
   const hrad::Image image = hrad::render(
-      vis, cornell().faces(), cornell().cameras()[0],
-      hrad::surface_radiance(solver.forest(), cornell().faces(), cornell().materials(), smooth),
+      vis, cornell_cut().faces(), cornell_cut().cameras()[0],
+      hrad::surface_radiance(solver.forest(), cornell_cut().faces(), cornell_cut().materials(),
+                             smooth),
       o.render);
   REQUIRE(image.width() == r.image.width());
   REQUIRE(image.height() == r.image.height());
@@ -134,6 +156,8 @@ TEST_CASE("bake: the one call equals the parts composed by hand", "[pipeline][ba
   CHECK(j["leaves"] == r.statistics.leaves);
   CHECK(j["options"]["eps"] == "0.0001");
   CHECK(j["options"]["method"] == "hierarchical");
+  CHECK(j["options"]["discontinuity_meshing"] == "contacts");
+  CHECK(j["discontinuities"]["pieces"] == r.statistics.discontinuities.pieces);
   const auto& e = j["energy"];
   CAPTURE(e.dump());
   REQUIRE(e["escaped_w"].is_number());
@@ -152,7 +176,7 @@ TEST_CASE("bake: the quadratic basis solves on links of eight samples", "[pipeli
   const hrad::BakeResult r = hrad::bake(cornell(), o);
   REQUIRE(r.solve.status == hrad::SolveStatus::converged);
   // The same as the solver of QuadraticTraits by hand; its links are 36 bytes.
-  const hrad::EmbreeVisibility vis(cornell().faces());
+  const hrad::EmbreeVisibility vis(cornell_cut().faces());
   hrad::HierarchicalOptions ho;
   ho.quadratic_irradiance = true;
   const auto solver = solve_by_hand<hrad::QuadraticTraits>(vis, r, ho);
@@ -289,16 +313,28 @@ TEST_CASE("bake: a cancelled solve writes nothing", "[pipeline][bake]") {
   std::vector<std::string> phases;
   o.progress = [&](const hrad::SolveProgress& p) {
     phases.emplace_back(p.phase);
-    return phases.back() != "solve";  // link, refine (each pass), then cancel at an iteration
+    // discontinuities, link, refine (each pass), then cancel at an iteration
+    return phases.back() != "solve";
   };
   const hrad::BakeResult r = hrad::bake(cornell(), o);
   CHECK(r.solve.status == hrad::SolveStatus::cancelled);
   CHECK(r.statistics.status == "cancelled");
-  REQUIRE(phases.size() >= 3);
-  CHECK(phases.front() == "link");
-  CHECK(std::count(phases.begin(), phases.end(), "refine") == std::ptrdiff_t(phases.size() - 2));
+  REQUIRE(phases.size() >= 4);
+  CHECK(phases[0] == "discontinuities");
+  CHECK(phases[1] == "link");
+  CHECK(std::count(phases.begin(), phases.end(), "refine") == std::ptrdiff_t(phases.size() - 3));
   CHECK(phases.back() == "solve");
   CHECK(r.written.empty());
+  CHECK(fs::is_empty(dir));
+  // Cancelled after the discontinuity mesh: nothing solved, nothing written.
+  phases.clear();
+  o.progress = [&](const hrad::SolveProgress& p) {
+    phases.emplace_back(p.phase);
+    return false;
+  };
+  const hrad::BakeResult first = hrad::bake(cornell(), o);
+  CHECK(first.solve.status == hrad::SolveStatus::cancelled);
+  CHECK(phases == std::vector<std::string>{"discontinuities"});
   CHECK(fs::is_empty(dir));
 
   // Cancelled at an output: what was written stays whole, the rest is not written.

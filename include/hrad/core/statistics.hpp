@@ -30,6 +30,19 @@ struct Statistics {
   std::uint64_t shaft_blocked = 0;  ///< patch links dropped unrayed: one surface cut their shaft
   std::uint64_t hidden_sampled = 0;  ///< patch links whose rays were all blocked, sampled again
   std::uint64_t hidden_kept = 0;     ///< of those, the links kept: some new ray got through
+  /// Discontinuity meshing (hierarchical, when asked for; openmesh/discontinuity_mesh.hpp): the
+  /// segments found and cut along, the faces cut and their pieces, and the time it all took.
+  struct Discontinuities {
+    bool on = false;
+    std::size_t segments = 0;  ///< found (after duplicates), heaviest first
+    std::size_t light = 0;     ///< lighter than ε: not cut along
+    std::size_t used = 0;      ///< cut at least one piece
+    std::size_t limited = 0;   ///< not cut along for the smallest piece or the pieces per face
+    std::size_t skipped = 0;   ///< past the segment limit, or the whole scene when too large
+    std::size_t faces_cut = 0;
+    std::size_t pieces = 0;
+    double seconds = 0;        ///< finding and cutting
+  } discontinuities;
   int iterations = 0;
   int rounds = 0;            ///< refinement rounds
   std::string status = "converged";

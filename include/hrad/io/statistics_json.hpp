@@ -35,6 +35,13 @@ inline nlohmann::json to_json(const Statistics& s) {
   j["shaft_blocked"] = s.shaft_blocked;
   j["hidden_sampled"] = s.hidden_sampled;
   j["hidden_kept"] = s.hidden_kept;
+  if (s.discontinuities.on) {
+    const auto& d = s.discontinuities;
+    j["discontinuities"] = {{"segments", d.segments}, {"light", d.light},
+                            {"used", d.used},         {"limited", d.limited},
+                            {"skipped", d.skipped},   {"faces_cut", d.faces_cut},
+                            {"pieces", d.pieces},     {"seconds", d.seconds}};
+  }
   j["iterations"] = s.iterations;
   j["rounds"] = s.rounds;
   j["status"] = s.status;

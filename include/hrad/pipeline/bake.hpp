@@ -35,9 +35,11 @@
 #include "hrad/core/image.hpp"
 #include "hrad/core/solve_status.hpp"
 #include "hrad/core/statistics.hpp"
+#include "hrad/embree/discontinuities.hpp"
 #include "hrad/embree/enclosure.hpp"
 #include "hrad/embree/escape.hpp"
 #include "hrad/embree/hemisphere_factors.hpp"
+#include "hrad/embree/overlay.hpp"
 #include "hrad/embree/render.hpp"
 #include "hrad/embree/solvers.hpp"
 #include "hrad/embree/tbb_executor.hpp"
@@ -51,6 +53,7 @@
 #include "hrad/io/output_path.hpp"
 #include "hrad/io/png.hpp"
 #include "hrad/io/statistics_json.hpp"
+#include "hrad/openmesh/discontinuity_mesh.hpp"
 #include "hrad/openmesh/scene.hpp"
 #include "hrad/pipeline/peak_memory.hpp"
 #include "hrad/reconstruction/policy.hpp"
@@ -67,6 +70,13 @@ enum class Method {
 };
 /// Which refinement oracle the hierarchical solver uses (hierarchical/oracle.hpp).
 enum class OracleKind { bf, f };
+/// Which discontinuities a hierarchical bake cuts the faces along first
+/// (openmesh/discontinuity_mesh.hpp; docs/decisions.md, "Discontinuity meshing").
+enum class DiscontinuityMeshing {
+  off,
+  contacts,  ///< the contact lines (D⁰), where a solid stands on or passes through a surface
+  all,       ///< the contact lines and the main emitters' shadow boundaries (D¹, D²)
+};
 /// How the outputs see the solution (reconstruction/policy.hpp).
 enum class ReconstructionKind {
   smooth,    ///< VertexRadiosity: corner radiosities interpolated over each leaf
@@ -82,6 +92,14 @@ inline const char* to_string(Method m) {
   return "unknown";
 }
 inline const char* to_string(OracleKind o) { return o == OracleKind::bf ? "bf" : "f"; }
+inline const char* to_string(DiscontinuityMeshing d) {
+  switch (d) {
+    case DiscontinuityMeshing::off: return "off";
+    case DiscontinuityMeshing::contacts: return "contacts";
+    case DiscontinuityMeshing::all: return "all";
+  }
+  return "unknown";
+}
 inline const char* to_string(ReconstructionKind r) {
   return r == ReconstructionKind::smooth ? "smooth" : "constant";
 }
@@ -103,9 +121,13 @@ inline constexpr int max_image_side = 16384;
 /// | classic            | GatheringOptions    | elements, hemicube, tolerance, matrix limit     |
 /// | progressive        | ProgressiveOptions  | elements, hemicube, tolerance, shots, limit     |
 /// | hemisphere_rays    | 0                   | classic/progressive: >0: ray factors, not cubes |
+/// | discontinuity_meshing | contacts         | hierarchical: cut faces along contacts (or all) |
+/// | discontinuities    | DiscontinuityOptions | which emitters, samples along each trace       |
+/// | discontinuity_mesh | DiscontinuityMeshOptions | smallest piece, pieces per face            |
 /// | images             | none                | .exr (linear B/π) or .png (tone-mapped sRGB)    |
 /// | camera             | 0                   | which scene camera the images see from          |
 /// | render             | RenderOptions       | width, height (0: the camera's aspect), spp     |
+/// | render_discontinuities | false           | images: segments cut along and element edges    |
 /// | reconstruction     | smooth              | how images, glTF and lightmaps see the solution |
 /// | smoothing          | ReconstructionOptions | smooth: crease angle, interpolation (cubic)   |
 /// | gltf               | none                | .gltf or .glb: the leaves with B per vertex     |
@@ -127,10 +149,23 @@ struct BakeOptions {
   GatheringOptions classic{};
   ProgressiveOptions progressive{};
   int hemisphere_rays = 0;
+  /// Hierarchical (the other methods mesh uniformly and ignore it): cut the faces along the
+  /// contact lines, and with `all` the main emitters' shadow boundaries, before the solve
+  /// (openmesh/discontinuity_mesh.hpp), segments lighter than the solve's ε (the BF oracle's
+  /// scale: its ε, or its default for the F oracle) left to the hierarchy. Contacts by default:
+  /// on the study scenes they make the pictures better and the solve faster; the shadow
+  /// boundaries make the band around them better and the whole picture worse (docs/decisions.md,
+  /// "Discontinuity meshing").
+  DiscontinuityMeshing discontinuity_meshing = DiscontinuityMeshing::contacts;
+  DiscontinuityOptions discontinuities{};
+  DiscontinuityMeshOptions discontinuity_mesh{};
 
   std::vector<std::filesystem::path> images;
   std::size_t camera = 0;
   RenderOptions render{};
+  /// Images: the discontinuity segments cut along drawn over them in red, and the elements'
+  /// edges in grey (embree/overlay.hpp), at the white point of the automatic exposure.
+  bool render_discontinuities = false;
   ReconstructionKind reconstruction = ReconstructionKind::smooth;
   ReconstructionOptions smoothing{};
   std::filesystem::path gltf;
@@ -144,10 +179,11 @@ struct BakeOptions {
   std::vector<std::filesystem::path> read_only;
   /// Seconds the caller spent loading the scene, for the statistics (time_s.load, and total).
   double load_seconds = 0.0;
-  /// Called after each phase ("link", "refine", "solve" per iteration, "shoot" every 64 shots
-  /// with the unshot share as residual, "escape", "render", "export", "lightmaps"), from the
-  /// calling thread. Returning false cancels: bake() returns at once with status cancelled and
-  /// writes nothing further (outputs already written stay whole: each file is atomic).
+  /// Called after each phase ("discontinuities" when the faces are cut first, "link", "refine",
+  /// "solve" per iteration, "shoot" every 64 shots with the unshot share as residual, "escape",
+  /// "render", "export", "lightmaps"), from the calling thread. Returning false cancels: bake()
+  /// returns at once with status cancelled and writes nothing further (outputs already written
+  /// stay whole: each file is atomic).
   ProgressCallback progress;
 };
 
@@ -201,6 +237,15 @@ inline void check_bake_outputs(const BakeOptions& o) {
   if (o.hierarchical.quadratic_irradiance && !o.hierarchical.linear_irradiance)
     throw Error("quadratic_irradiance needs linear_irradiance (it adds a curvature to each "
                 "element's linear field)");
+  const bool cutting = o.discontinuity_meshing != DiscontinuityMeshing::off &&
+                       o.method == Method::hierarchical;
+  if (cutting &&
+      !(o.discontinuity_mesh.min_area > 0.0 && o.discontinuity_mesh.min_area < 1.0))
+    throw Error("the discontinuity mesh's smallest piece must be in (0, 1) of the scene's area");
+  if (cutting && o.discontinuity_mesh.max_pieces < 2)
+    throw Error("the discontinuity mesh needs at least 2 pieces a face");
+  if (cutting && o.discontinuities.samples < 2)
+    throw Error("the discontinuity search needs at least 2 samples along each trace");
   if (o.classic.elements < 1 || o.progressive.elements < 1)
     throw Error("the element count must be at least 1");
   if (o.hemisphere_rays < 0) throw Error("hemisphere_rays must be 0 (hemicubes) or more");
@@ -295,7 +340,8 @@ template <class Forest, class Rec>
 bool write_bake_outputs(const Scene& scene, const BakeOptions& o, const EmbreeVisibility& vis,
                         const Forest& forest, const Enclosure& enclosure,
                         std::span<const LeafEnclosure> enclosed, const Rec& rec,
-                        const std::function<bool(const char*, double)>& report, BakeResult& out) {
+                        const std::function<bool(const char*, double)>& report, BakeResult& out,
+                        std::span<const OverlayLine> cut_lines) {
   auto t = bake_clock::now();
   if (!o.images.empty()) {
     out.image = render(vis, scene.faces(), scene.cameras()[o.camera],
@@ -310,6 +356,19 @@ bool write_bake_outputs(const Scene& scene, const BakeOptions& o, const EmbreeVi
       out.preview = render(vis, scene.faces(), scene.cameras()[o.camera],
                            surface_radiance(forest, scene.faces(), scene.materials(), rec), ro);
       if (out.preview.empty()) return false;
+    }
+    if (o.render_discontinuities) {
+      std::vector<OverlayLine> edges;
+      for (const PatchNode& n : forest.nodes())
+        if (n.is_leaf())
+          for (std::uint32_t k = 0; k < n.count; ++k)
+            edges.push_back({n.corner[k], n.corner[(k + 1) % n.count]});
+      const float white = 1.0f / auto_exposure(out.image);
+      for (Image* im : {&out.image, &out.preview}) {
+        draw_lines(*im, vis, scene.cameras()[o.camera], edges, glm::vec3(0.3f * white));
+        draw_lines(*im, vis, scene.cameras()[o.camera], cut_lines,
+                   glm::vec3(white, 0.0f, 0.0f));
+      }
     }
     for (const std::filesystem::path& p : o.images) {
       if (p.extension() == ".exr")
@@ -362,7 +421,8 @@ bool write_bake_outputs(const Scene& scene, const BakeOptions& o, const EmbreeVi
 template <class Solver>
 void finish_bake(const Scene& scene, const BakeOptions& o, const EmbreeVisibility& vis,
                  const Solver& solver, BakeResult& out, double solve_seconds,
-                 const std::function<bool(const char*, double)>& report) {
+                 const std::function<bool(const char*, double)>& report,
+                 std::span<const OverlayLine> cut_lines = {}) {
   const auto& forest = solver.forest();
   using ForestTraits = typename std::remove_cvref_t<decltype(forest)>::TraitsType;
   const TbbExecutor exec(o.threads);
@@ -406,12 +466,14 @@ void finish_bake(const Scene& scene, const BakeOptions& o, const EmbreeVisibilit
           [&](double share) { return report("reconstruction", share); });
       if (!smooth) return cancelled();  // its last share, 1, ends the phase
       st.time_s.reconstruction = seconds_since(t);
-      done = write_bake_outputs(scene, o, vis, forest, enclosure, enclosed, *smooth, report, out);
+      done = write_bake_outputs(scene, o, vis, forest, enclosure, enclosed, *smooth, report, out,
+                                cut_lines);
     } else {
       st.time_s.reconstruction = seconds_since(t);
       if (!report("reconstruction", -1.0)) return cancelled();
       done = write_bake_outputs(scene, o, vis, forest, enclosure, enclosed,
-                                ConstantRadiosity<ForestTraits>(forest, enclosed), report, out);
+                                ConstantRadiosity<ForestTraits>(forest, enclosed), report, out,
+                                cut_lines);
     }
     if (!done) return cancelled();
   }
@@ -453,6 +515,12 @@ inline void record_options(const BakeOptions& o, double eps, Statistics& st) {
     m["basis_error"] = o.hierarchical.basis_error ? "on" : "off";
     m["quadratic_irradiance"] = o.hierarchical.quadratic_irradiance ? "on" : "off";
     m["max_memory_bytes"] = std::to_string(o.hierarchical.max_memory_bytes);
+    m["discontinuity_meshing"] = to_string(o.discontinuity_meshing);
+    if (o.discontinuity_meshing != DiscontinuityMeshing::off) {
+      m["discontinuity_min_area"] = detail::number(o.discontinuity_mesh.min_area);
+      m["discontinuity_max_pieces"] = std::to_string(o.discontinuity_mesh.max_pieces);
+      m["discontinuity_min_power_share"] = detail::number(o.discontinuities.min_power_share);
+    }
   } else if (o.method == Method::classic) {
     m["elements"] = std::to_string(o.classic.elements);
     m["hemicube"] = std::to_string(o.classic.hemicube.resolution);
@@ -485,7 +553,7 @@ inline void record_options(const BakeOptions& o, double eps, Statistics& st) {
   m["threads"] = std::to_string(o.threads);
 }
 
-inline BakeResult bake_in_arena(const Scene& scene, const BakeOptions& options) {
+inline BakeResult bake_in_arena(const Scene& input, const BakeOptions& options) {
   const auto t0 = bake_clock::now();
   BakeResult out;
   // The last solve progress, so that output phases report the same counts.
@@ -501,6 +569,41 @@ inline BakeResult bake_in_arena(const Scene& scene, const BakeOptions& options) 
     last = p;
     return options.progress ? options.progress(p) : true;
   };
+  // Discontinuity meshing makes the scene that is solved and written: its faces cut along the
+  // segments the light asks for.
+  std::optional<DiscontinuityMesh> cut;
+  Statistics::Discontinuities dstat;
+  std::vector<OverlayLine> cut_lines;  // the segments heavy enough to cut along, for the images
+  if (options.discontinuity_meshing != DiscontinuityMeshing::off &&
+      options.method == Method::hierarchical) {
+    const EmbreeVisibility input_vis(input.faces());
+    DiscontinuityOptions d = options.discontinuities;
+    d.shadows = d.shadows && options.discontinuity_meshing == DiscontinuityMeshing::all;
+    const DiscontinuitySet set =
+        find_discontinuities(input.faces(), input.materials(), input_vis, d);
+    DiscontinuityMeshOptions mo = options.discontinuity_mesh;
+    mo.eps = options.oracle == OracleKind::bf && options.eps ? *options.eps : BFOracle{}.eps;
+    cut = discontinuity_mesh(input, set, mo);
+    if (options.render_discontinuities)
+      for (const DiscontinuitySegment& s : set.segments)
+        if (s.weight >= mo.eps) cut_lines.push_back({glm::vec3(s.a), glm::vec3(s.b)});
+    dstat.on = true;
+    dstat.segments = set.segments.size();
+    dstat.light = cut->report.light;
+    dstat.used = cut->report.used;
+    dstat.limited = cut->report.limited;
+    dstat.skipped = set.skipped + set.skipped_faces;
+    dstat.faces_cut = cut->report.faces_cut;
+    dstat.pieces = cut->report.pieces;
+    dstat.seconds = seconds_since(t0);
+    if (cut->report.faces_cut == 0) cut.reset();  // nothing cut: the scene as it was
+    if (!report("discontinuities", -1.0)) {
+      out.solve.status = SolveStatus::cancelled;
+      out.statistics.status = to_string(SolveStatus::cancelled);
+      return out;
+    }
+  }
+  const Scene& scene = cut ? cut->scene : input;
 
   const EmbreeVisibility vis(scene.faces());
   double eps = 0.0;
@@ -519,7 +622,7 @@ inline BakeResult bake_in_arena(const Scene& scene, const BakeOptions& options) 
       } catch (const OutOfMemoryError& e) {
         throw OutOfMemoryError(scene.source() + ": " + e.what(), e.bytes());
       }
-      finish_bake(scene, options, vis, solver, out, seconds_since(t0), report);
+      finish_bake(scene, options, vis, solver, out, seconds_since(t0), report, cut_lines);
     };
     auto with_traits = [&](auto oracle) {
       if (options.hierarchical.quadratic_irradiance)
@@ -562,6 +665,8 @@ inline BakeResult bake_in_arena(const Scene& scene, const BakeOptions& options) 
     });
     finish_bake(scene, options, vis, solver, out, seconds_since(t0), report);
   }
+  out.statistics.input_faces = input.faces().size();
+  out.statistics.discontinuities = dstat;
   record_options(options, eps, out.statistics);
   if (!options.statistics.empty() && out.solve.status != SolveStatus::cancelled) {
     write_statistics(out.statistics, options.statistics);
