@@ -4,7 +4,8 @@
 //   bench_tradeoff [--quick] [--out DIR] [--scenes a,b,c] [--references-only]
 //   bench_tradeoff --run SCENE METHOD A B [--quick] [--out DIR] [--images DIR]
 //     one configuration; METHOD hierarchical, hierarchical-f, hierarchical-basis-error,
-//     hierarchical-quadratic,
+//     hierarchical-quadratic, hierarchical-dm (cut along the discontinuities first; --dm-min-area,
+//     --dm-max-pieces), hierarchical-dm-contact (the contact lines alone),
 //     hierarchical-constant, hierarchical-clusters, hierarchical-roots, classic, progressive
 //     (A, B: ε and minimum area; for classic and progressive the elements and the hemicube's
 //     resolution), hierarchical-memory (A ε, B the solver's memory limit in MB) or
@@ -45,6 +46,7 @@
 #include <memory>
 #include <mutex>
 #include <numbers>
+#include <optional>
 #include <span>
 #include <sstream>
 #include <string>
@@ -231,6 +233,15 @@ struct Row {
   double bias = 0, bias_constant = 0;
   double balance = 0;
   std::string status;
+  // The picture's error in 2 x 2 blocks near a shadow boundary on the floor (a band 2 cm wide
+  // in the Cornell box around every VE and EV segment of find_discontinuities there, whichever
+  // the solver; measure() says how wide elsewhere), smooth and constant; `band_blocks`: how many
+  // blocks that is.
+  hrad::ErrorMetrics band, band_constant;
+  std::size_t band_blocks = 0;
+  // The same within the same distance of a contact line on the floor (the blocks' bases).
+  hrad::ErrorMetrics base;
+  std::size_t base_blocks = 0;
 };
 
 const char* kHeader =
@@ -238,13 +249,15 @@ const char* kHeader =
     "leaves,links,bytes_per_link,l2_lum,l2_lum_corrected,noise_l2_lum,linf_lum,l2_r,l2_g,l2_b,"
     "l2_lum_constant,image_rmse,image_rmse_corrected,image_noise,balance_error,status,"
     "blocks_rmse_corrected,blocks_rmse_constant_corrected,blocks_noise,blocks_bias,"
-    "blocks_bias_constant";
+    "blocks_bias_constant,band_rmse_corrected,band_rmse_constant_corrected,band_noise,band_blocks,"
+    "base_rmse_corrected,base_blocks";
 
 std::string to_csv(const Row& r) {
   char buf[1024];
   std::snprintf(buf, sizeof buf,
                 "%s,%s,%.3g,%.3g,%zu,%d,%d,%.5f,%.5f,%.5f,%.2f,%.3f,%zu,%zu,%zu,%.6f,%.6f,%.6f,"
-                "%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.3e,%s,%.6f,%.6f,%.6f,%.6f,%.6f",
+                "%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.3e,%s,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,"
+                "%.6f,%.6f,%zu,%.6f,%zu",
                 r.scene.c_str(), r.method.c_str(), r.eps, r.min_area, r.elements, r.hemicube,
                 r.shots, r.time, r.setup, r.solve, r.peak, r.solver_mb, r.leaves, r.links,
                 r.bytes_per_link, r.points.l2_luminance, r.points.corrected_l2_luminance,
@@ -253,7 +266,9 @@ std::string to_csv(const Row& r) {
                 r.image.corrected_l2_luminance, r.image.noise_l2_luminance, r.balance,
                 r.status.c_str(), r.blocks.corrected_l2_luminance,
                 r.blocks_constant.corrected_l2_luminance, r.blocks.noise_l2_luminance, r.bias,
-                r.bias_constant);
+                r.bias_constant, r.band.corrected_l2_luminance,
+                r.band_constant.corrected_l2_luminance, r.band.noise_l2_luminance,
+                r.band_blocks, r.base.corrected_l2_luminance, r.base_blocks);
   return buf;
 }
 
@@ -392,6 +407,24 @@ PictureOutput g_images;
 // towards the leaves' means (ReconstructionOptions::mean_sweeps).
 hrad::ReconstructionOptions g_smooth;
 
+// --dm-min-area S, --dm-max-pieces N: the discontinuity mesh's smallest piece and pieces per
+// face (DiscontinuityMeshOptions) for hierarchical-dm.
+hrad::DiscontinuityMeshOptions g_cut;
+// --no-enclosure: the displays without the enclosure test's correction (every leaf open).
+bool g_no_enclosure = false;
+
+// The distance from p to face f's polygon, in its plane and off it.
+double distance_to_face(const hrad::InputFace& f, const glm::vec3& p) {
+  const glm::dvec3 n(f.normal), x(p);
+  double out = 0.0;
+  for (std::uint32_t i = 0; i < f.vertex_count; ++i) {
+    const glm::dvec3 a(f.vertex[i]), e = glm::dvec3(f.vertex[(i + 1) % f.vertex_count]) - a;
+    const glm::dvec3 k = glm::normalize(glm::cross(n, e));
+    out = std::max(out, -glm::dot(k, x - a));  // beyond that edge by this much
+  }
+  return out + std::abs(glm::dot(n, x - glm::dvec3(f.vertex[0])));
+}
+
 // PATH.png and PATH.exr (the picture; the EXR for mitsuba_reference.py --image),
 // PATH_reference.png (same exposure), PATH_difference.png (the relative luminance difference of
 // each counted pixel, red where the picture is too bright, blue where too dark, full at ±20 %;
@@ -435,10 +468,36 @@ void write_pictures(const fs::path& path, std::span<const glm::dvec3> img, const
 
 // The errors of a forest's solution (any solver's), smooth and constant, against the reference.
 // `enclosed`: the forest's Enclosure::leaf_enclosure (its geometry's, whatever its radiosities).
+// The floor's shadow boundaries (`contacts` false: the VE and EV segments find_discontinuities
+// gives on the faces of the surface named "floor") or its contact lines (true); none when there
+// is no floor.
+std::vector<hrad::WedgeTrace> floor_boundaries(const hrad::Scene& scene, bool contacts) {
+  const hrad::EmbreeVisibility vis(scene.faces());
+  const hrad::DiscontinuitySet set =
+      hrad::find_discontinuities(scene.faces(), scene.materials(), vis);
+  std::vector<hrad::WedgeTrace> out;
+  for (const hrad::DiscontinuitySegment& d : set.segments)
+    if ((d.kind == hrad::DiscontinuitySegment::Kind::contact) == contacts &&
+        scene.surfaces()[scene.faces()[d.receiver].surface].name == "floor")
+      out.push_back({d.a, d.b});
+  return out;
+}
+std::vector<hrad::WedgeTrace> g_boundaries, g_contacts;
+
+double distance_to_segment(const glm::dvec3& x, const hrad::WedgeTrace& t) {
+  const glm::dvec3 d = t.b - t.a;
+  const double l2 = glm::dot(d, d);
+  const double u = l2 > 0.0 ? std::clamp(glm::dot(x - t.a, d) / l2, 0.0, 1.0) : 0.0;
+  return glm::distance(x, t.a + u * d);
+}
+
 template <class Forest>
 void measure(Row& row, const hrad::Scene& scene, const hrad::EmbreeVisibility& vis, const Forest& forest,
              const Reference& ref, const hrad::Enclosure& enclosure,
              std::span<const hrad::LeafEnclosure> enclosed) {
+  // --no-enclosure: no leaf is taken to lie inside a solid (the enclosure test's correction off).
+  const std::vector<hrad::LeafEnclosure> open(g_no_enclosure ? forest.nodes().size() : 0);
+  if (g_no_enclosure) enclosed = open;
   const hrad::VertexRadiosity smooth(forest, scene.faces(), g_smooth, enclosed);
   // The solution as a baker samples it (enclosure_aware_sampler): a point inside a solid, such
   // as the floor under a block, gets no light (the reference gives it none either).
@@ -475,6 +534,40 @@ void measure(Row& row, const hrad::Scene& scene, const hrad::EmbreeVisibility& v
   row.bias = b.bias;
   row.blocks_constant = bc.metrics;
   row.bias_constant = bc.bias;
+  // The band around the floor's shadow boundaries: the pixels whose point is on the floor within
+  // 1/95 of the scene's diagonal of one (1 cm in the Cornell box, 7 cm in the furnished room,
+  // whose pixels are 4 cm across at the reference's width).
+  const double half_width = double(scene.size()) / 95.0;
+  // The blocks of `img` whose pixels are all counted and see the floor within half_width of
+  // one of `lines`; how many.
+  auto near = [&](std::span<const hrad::WedgeTrace> lines) {
+    const auto in_band =
+        pixel_values(vis, scene, ref.width, [&](std::uint32_t f, glm::vec3 p, bool front) {
+          if (!front || scene.surfaces()[scene.faces()[f].surface].name != "floor")
+            return glm::vec3(0.0f);
+          for (const hrad::WedgeTrace& t : lines)
+            if (distance_to_segment(glm::dvec3(p), t) <= half_width) return glm::vec3(1.0f);
+          return glm::vec3(0.0f);
+        });
+    PictureMask band = mask;
+    for (std::size_t i = 0; i < band.counted.size(); ++i)
+      band.counted[i] = band.counted[i] && in_band[i].x > 0.5;
+    std::size_t blocks = 0;
+    for (int y = 0; y + 1 < band.height; y += 2)
+      for (int x = 0; x + 1 < band.width; x += 2) {
+        const std::size_t i = std::size_t(y) * band.width + x;
+        blocks += band.counted[i] && band.counted[i + 1] && band.counted[i + band.width] &&
+                  band.counted[i + band.width + 1];
+      }
+    return std::pair{band, blocks};
+  };
+  const auto [band, band_blocks] = near(g_boundaries);
+  row.band = compare_blocks(img, ref, band).metrics;
+  row.band_constant = compare_blocks(img_constant, ref, band).metrics;
+  row.band_blocks = band_blocks;
+  const auto [base, base_blocks] = near(g_contacts);
+  row.base = compare_blocks(img, ref, base).metrics;
+  row.base_blocks = base_blocks;
   if (!g_images.dir.empty()) {
     write_pictures(g_images.dir / (g_images.label + "_smooth"), img, ref, mask);
     write_pictures(g_images.dir / (g_images.label + "_constant"), img_constant, ref, mask);
@@ -484,12 +577,51 @@ void measure(Row& row, const hrad::Scene& scene, const hrad::EmbreeVisibility& v
 // --run SCENE METHOD A B: one configuration, its rows printed as "ROW,..." lines.
 int run_one(const std::string& scene_name, const std::string& method, double a, double b,
             const fs::path& dir, const Mode& mode) {
-  const hrad::Scene scene = bench::scene_by_name(scene_name);
+  const hrad::Scene input = bench::scene_by_name(scene_name);
   Reference ref;
   if (!load_reference(ref, reference_path(dir, scene_name, mode))) {
     std::fprintf(stderr, "no reference for %s in %s\n", scene_name.c_str(), dir.c_str());
     return 1;
   }
+  // hierarchical-dm: the scene cut along its discontinuities first (openmesh/
+  // discontinuity_mesh.hpp, segments lighter than ε left), its time counted in the run's; the
+  // reference's points moved to the pieces they lie in. hierarchical-dm-contact: the contact
+  // lines alone.
+  std::optional<hrad::DiscontinuityMesh> cut;
+  double cut_seconds = 0.0;
+  if (method == "hierarchical-dm" || method == "hierarchical-dm-contact") {
+    const auto t = clock_type::now();
+    const hrad::EmbreeVisibility input_vis(input.faces());
+    hrad::DiscontinuitySet set =
+        hrad::find_discontinuities(input.faces(), input.materials(), input_vis);
+    if (method == "hierarchical-dm-contact")
+      std::erase_if(set.segments, [](const hrad::DiscontinuitySegment& s) {
+        return s.kind != hrad::DiscontinuitySegment::Kind::contact;
+      });
+    hrad::DiscontinuityMeshOptions mo = g_cut;
+    mo.eps = a;
+    cut = hrad::discontinuity_mesh(input, set, mo);
+    cut_seconds = seconds_since(t);
+    std::fprintf(stderr, "%s: %zu segments, %zu cut along, %zu faces into %zu pieces, %.3f s\n",
+                 scene_name.c_str(), set.segments.size(), cut->report.used,
+                 cut->report.faces_cut, cut->report.pieces, cut_seconds);
+    for (hrad::SurfaceSample& p : ref.points) {
+      std::uint32_t best = 0;
+      double nearest = HUGE_VAL;
+      for (std::uint32_t g = 0; g < cut->input_face.size(); ++g) {
+        if (cut->input_face[g] != p.face) continue;
+        const double d = distance_to_face(cut->scene.faces()[g], p.point);
+        if (d < nearest) {
+          nearest = d;
+          best = g;
+        }
+      }
+      p.face = best;
+    }
+  }
+  const hrad::Scene& scene = cut ? cut->scene : input;
+  g_boundaries = floor_boundaries(input, false);
+  g_contacts = floor_boundaries(input, true);
   const hrad::EmbreeVisibility vis(scene.faces());
   const hrad::Enclosure enclosure(vis, scene.faces(), scene.materials());
   Row row;
@@ -522,9 +654,9 @@ int run_one(const std::string& scene_name, const std::string& method, double a, 
                              hrad::EmbreeVisibility, hrad::TbbExecutor>
         solver(scene.faces(), scene.materials(), vis, oracle, options);
     const hrad::SolveResult r = solver.solve();
-    row.time = seconds_since(t);
+    row.time = seconds_since(t) + cut_seconds;
     const auto& c = solver.counts();
-    row.setup = c.time_link + c.time_refine;
+    row.setup = c.time_link + c.time_refine + cut_seconds;
     row.solve = c.time_solve;
     row.leaves = c.leaves;
     row.links = c.links;
@@ -537,7 +669,8 @@ int run_one(const std::string& scene_name, const std::string& method, double a, 
             enclosure.leaf_enclosure(solver.forest(), hrad::TbbExecutor()));
     std::printf("ROW,%s\n", to_csv(row).c_str());
   };
-  if (method == "hierarchical") {
+  if (method == "hierarchical" || method == "hierarchical-dm" ||
+      method == "hierarchical-dm-contact") {
     hierarchical(hrad::BFOracle{});
   } else if (method == "hierarchical-f") {
     hierarchical(hrad::FOracle{});
@@ -733,6 +866,12 @@ int main(int argc, char** argv) {
       }
       g_smooth.interpolation = v == "cubic" ? hrad::ReconstructionOptions::Interpolation::cubic
                                             : hrad::ReconstructionOptions::Interpolation::linear;
+    } else if (a == "--no-enclosure") {
+      g_no_enclosure = true;
+    } else if (a == "--dm-min-area" && i + 1 < argc) {
+      g_cut.min_area = std::atof(argv[++i]);
+    } else if (a == "--dm-max-pieces" && i + 1 < argc) {
+      g_cut.max_pieces = std::size_t(std::max(2, std::atoi(argv[++i])));
     } else if (a == "--mean-sweeps" && i + 1 < argc) {
       g_smooth.mean_sweeps = std::max(0, std::atoi(argv[++i]));
     } else if (a == "--run" && i + 4 < argc) {
