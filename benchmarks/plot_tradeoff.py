@@ -25,6 +25,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 
 METHODS = [("hierarchical", "tab:blue"), ("hierarchical-f", "tab:cyan"),
            ("hierarchical-constant", "tab:purple"), ("hierarchical-quadratic", "tab:olive"),
+           ("hierarchical-dm-contact", "tab:brown"), ("hierarchical-dm", "tab:pink"),
            ("classic", "tab:red"),
            ("progressive", "tab:green")]
 

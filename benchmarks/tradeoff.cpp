@@ -933,6 +933,12 @@ int main(int argc, char** argv) {
       // minimum area: its curve beside the default's.
       if (!mode.quick)
         for (double e : eps) configs.push_back({"hierarchical-quadratic", {e, 1e-5}});
+      // Discontinuity meshing at the default minimum area: the contact lines alone (the bake's
+      // default), and with the main emitters' shadow boundaries.
+      if (!mode.quick)
+        for (double e : eps)
+          for (const char* m : {"hierarchical-dm-contact", "hierarchical-dm"})
+            configs.push_back({m, {e, 1e-5}});
       // The F-oracle (the factor's error times the receiver's area, Hanrahan et al. 1991) over its
       // ε with a minimum area that never binds: the scaling of links with leaves at a fixed error
       // per link, which the theory puts at O(n).

@@ -200,6 +200,59 @@ TEST_CASE("bake: the quadratic basis solves on links of eight samples", "[pipeli
   CHECK(std::abs(sum / sum_d - 1.0) < 0.02);
 }
 
+TEST_CASE("bake: discontinuity meshing off, contacts or all, and the segments drawn over it",
+          "[pipeline][bake]") {
+  const fs::path dir = fresh_dir("bake_discontinuities");
+  hrad::BakeOptions o = quick();
+  o.images = {dir / "view.exr"};
+  // Off: the scene as it is, its 17 faces each a root, nothing in the statistics.
+  o.discontinuity_meshing = hrad::DiscontinuityMeshing::off;
+  const hrad::BakeResult off = hrad::bake(cornell(), o);
+  CHECK_FALSE(off.statistics.discontinuities.on);
+  CHECK(off.statistics.roots == cornell().faces().size());
+  // Contacts (the default): the floor cut along the blocks' feet, and nothing else.
+  o.discontinuity_meshing = hrad::DiscontinuityMeshing::contacts;
+  const hrad::BakeResult contacts = hrad::bake(cornell(), o);
+  const auto& dc = contacts.statistics.discontinuities;
+  CHECK(dc.on);
+  CHECK(dc.faces_cut == 1);
+  CHECK(dc.pieces >= 9);  // the floor, around two footprints of four sides each
+  CHECK(contacts.statistics.roots == cornell().faces().size() - 1 + dc.pieces);
+  // All: the lamp's shadow boundaries too, on more faces.
+  o.discontinuity_meshing = hrad::DiscontinuityMeshing::all;
+  const hrad::BakeResult all = hrad::bake(cornell(), o);
+  const auto& da = all.statistics.discontinuities;
+  CHECK(da.segments > dc.segments);
+  CHECK(da.faces_cut > dc.faces_cut);
+  CHECK(da.used + da.light + da.limited <= da.segments);
+  // Drawn over the picture: the segments cut along in pure red at the white point, the
+  // elements' edges in grey; every other pixel as it was.
+  o.discontinuity_meshing = hrad::DiscontinuityMeshing::contacts;
+  o.render_discontinuities = true;
+  const hrad::BakeResult drawn = hrad::bake(cornell(), o);
+  REQUIRE(drawn.image.width() == contacts.image.width());
+  std::size_t red = 0, grey = 0, other = 0;
+  for (int y = 0; y < drawn.image.height(); ++y)
+    for (int x = 0; x < drawn.image.width(); ++x) {
+      const glm::vec3 a = contacts.image.at(x, y), b = drawn.image.at(x, y);
+      if (a == b) continue;
+      if (b.x > 0.0f && b.y == 0.0f && b.z == 0.0f)
+        ++red;
+      else if (b.x == b.y && b.y == b.z)
+        ++grey;
+      else
+        ++other;
+    }
+  CAPTURE(red, grey, other);
+  CHECK(red > 0);
+  CHECK(grey > red);
+  CHECK(other == 0);
+  std::size_t red_before = 0;
+  for (const glm::vec3& p : contacts.image.pixels())
+    red_before += p.x > 0.0f && p.y == 0.0f && p.z == 0.0f;
+  CHECK(red_before == 0);
+}
+
 TEST_CASE("bake: classic and progressive, and lightmaps from a glTF scene", "[pipeline][bake]") {
   SECTION("classic gathering: its statistics and balance") {
     hrad::BakeOptions o = quick();

@@ -584,9 +584,21 @@ inline BakeResult bake_in_arena(const Scene& input, const BakeOptions& options) 
     DiscontinuityMeshOptions mo = options.discontinuity_mesh;
     mo.eps = options.oracle == OracleKind::bf && options.eps ? *options.eps : BFOracle{}.eps;
     cut = discontinuity_mesh(input, set, mo);
+    // The segments heavy enough to cut along that reach inside their receiver (a contact line
+    // along a face's edge, where a wall meets the floor, cuts nothing).
     if (options.render_discontinuities)
-      for (const DiscontinuitySegment& s : set.segments)
-        if (s.weight >= mo.eps) cut_lines.push_back({glm::vec3(s.a), glm::vec3(s.b)});
+      for (const DiscontinuitySegment& s : set.segments) {
+        if (!(s.weight >= mo.eps)) continue;
+        const InputFace& r = input.faces()[s.receiver];
+        const glm::dvec3 m = 0.5 * (s.a + s.b);
+        double inside = HUGE_VAL;
+        for (std::uint32_t k = 0; k < r.vertex_count; ++k) {
+          const glm::dvec3 a(r.vertex[k]), e = glm::dvec3(r.vertex[(k + 1) % r.vertex_count]) - a;
+          inside = std::min(inside, glm::length(glm::cross(e, m - a)) / glm::length(e));
+        }
+        if (inside > 1e-6 * double(input.size()))
+          cut_lines.push_back({glm::vec3(s.a), glm::vec3(s.b)});
+      }
     dstat.on = true;
     dstat.segments = set.segments.size();
     dstat.light = cut->report.light;
