@@ -6,7 +6,8 @@
 //     one configuration; METHOD hierarchical, hierarchical-f, hierarchical-basis-error,
 //     hierarchical-quadratic, hierarchical-dm (cut along the discontinuities first; --dm-min-area,
 //     --dm-max-pieces), hierarchical-dm-contact (the contact lines alone),
-//     hierarchical-constant, hierarchical-clusters, hierarchical-roots, classic, progressive
+//     hierarchical-constant, hierarchical-clusters, hierarchical-roots, classic, progressive,
+//     progressive-adaptive (A the elements it starts from, B the most it may split into)
 //     (A, B: ε and minimum area; for classic and progressive the elements and the hemicube's
 //     resolution), hierarchical-memory (A ε, B the solver's memory limit in MB) or
 //     hierarchical-rounds (A ε, B the most refinement rounds);
@@ -410,6 +411,12 @@ hrad::ReconstructionOptions g_smooth;
 // --dm-min-area S, --dm-max-pieces N: the discontinuity mesh's smallest piece and pieces per
 // face (DiscontinuityMeshOptions) for hierarchical-dm.
 hrad::DiscontinuityMeshOptions g_cut;
+// --subdivide-every K, --subdivide-threshold T: progressive-adaptive's ProgressiveOptions.
+hrad::ProgressiveOptions g_subdivide = [] {
+  hrad::ProgressiveOptions o;
+  o.subdivide_every = 16;
+  return o;
+}();
 // --no-enclosure: the displays without the enclosure test's correction (every leaf open).
 bool g_no_enclosure = false;
 
@@ -752,12 +759,21 @@ int run_one(const std::string& scene_name, const std::string& method, double a, 
     measure(row, scene, vis, solver.forest(), ref, enclosure,
             enclosure.leaf_enclosure(solver.forest(), hrad::TbbExecutor()));
     std::printf("ROW,%s\n", to_csv(row).c_str());
-  } else if (method == "progressive") {
+  } else if (method == "progressive" || method == "progressive-adaptive") {
+    // progressive-adaptive: A the elements to start from, B the most (ProgressiveOptions::
+    // max_elements), split every 16 shots (--subdivide-every, --subdivide-threshold); the
+    // 128-pixel hemicube.
+    const bool adaptive = method == "progressive-adaptive";
     row.elements = std::size_t(a);
-    row.hemicube = int(b);
+    row.hemicube = adaptive ? 128 : int(b);
     hrad::ProgressiveOptions po;
     po.elements = row.elements;
     po.hemicube.resolution = row.hemicube;
+    if (adaptive) {
+      po.subdivide_every = g_subdivide.subdivide_every;
+      po.subdivide_threshold = g_subdivide.subdivide_threshold;
+      po.max_elements = std::size_t(b);
+    }
     po.tolerance = 1e-5;
     po.max_shots = mode.quick ? 8192 : 32768;
     const auto t = clock_type::now();  // meshing included, as for classic
@@ -765,7 +781,7 @@ int run_one(const std::string& scene_name, const std::string& method, double a, 
     row.leaves = solver.size();
     // The mesh does not change as it shoots: what is enclosed is found once (not timed).
     const auto t_enclosure = clock_type::now();
-    const std::vector<hrad::LeafEnclosure> enclosed =
+    std::vector<hrad::LeafEnclosure> enclosed =
         enclosure.leaf_enclosure(solver.forest(), hrad::TbbExecutor());
     const double enclosure_time = seconds_since(t_enclosure);
     int next = 16;
@@ -776,6 +792,9 @@ int run_one(const std::string& scene_name, const std::string& method, double a, 
       const auto t_measure = clock_type::now();
       Row snap = row;
       snap.shots = shot;
+      snap.leaves = s.size();
+      if (enclosed.size() != s.forest().nodes().size())  // split since: found again
+        enclosed = enclosure.leaf_enclosure(s.forest(), hrad::TbbExecutor());
       snap.time = seconds_since(t) - paused;
       snap.setup = snap.time;
       snap.solver_mb = double(s.counts().memory_bytes) / 1e6;
@@ -866,6 +885,10 @@ int main(int argc, char** argv) {
       }
       g_smooth.interpolation = v == "cubic" ? hrad::ReconstructionOptions::Interpolation::cubic
                                             : hrad::ReconstructionOptions::Interpolation::linear;
+    } else if (a == "--subdivide-every" && i + 1 < argc) {
+      g_subdivide.subdivide_every = std::max(1, std::atoi(argv[++i]));
+    } else if (a == "--subdivide-threshold" && i + 1 < argc) {
+      g_subdivide.subdivide_threshold = std::atof(argv[++i]);
     } else if (a == "--no-enclosure") {
       g_no_enclosure = true;
     } else if (a == "--dm-min-area" && i + 1 < argc) {

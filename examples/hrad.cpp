@@ -210,6 +210,14 @@ int main(int argc, char** argv) {
   solve->add_option("--eps", o.eps, eps_help.str());
   solve->add_option("--elements", o.elements, "classic and progressive: element count N")
       ->capture_default_str();
+  solve->add_option("--subdivide-every", bo.progressive.subdivide_every,
+                    "progressive: adaptive subdivision every N shots once the light is "
+                    "representative: elements whose radiosity differs from a neighbour's are "
+                    "split (0: the uniform mesh as it is)")
+      ->capture_default_str();
+  solve->add_option("--max-elements", bo.progressive.max_elements,
+                    "progressive, --subdivide-every: the most elements (0: 4 x --elements)")
+      ->capture_default_str();
   solve->add_option("--hemicube", o.hemicube, "classic and progressive: hemicube resolution")
       ->capture_default_str();
   solve->add_option("--hemisphere-rays", bo.hemisphere_rays,

@@ -2,6 +2,7 @@
 // leaves as the N elements of the radiosity system, and their polygons as the hemicube sees them.
 #pragma once
 
+#include <array>
 #include <cstddef>
 #include <cstdint>
 #include <functional>
@@ -74,6 +75,32 @@ class ElementMesh {
   void form_factors(const Hemicube& h, std::size_t k, std::span<double> row) const {
     h.form_factors(glm::dvec3(node(k).centre), glm::dvec3(root(k).normal), polygons_, row,
                    static_cast<std::uint32_t>(k));
+  }
+
+  /// Splits element k in four (PatchForest::subdivide): k becomes the first child and the
+  /// other three are appended, so every other element keeps its index. Returns the four.
+  std::array<std::size_t, 4> split(std::size_t k) {
+    HRAD_CHECK_LT(k, leaves_.size());
+    const std::uint32_t first = forest_.subdivide(leaves_[k]);
+    element_of_.resize(forest_.nodes().size(), none);
+    std::array<std::size_t, 4> out{k, leaves_.size(), leaves_.size() + 1, leaves_.size() + 2};
+    for (std::uint32_t c = 0; c < 4; ++c) {
+      const PatchNode& n = forest_.node(first + c);
+      HemicubeElement e;
+      e.count = n.count;
+      for (std::uint32_t j = 0; j < n.count; ++j) e.corner[j] = n.corner[j];
+      e.one_sided = true;
+      if (c == 0) {
+        element_of_[leaves_[k]] = none;
+        leaves_[k] = first;
+        polygons_[k] = e;
+      } else {
+        leaves_.push_back(first + c);
+        polygons_.push_back(e);
+      }
+      element_of_[first + c] = std::uint32_t(out[c]);
+    }
+    return out;
   }
 
   /// Writes each element's B and irradiance H into its leaf and pulls area-weighted means of B up

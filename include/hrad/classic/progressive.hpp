@@ -9,9 +9,23 @@
 // (ρ_avg the area-weighted mean reflectance; the geometric series of interreflections of the
 // unshot light), added as ρ_j · ambient to each element's displayed B. It fades to zero as the
 // unshot power does. The solve stops when the unshot power falls below `tolerance` of the emitted.
+//
+// Adaptive subdivision a posteriori (Cohen, Greenberg, Immel and Brock, "An efficient radiosity
+// approach for realistic image synthesis", 1986; Cohen et al. 1988, §5): a uniform mesh fine
+// enough for a shadow's edge is too fine everywhere else, so the receivers are split where the
+// solution says it varies. Every `subdivide_every` shots, once the light is representative (the
+// unshot share at most `subdivide_after`: the emitters have shot), an element whose luminance
+// differs from that of a neighbour on its face by more than `subdivide_threshold` times the
+// receivers' mean is split in four, the largest differences first. Its children gather again
+// the light of the shots that carried most power (each such shooter's hemicube again, from
+// where it shot, now seeing the children), each child's share replacing the element's mean, so
+// that a shadow's edge already cast is resolved at once and the four keep the element's power
+// exactly; they keep its unshot radiosity (its power split by area). A shooter's later shots
+// are from its children.
 #pragma once
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstddef>
@@ -21,11 +35,15 @@
 #include <sstream>
 #include <vector>
 
+#include <glm/common.hpp>
+#include <glm/vec3.hpp>
+
 #include "hrad/classic/element_mesh.hpp"
 #include "hrad/classic/gathering.hpp"
 #include "hrad/classic/hemicube.hpp"
 #include "hrad/core/color.hpp"
 #include "hrad/core/error.hpp"
+#include "hrad/core/patch_forest.hpp"
 #include "hrad/core/solve_status.hpp"
 #include "hrad/core/traits.hpp"
 
@@ -38,8 +56,25 @@ struct ProgressiveOptions {
   double tolerance = 1e-4;
   int max_shots = 1000000;
   /// The most the elements may take, in bytes (ElementMesh::bytes_per_element each): a larger
-  /// N is refused with an Error before anything large is allocated.
+  /// N is refused with an Error before anything large is allocated (with adaptive subdivision,
+  /// its max_elements).
   std::size_t max_bytes = std::size_t(4) << 30;
+  /// Adaptive subdivision (the header's comment): every this many shots (0: never), once the
+  /// unshot share is at most `subdivide_after`, elements whose luminance differs from a
+  /// neighbour's by more than `subdivide_threshold` times the receivers' mean are split, up to
+  /// `max_elements` in all (0: 4 × elements) and none below `min_element_area` of the scene's
+  /// area.
+  int subdivide_every = 0;
+  double subdivide_after = 0.3;
+  double subdivide_threshold = 0.1;
+  std::size_t max_elements = 0;
+  double min_element_area = 1e-5;
+  /// The children of a split gather again the shots that carried at least this share of the
+  /// emitted power (largest channel); the rest of their light is the element's mean.
+  double regather_share = 1e-3;
+  /// ... from this many points squared over the shooter, a hemicube each (and with adaptive
+  /// subdivision those shots are made so in the first place).
+  int regather_points = 4;
 };
 
 /// What a shot callback is told; it returns false to stop.
@@ -60,9 +95,17 @@ class ProgressiveSolver {
                     ProgressiveOptions options = {})
       : faces_(faces),
         mesh_(faces, materials, options.elements,
-              [&](std::size_t n) { check_memory(n, options.max_bytes); }),
+              [&](std::size_t n) {
+                check_memory(options.subdivide_every > 0 ? std::max(n, max_elements(options, n))
+                                                         : n,
+                             options.max_bytes);
+              }),
         options_(options),
         hemicube_(options.hemicube) {
+    HRAD_CHECK_GE(options.subdivide_every, 0);
+    limit_ = max_elements(options, mesh_.size());
+    for (const PatchNode& n : mesh_.forest().nodes())
+      if (n.parent == PatchNode::none) total_area_ += n.area;
     reset();
   }
 
@@ -78,7 +121,7 @@ class ProgressiveSolver {
     const auto t0 = std::chrono::steady_clock::now();
     const double form_factor_time_before = counts_.time_form_factors;
     SolveResult result;
-    const std::size_t n = mesh_.size();
+    std::size_t n = mesh_.size();
     std::vector<double> row(n);
     result.residual = unshot_share();
     SolveStatus status = SolveStatus::iteration_limit;
@@ -97,17 +140,27 @@ class ProgressiveSolver {
           s = k;
         }
       }
+      const Color shot = unshot_[s];
+      const double as = mesh_.area(s);
+      const Shot made{mesh_.node(s).corner, mesh_.node(s).count, mesh_.root(s).normal, as, shot,
+                      as * double(ColorTraits<Color>::max_channel(shot)), std::uint32_t(s)};
+      // With adaptive subdivision, a shot its children would gather again is made as they
+      // would gather it: from points over the shooter (shot_row).
+      const bool adaptive = options_.subdivide_every > 0;
+      const bool spread = adaptive && made.power >= options_.regather_share * emitted_;
       const auto th = std::chrono::steady_clock::now();
-      if (rows_)
+      if (spread) {
+        shot_row(made, row);
+      } else if (rows_) {
         rows_(mesh_, s, row);
-      else
+      } else {
         mesh_.form_factors(hemicube_, s, row);
+        ++counts_.hemicubes;
+      }
       counts_.time_form_factors +=
           std::chrono::duration<double>(std::chrono::steady_clock::now() - th).count();
-      counts_.hemicubes += rows_ ? 0 : 1;
-      const Color shot = unshot_[s];
       unshot_[s] = Color{};
-      const double as = mesh_.area(s);
+      if (spread) shots_made_.push_back(made);
       for (std::size_t j = 0; j < n; ++j) {
         if (row[j] == 0.0) continue;
         const Color rho = mesh_.root(j).reflectance;
@@ -119,6 +172,11 @@ class ProgressiveSolver {
       }
       ++shots_;
       ++result.iterations;
+      if (options_.subdivide_every > 0 && shots_ % options_.subdivide_every == 0 &&
+          unshot_share() <= options_.subdivide_after && subdivide() > 0) {
+        n = mesh_.size();
+        row.resize(n);
+      }
       result.residual = unshot_share();
       if (after_shot && !after_shot(*this, {shots_, s, result.residual})) {
         status = SolveStatus::cancelled;
@@ -168,7 +226,143 @@ class ProgressiveSolver {
   using Energy = typename PatchForest<Traits>::Energy;
   Energy energy() const { return forest().energy(); }
 
+  /// Elements split by adaptive subdivision so far, and the shots their children gathered again
+  /// (each `regather_points`² hemicubes, counted in `counts().hemicubes`).
+  std::size_t subdivided() const { return subdivided_; }
+  std::size_t regathered() const { return regathered_; }
+
  private:
+  // One shot, as the children of a later split gather it again.
+  struct Shot {
+    std::array<glm::vec3, 4> corner;  // the shooter's polygon
+    std::uint32_t count;
+    glm::vec3 normal;
+    double area;
+    Color radiosity;          // the ΔB shot
+    double power;             // A·ΔB, largest channel
+    std::uint32_t shooter;    // its element then
+  };
+
+  static std::size_t max_elements(const ProgressiveOptions& o, std::size_t n) {
+    return o.max_elements > 0 ? o.max_elements : 4 * std::max(n, o.elements);
+  }
+
+  // The factors of `shot` to every element into `row`: with `rows_`, from the shooter's element
+  // now (its first child, if split since); else a hemicube at each of `regather_points`² points
+  // over the shooter, averaged (a hemicube at its centre alone is a point source, whose hard
+  // shadow fine receivers would resolve as if it were the light's).
+  void shot_row(const Shot& shot, std::vector<double>& row) {
+    if (rows_) {
+      rows_(mesh_, shot.shooter, row);
+      return;
+    }
+    std::fill(row.begin(), row.end(), 0.0);
+    std::vector<double> part(row.size());
+    const int k = std::max(1, options_.regather_points);
+    const auto& c = shot.corner;
+    for (int i = 0; i < k; ++i)
+      for (int j = 0; j < k; ++j) {
+        float u = (float(i) + 0.5f) / float(k), v = (float(j) + 0.5f) / float(k);
+        glm::vec3 x;
+        if (shot.count == 4) {
+          x = (1 - u) * (1 - v) * c[0] + u * (1 - v) * c[1] + u * v * c[2] + (1 - u) * v * c[3];
+        } else {
+          if (u + v > 1.0f) {  // folded back: uniform over the triangle
+            u = 1.0f - u;
+            v = 1.0f - v;
+          }
+          x = c[0] + u * (c[1] - c[0]) + v * (c[2] - c[0]);
+        }
+        hemicube_.form_factors(glm::dvec3(x), glm::dvec3(shot.normal), mesh_.polygons(), part,
+                               shot.shooter);
+        for (std::size_t e = 0; e < row.size(); ++e) row[e] += part[e] / double(k * k);
+        ++counts_.hemicubes;
+      }
+  }
+
+  // One pass of adaptive subdivision (the header's comment); returns the elements split.
+  std::size_t subdivide() {
+    const std::size_t n = mesh_.size();
+    if (limit_ < n + 3) return 0;
+    const auto& forest = mesh_.forest();
+    double lum = 0.0, area = 0.0;
+    for (std::size_t k = 0; k < n; ++k) {
+      if (ColorTraits<Color>::max_channel(mesh_.root(k).emission) > 0.0f) continue;
+      lum += mesh_.area(k) * double(luminance(ColorTraits<Color>::to_rgb(b_[k])));
+      area += mesh_.area(k);
+    }
+    if (!(lum > 0.0)) return 0;
+    const double threshold = options_.subdivide_threshold * lum / area;
+    const double smallest = 4.0 * options_.min_element_area * total_area_;
+    // Each element's largest difference from a neighbour on its face: the leaves just beyond
+    // the quarter and middle points of each of its edges.
+    std::vector<std::pair<double, std::size_t>> split;
+    for (std::size_t k = 0; k < n; ++k) {
+      const PatchNode& e = mesh_.node(k);
+      if (!(e.area >= smallest) || e.depth + 1 >= PatchForest<Traits>::max_depth) continue;
+      const double lk = double(luminance(ColorTraits<Color>::to_rgb(b_[k])));
+      double most = 0.0;
+      for (std::uint32_t i = 0; i < e.count; ++i)
+        for (const float t : {0.25f, 0.5f, 0.75f}) {
+          const glm::vec3 p = e.corner[i] + t * (e.corner[(i + 1) % e.count] - e.corner[i]);
+          const glm::vec3 q = p + 1e-3f * (p - e.centre);
+          const std::uint32_t j = mesh_.element_of(forest.locate(RootIndex(e.root), q));
+          if (j == ElementMesh<Traits>::none || j == k) continue;
+          most = std::max(most,
+                          std::abs(lk - double(luminance(ColorTraits<Color>::to_rgb(b_[j])))));
+        }
+      if (most > threshold) split.emplace_back(most, k);
+    }
+    std::stable_sort(split.begin(), split.end(),
+                     [](const auto& a, const auto& b) { return a.first > b.first; });
+    split.resize(std::min(split.size(), (limit_ - n) / 3));
+    if (split.empty()) return 0;
+    std::vector<std::array<std::size_t, 4>> groups;
+    for (const auto& [d, k] : split) {
+      const Color unshot = unshot_[k], h = h_[k];
+      groups.push_back(mesh_.split(k));
+      for (const std::size_t c : groups.back()) {
+        if (c >= b_.size()) {
+          b_.resize(c + 1);
+          unshot_.resize(c + 1);
+          h_.resize(c + 1);
+        }
+        unshot_[c] = unshot;
+        h_[c] = h;
+      }
+    }
+    // The children gather again each shot that carried at least regather_share of the emitted
+    // power, each child's share of it replacing the element's mean (so the four together keep
+    // the element's power exactly); the lesser shots stay at the element's mean.
+    std::vector<double> row(mesh_.size());
+    const auto th = std::chrono::steady_clock::now();
+    for (const Shot& shot : shots_made_) {
+      if (!(shot.power >= options_.regather_share * emitted_)) continue;
+      shot_row(shot, row);
+      ++regathered_;
+      for (const std::array<std::size_t, 4>& g : groups) {
+        double whole = 0.0, area = 0.0;  // the element's factor, and its area
+        for (const std::size_t c : g) {
+          whole += row[c];
+          area += mesh_.area(c);
+        }
+        const double mean = whole * shot.area / area;
+        for (const std::size_t c : g)
+          h_[c] += Color(Accum(shot.radiosity) * (row[c] * shot.area / mesh_.area(c) - mean));
+      }
+    }
+    counts_.time_form_factors +=
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - th).count();
+    for (const std::array<std::size_t, 4>& g : groups)
+      for (const std::size_t c : g) {
+        h_[c] = ColorTraits<Color>::from_rgb(
+            glm::max(ColorTraits<Color>::to_rgb(h_[c]), glm::vec3(0.0f)));
+        b_[c] = mesh_.root(c).emission + mesh_.root(c).reflectance * h_[c];
+      }
+    subdivided_ += split.size();
+    return split.size();
+  }
+
   void reset() {
     const std::size_t n = mesh_.size();
     b_.resize(n);
@@ -180,6 +374,7 @@ class ProgressiveSolver {
       emitted_ += mesh_.area(k) * double(ColorTraits<Color>::max_channel(b_[k]));
     }
     shots_ = 0;
+    shots_made_.clear();
     mesh_.store(b_, h_);
   }
 
@@ -210,6 +405,10 @@ class ProgressiveSolver {
   double emitted_ = 0.0;
   int shots_ = 0;
   ClassicCounts counts_;
+  std::vector<Shot> shots_made_;  // with adaptive subdivision: the shots children gather again
+  std::size_t limit_ = 0;         // the most elements
+  double total_area_ = 0.0;
+  std::size_t subdivided_ = 0, regathered_ = 0;
 };
 
 }  // namespace hrad

@@ -246,6 +246,10 @@ inline void check_bake_outputs(const BakeOptions& o) {
     throw Error("the discontinuity mesh needs at least 2 pieces a face");
   if (cutting && o.discontinuities.samples < 2)
     throw Error("the discontinuity search needs at least 2 samples along each trace");
+  if (o.progressive.subdivide_every < 0)
+    throw Error("the progressive solver's subdivision interval must be 0 (none) or more shots");
+  if (o.progressive.subdivide_every > 0 && !positive(o.progressive.subdivide_threshold))
+    throw Error("the progressive solver's subdivision threshold must be a positive number");
   if (o.classic.elements < 1 || o.progressive.elements < 1)
     throw Error("the element count must be at least 1");
   if (o.hemisphere_rays < 0) throw Error("hemisphere_rays must be 0 (hemicubes) or more");
@@ -533,6 +537,9 @@ inline void record_options(const BakeOptions& o, double eps, Statistics& st) {
     m["tolerance"] = detail::number(o.progressive.tolerance);
     m["max_shots"] = std::to_string(o.progressive.max_shots);
     m["max_bytes"] = std::to_string(o.progressive.max_bytes);
+    m["subdivide_every"] = std::to_string(o.progressive.subdivide_every);
+    if (o.progressive.subdivide_every > 0)
+      m["max_elements"] = std::to_string(o.progressive.max_elements);
   }
   if (o.method != Method::hierarchical)
     m["hemisphere_rays"] = std::to_string(o.hemisphere_rays);
