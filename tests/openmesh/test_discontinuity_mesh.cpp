@@ -13,6 +13,7 @@
 
 #include "hrad/embree/discontinuities.hpp"
 #include "hrad/embree/solvers.hpp"
+#include "hrad/openmesh/cornell_box.hpp"
 #include "hrad/openmesh/discontinuity_mesh.hpp"
 #include "hrad/openmesh/scene_builder.hpp"
 
@@ -112,6 +113,34 @@ TEST_CASE("Discontinuity mesh: the floor cut along the closed-form penumbra and 
   CHECK(solver.forest().roots().size() == dm.scene.faces().size());
 }
 
+TEST_CASE("Discontinuity mesh: each piece of the Cornell box leads back to its face",
+          "[openmesh][discontinuity]") {
+  // The blocks are one mesh each, five faces meeting at right angles: a piece's face must be
+  // found in its plane, not only within its edges' half-planes.
+  const hrad::Scene scene = hrad::cornell_box();
+  hrad::DiscontinuityOptions contacts;
+  contacts.shadows = false;
+  const hrad::DiscontinuitySet set =
+      hrad::find_discontinuities(scene.faces(), scene.materials(), nullptr, contacts);
+  hrad::DiscontinuityMeshOptions o;
+  o.eps = 0.0;
+  const hrad::DiscontinuityMesh dm = hrad::discontinuity_mesh(scene, set, o);
+  CHECK(dm.report.faces_cut >= 1);
+  REQUIRE(dm.input_face.size() == dm.scene.faces().size());
+  std::vector<double> area(scene.faces().size(), 0.0);
+  for (std::uint32_t g = 0; g < dm.input_face.size(); ++g) {
+    const hrad::InputFace& p = dm.scene.faces()[g];
+    const hrad::InputFace& f = scene.faces()[dm.input_face[g]];
+    CHECK(p.surface == f.surface);
+    CHECK(glm::dot(p.normal, f.normal) == Approx(1.0).epsilon(1e-5));
+    area[dm.input_face[g]] += p.area;
+  }
+  for (std::uint32_t f = 0; f < scene.faces().size(); ++f) {
+    CAPTURE(f);
+    CHECK(area[f] == Approx(scene.faces()[f].area).epsilon(1e-5));
+  }
+}
+
 TEST_CASE("Discontinuity mesh: the lightest segments and the smallest pieces are not cut",
           "[openmesh][discontinuity]") {
   const hrad::Scene scene = lamp_plate_floor();
@@ -155,6 +184,27 @@ TEST_CASE("Discontinuity mesh: no element straddles a box's contact line, the li
       hrad::find_discontinuities(scene.faces(), scene.materials(), vis);
   const hrad::DiscontinuityMesh dm = hrad::discontinuity_mesh(scene, set);
   CHECK(dm.report.faces_cut >= 1);
+  // Contacts alone need no rays: the same contact segments without a visibility.
+  hrad::DiscontinuityOptions contacts;
+  contacts.shadows = false;
+  const hrad::DiscontinuitySet alone =
+      hrad::find_discontinuities(scene.faces(), scene.materials(), nullptr, contacts);
+  CHECK(alone.emitters == 0);
+  CHECK(alone.wedges == 0);
+  std::size_t on_floor = 0;
+  for (const hrad::DiscontinuitySegment& s : alone.segments) {
+    CHECK(s.kind == hrad::DiscontinuitySegment::Kind::contact);
+    on_floor += s.receiver == 0;
+    // Each is one of the full set's, where a shadow's trace along the same line may stand for it.
+    bool found = false;
+    for (const hrad::DiscontinuitySegment& t : set.segments)
+      found = found || (t.receiver == s.receiver && glm::distance(t.a, s.a) < 1e-9 &&
+                        glm::distance(t.b, s.b) < 1e-9) ||
+              (t.receiver == s.receiver && glm::distance(t.a, s.b) < 1e-9 &&
+               glm::distance(t.b, s.a) < 1e-9);
+    CHECK(found);
+  }
+  CHECK(on_floor == 4);  // the box's four sides on the floor
   // How many floor leaves of a solution straddle the footprint's boundary, and the mean B of
   // the leaves inside it and of those just outside its east side.
   struct Floor {

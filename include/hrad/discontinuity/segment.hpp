@@ -12,8 +12,10 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <span>
 #include <vector>
 
+#include <glm/geometric.hpp>
 #include <glm/vec3.hpp>
 
 namespace hrad {
@@ -31,6 +33,19 @@ struct DiscontinuitySegment {
   /// The share of the emitted power its neglect would cost (the header's comment).
   double weight = 0.0;
 };
+
+/// Whether segment `s` reaches inside the convex polygon `face` it lies on: its midpoint farther
+/// than `tolerance` from every edge's line (a contact line along a face's own edge, where a wall
+/// meets the floor, does not, and cuts nothing).
+template <class Vec>
+bool reaches_inside(const DiscontinuitySegment& s, std::span<const Vec> face, double tolerance) {
+  const glm::dvec3 m = 0.5 * (s.a + s.b);
+  for (std::size_t k = 0; k < face.size(); ++k) {
+    const glm::dvec3 a(face[k]), e = glm::dvec3(face[(k + 1) % face.size()]) - a;
+    if (!(glm::length(glm::cross(e, m - a)) > tolerance * glm::length(e))) return false;
+  }
+  return true;
+}
 
 /// A scene's discontinuity segments, and what finding them did.
 struct DiscontinuitySet {

@@ -24,6 +24,7 @@
 #include <glm/geometric.hpp>
 #include <glm/vec3.hpp>
 
+#include "hrad/core/check.hpp"
 #include "hrad/core/input_face.hpp"
 #include "hrad/core/material.hpp"
 #include "hrad/discontinuity/contact.hpp"
@@ -57,11 +58,14 @@ struct DiscontinuityOptions {
 };
 
 /// The discontinuity segments of `faces` (see the header's comment). The emitters are the faces
-/// whose material emits, their front side only.
+/// whose material emits, their front side only. `vis` may be null when options.shadows is off
+/// (contacts need no rays), which saves a caller the BVH.
 inline DiscontinuitySet find_discontinuities(std::span<const InputFace> faces,
                                              std::span<const Material> materials,
-                                             const EmbreeVisibility& vis,
+                                             const EmbreeVisibility* vis,
                                              const DiscontinuityOptions& options = {}) {
+  HRAD_CHECK_MSG(vis != nullptr || !options.shadows,
+                 "find_discontinuities: the shadow boundaries need a visibility");
   const auto t0 = std::chrono::steady_clock::now();
   DiscontinuitySet out;
   std::vector<std::vector<glm::dvec3>> poly(faces.size());  // each face's corners, in double
@@ -161,7 +165,7 @@ inline DiscontinuitySet find_discontinuities(std::span<const InputFace> faces,
           if (!t) continue;
           ++out.traces;
           const auto clear = [&](const glm::dvec3& a, const glm::dvec3& b) {
-            return vis.visible(glm::vec3(a), glm::vec3(b));
+            return vis->visible(glm::vec3(a), glm::vec3(b));
           };
           const auto parts =
               clear_parts(w, emitter, *t, clear, options.samples, options.tolerance);
@@ -212,6 +216,14 @@ inline DiscontinuitySet find_discontinuities(std::span<const InputFace> faces,
   out.segments = std::move(kept);
   out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return out;
+}
+
+/// As above, with Embree's rays for the shadow boundaries.
+inline DiscontinuitySet find_discontinuities(std::span<const InputFace> faces,
+                                             std::span<const Material> materials,
+                                             const EmbreeVisibility& vis,
+                                             const DiscontinuityOptions& options = {}) {
+  return find_discontinuities(faces, materials, &vis, options);
 }
 
 }  // namespace hrad

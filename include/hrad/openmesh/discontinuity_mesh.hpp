@@ -14,6 +14,7 @@
 
 #include <array>
 #include <chrono>
+#include <cmath>
 #include <cstdint>
 #include <map>
 #include <string>
@@ -62,9 +63,10 @@ struct DiscontinuityMesh {
 };
 
 namespace detail {
-// Whether x (on the plane of convex `poly`, normal n) lies in it, within `tol`.
+// Whether x lies in convex `poly` (normal n), within `tol` of its plane and of its edges.
 inline bool in_convex(std::span<const glm::vec3> poly, const glm::vec3& n, const glm::dvec3& x,
                       double tol) {
+  if (!(std::abs(glm::dot(glm::dvec3(n), x - glm::dvec3(poly[0]))) <= tol)) return false;
   for (std::size_t i = 0; i < poly.size(); ++i) {
     const glm::dvec3 a(poly[i]), b(poly[(i + 1) % poly.size()]);
     const glm::dvec3 k = glm::cross(glm::dvec3(n), b - a);

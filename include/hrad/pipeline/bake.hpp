@@ -583,39 +583,37 @@ inline BakeResult bake_in_arena(const Scene& input, const BakeOptions& options) 
   std::vector<OverlayLine> cut_lines;  // the segments heavy enough to cut along, for the images
   if (options.discontinuity_meshing != DiscontinuityMeshing::off &&
       options.method == Method::hierarchical) {
-    const EmbreeVisibility input_vis(input.faces());
     DiscontinuityOptions d = options.discontinuities;
     d.shadows = d.shadows && options.discontinuity_meshing == DiscontinuityMeshing::all;
-    const DiscontinuitySet set =
-        find_discontinuities(input.faces(), input.materials(), input_vis, d);
+    // Contacts need no rays: the BVH is built for the shadow boundaries only.
+    std::optional<EmbreeVisibility> input_vis;
+    if (d.shadows) input_vis.emplace(input.faces());
+    const DiscontinuitySet set = find_discontinuities(
+        input.faces(), input.materials(), input_vis ? &*input_vis : nullptr, d);
     DiscontinuityMeshOptions mo = options.discontinuity_mesh;
     mo.eps = options.oracle == OracleKind::bf && options.eps ? *options.eps : BFOracle{}.eps;
-    cut = discontinuity_mesh(input, set, mo);
-    // The segments heavy enough to cut along that reach inside their receiver (a contact line
-    // along a face's edge, where a wall meets the floor, cuts nothing).
-    if (options.render_discontinuities)
-      for (const DiscontinuitySegment& s : set.segments) {
-        if (!(s.weight >= mo.eps)) continue;
-        const InputFace& r = input.faces()[s.receiver];
-        const glm::dvec3 m = 0.5 * (s.a + s.b);
-        double inside = HUGE_VAL;
-        for (std::uint32_t k = 0; k < r.vertex_count; ++k) {
-          const glm::dvec3 a(r.vertex[k]), e = glm::dvec3(r.vertex[(k + 1) % r.vertex_count]) - a;
-          inside = std::min(inside, glm::length(glm::cross(e, m - a)) / glm::length(e));
-        }
-        if (inside > 1e-6 * double(input.size()))
-          cut_lines.push_back({glm::vec3(s.a), glm::vec3(s.b)});
-      }
+    // The segments heavy enough to cut along that reach inside their receiver; with none (a
+    // level whose props all stand on their faces' edges, or none at all), the scene as it is.
+    for (const DiscontinuitySegment& s : set.segments)
+      if (s.weight >= mo.eps &&
+          reaches_inside(s, input.faces()[s.receiver].vertices(), 1e-6 * double(input.size())))
+        cut_lines.push_back({glm::vec3(s.a), glm::vec3(s.b)});
+    if (!cut_lines.empty()) cut = discontinuity_mesh(input, set, mo);
+    if (!options.render_discontinuities) cut_lines.clear();
+    const DiscontinuityMeshReport none;
+    const DiscontinuityMeshReport& r = cut ? cut->report : none;
     dstat.on = true;
     dstat.segments = set.segments.size();
-    dstat.light = cut->report.light;
-    dstat.used = cut->report.used;
-    dstat.limited = cut->report.limited;
+    dstat.light = std::size_t(std::count_if(
+        set.segments.begin(), set.segments.end(),
+        [&](const DiscontinuitySegment& s) { return !(s.weight >= mo.eps); }));
+    dstat.used = r.used;
+    dstat.limited = r.limited;
     dstat.skipped = set.skipped + set.skipped_faces;
-    dstat.faces_cut = cut->report.faces_cut;
-    dstat.pieces = cut->report.pieces;
+    dstat.faces_cut = r.faces_cut;
+    dstat.pieces = r.pieces;
     dstat.seconds = seconds_since(t0);
-    if (cut->report.faces_cut == 0) cut.reset();  // nothing cut: the scene as it was
+    if (cut && r.faces_cut == 0) cut.reset();  // nothing cut: the scene as it was
     if (!report("discontinuities", -1.0)) {
       out.solve.status = SolveStatus::cancelled;
       out.statistics.status = to_string(SolveStatus::cancelled);
