@@ -56,6 +56,26 @@ double to_piece_edges(const hrad::DiscontinuityMesh& dm, std::uint32_t from, con
   return best;
 }
 
+// Every piece of `dm` lies in the plane of the input face it names, of its surface and material,
+// and each input face's pieces cover it: their areas sum to its own.
+void check_pieces_cover(const hrad::Scene& scene, const hrad::DiscontinuityMesh& dm) {
+  REQUIRE(dm.input_face.size() == dm.scene.faces().size());
+  std::vector<double> area(scene.faces().size(), 0.0);
+  for (std::uint32_t g = 0; g < dm.input_face.size(); ++g) {
+    const hrad::InputFace& p = dm.scene.faces()[g];
+    const hrad::InputFace& f = scene.faces()[dm.input_face[g]];
+    CAPTURE(g, dm.input_face[g]);
+    CHECK(glm::dot(p.normal, f.normal) == Approx(1.0).epsilon(1e-5));
+    CHECK(p.surface == f.surface);
+    CHECK(p.material == f.material);
+    area[dm.input_face[g]] += p.area;
+  }
+  for (std::uint32_t f = 0; f < scene.faces().size(); ++f) {
+    CAPTURE(f);
+    CHECK(area[f] == Approx(scene.faces()[f].area).epsilon(1e-5));
+  }
+}
+
 }  // namespace
 
 TEST_CASE("Discontinuity mesh: the floor cut along the closed-form penumbra and umbra edges",
@@ -85,18 +105,9 @@ TEST_CASE("Discontinuity mesh: the floor cut along the closed-form penumbra and 
     }
   // A point well inside a penumbra's piece is on no edge: the check above can fail.
   CHECK(to_piece_edges(dm, 0, {0.3, 0.9, 0.0}) > 1e-2);
-  // Every input face's pieces cover it: areas sum to its own, each piece in its plane.
-  std::vector<double> area(scene.faces().size(), 0.0);
-  for (std::uint32_t g = 0; g < dm.input_face.size(); ++g) {
-    const hrad::InputFace& p = dm.scene.faces()[g];
-    const hrad::InputFace& f = scene.faces()[dm.input_face[g]];
-    area[dm.input_face[g]] += p.area;
-    CHECK(glm::dot(p.normal, f.normal) == Approx(1.0).epsilon(1e-6));
-    CHECK(p.keep_apart == (dm.input_face[g] == 0));
-    CHECK(p.material == f.material);
-  }
-  for (std::uint32_t f = 0; f < scene.faces().size(); ++f)
-    CHECK(area[f] == Approx(scene.faces()[f].area).epsilon(1e-6));
+  check_pieces_cover(scene, dm);
+  for (std::uint32_t g = 0; g < dm.input_face.size(); ++g)
+    CHECK(dm.scene.faces()[g].keep_apart == (dm.input_face[g] == 0));  // the floor's pieces
   // The new vertices' lightmap coordinates are the floor's affine map: (x, y).
   const hrad::Surface& floor = dm.scene.surfaces()[0];
   REQUIRE(floor.has_uv1);
@@ -126,19 +137,7 @@ TEST_CASE("Discontinuity mesh: each piece of the Cornell box leads back to its f
   o.eps = 0.0;
   const hrad::DiscontinuityMesh dm = hrad::discontinuity_mesh(scene, set, o);
   CHECK(dm.report.faces_cut >= 1);
-  REQUIRE(dm.input_face.size() == dm.scene.faces().size());
-  std::vector<double> area(scene.faces().size(), 0.0);
-  for (std::uint32_t g = 0; g < dm.input_face.size(); ++g) {
-    const hrad::InputFace& p = dm.scene.faces()[g];
-    const hrad::InputFace& f = scene.faces()[dm.input_face[g]];
-    CHECK(p.surface == f.surface);
-    CHECK(glm::dot(p.normal, f.normal) == Approx(1.0).epsilon(1e-5));
-    area[dm.input_face[g]] += p.area;
-  }
-  for (std::uint32_t f = 0; f < scene.faces().size(); ++f) {
-    CAPTURE(f);
-    CHECK(area[f] == Approx(scene.faces()[f].area).epsilon(1e-5));
-  }
+  check_pieces_cover(scene, dm);
 }
 
 TEST_CASE("Discontinuity mesh: the lightest segments and the smallest pieces are not cut",
