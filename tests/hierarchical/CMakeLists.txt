@@ -6,3 +6,8 @@ hrad_add_test(test_hierarchical
           test_clusters.cpp test_estimator.cpp test_hidden_links.cpp test_linear_irradiance.cpp
           test_oracle.cpp
   LIBS hrad::embree hrad::openmesh)
+# Dynamic radiosity (set_transform, set_materials): a block moved in the Cornell box against full
+# solves of the moved scene, moved back, across thread counts, and the transforms refused.
+hrad_add_test(test_dynamic
+  SOURCES test_dynamic.cpp
+  LIBS hrad::embree hrad::openmesh)

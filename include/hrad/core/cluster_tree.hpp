@@ -74,7 +74,6 @@ class ClusterTree {
 
   template <class Traits>
   explicit ClusterTree(const PatchForest<Traits>& forest) {
-    using Color = typename Traits::Color;
     const auto n = static_cast<std::uint32_t>(forest.roots().size());
     root_parent_.assign(n, PatchNode::none);
     members_.resize(n);
@@ -122,9 +121,30 @@ class ClusterTree {
         }
       }
     }
+    refit(forest);
+  }
+
+  /// Recomputes every box, area, vector area, normal cone and reflectance from the forest as it
+  /// is now, keeping the tree (after roots moved: PatchForest::transform_roots, or materials
+  /// changed). The tree may fit the moved roots more loosely than one built anew; every bound
+  /// still holds.
+  template <class Traits>
+  void refit(const PatchForest<Traits>& forest) {
+    using Color = typename Traits::Color;
+    for (std::uint32_t r = 0; r < root_bounds_.size(); ++r) {
+      root_bounds_[r] = Bounds{};
+      for (const glm::vec3& c : forest.node(r).polygon()) root_bounds_[r].extend(c);
+    }
     // Bottom up: boxes, areas, vector areas, reflectances.
     for (std::uint32_t c = std::uint32_t(clusters_.size()); c-- > 0;) {
       ClusterNode& k = clusters_[c];
+      k.bounds = Bounds{};
+      k.area = 0.0f;
+      k.vector_area = glm::vec3(0.0f);
+      k.reflectance = 0.0f;
+      k.cone_axis = ClusterNode{}.cone_axis;
+      k.cone_cos = ClusterNode{}.cone_cos;
+      k.cone_sin = ClusterNode{}.cone_sin;
       for (std::uint32_t id : k.child) {
         if (is_cluster_id(id)) {
           const ClusterNode& s = clusters_[cluster_of_id(id)];

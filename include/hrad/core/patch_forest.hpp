@@ -12,6 +12,9 @@
 #include <vector>
 
 #include <glm/geometric.hpp>
+#include <glm/mat3x3.hpp>
+#include <glm/mat4x4.hpp>
+#include <glm/matrix.hpp>
 #include <glm/vec2.hpp>
 #include <glm/vec3.hpp>
 
@@ -232,47 +235,82 @@ class PatchForest {
     }
   }
 
+  /// Moving roots (dynamic radiosity). After enable_motion(), each root has a transform (the
+  /// identity at first) from its rest shape, the shape it was built with, to where it is; nodes
+  /// made later are cut from the rest shape and placed by it. Costs 48 bytes a node; off until a
+  /// solver moves something.
+  void enable_motion() {
+    if (!rest_.empty() || nodes_.empty()) return;
+    rest_.resize(nodes_.size());
+    for (std::size_t i = 0; i < nodes_.size(); ++i) rest_[i] = nodes_[i].corner;
+    transform_.assign(roots_.size(), glm::mat4(1.0f));
+    rest_normal_.resize(roots_.size());
+    for (std::size_t r = 0; r < roots_.size(); ++r) rest_normal_[r] = roots_[r].normal;
+  }
+  bool motion_enabled() const { return !rest_.empty(); }
+  /// Node i's corners unmoved (its corners when nothing was ever moved).
+  std::span<const glm::vec3> rest_corners(std::uint32_t i) const {
+    return {rest_.empty() ? nodes_[i].corner.data() : rest_[i].data(), nodes_[i].count};
+  }
+  /// Places roots `roots` (and every node below them) by `m`, an affine map of positive
+  /// determinant from their rest shape (the caller checks it: HierarchicalSolver::set_transform).
+  /// Areas, centres and normals follow; the total area too. Not thread-safe.
+  void transform_roots(std::span<const std::uint32_t> roots, const glm::mat4& m) {
+    enable_motion();
+    const glm::mat3 normal_map = glm::transpose(glm::inverse(glm::mat3(m)));
+    std::vector<std::uint32_t> stack;
+    for (const std::uint32_t r : roots) {
+      HRAD_CHECK_LT(r, roots_.size());
+      transform_[r] = m;
+      roots_[r].normal = glm::normalize(normal_map * rest_normal_[r]);
+      stack.push_back(r);
+      while (!stack.empty()) {
+        const std::uint32_t i = stack.back();
+        stack.pop_back();
+        PatchNode& n = nodes_[i];
+        n.corner = place(rest_[i], n.count, m);
+        finish(n);
+        if (!n.is_leaf())
+          for (std::uint32_t k = 0; k < 4; ++k) stack.push_back(n.first_child + k);
+      }
+    }
+    total_area_ = 0.0;
+    for (std::uint32_t r = 0; r < roots_.size(); ++r) total_area_ += nodes_[r].area;
+  }
+  /// Root r's transform from its rest shape (the identity unless moved).
+  glm::mat4 transform_of(std::uint32_t r) const {
+    return transform_.empty() ? glm::mat4(1.0f) : transform_[r];
+  }
+
+  /// Takes the emission and the reflectance of every root from `materials`, the faces being
+  /// those the forest was built from (a material change; which faces are double-sided may not
+  /// change: the caller checks it).
+  void set_materials(std::span<const InputFace> faces, std::span<const Material> materials) {
+    for (std::uint32_t r = 0; r < roots_.size(); ++r) {
+      HRAD_CHECK_LT(roots_[r].face, faces.size());
+      const InputFace& f = faces[roots_[r].face];
+      HRAD_CHECK_LT(f.material, materials.size());
+      roots_[r].emission = ColorTraits<Color>::from_rgb(materials[f.material].emission());
+      roots_[r].reflectance = ColorTraits<Color>::from_rgb(materials[f.material].reflectance);
+    }
+  }
+
   /// Makes the four children of leaf i; returns the index of the first. Not thread-safe.
   std::uint32_t subdivide(std::uint32_t i) {
     HRAD_CHECK(nodes_[i].is_leaf());
     HRAD_CHECK_MSG(nodes_[i].depth < max_depth, "a patch subdivided more than " << max_depth
                                                     << " times (is the minimum area 0?)");
     const PatchNode p = nodes_[i];
-    const auto& c = p.corner;
-    auto mid = [](const glm::vec3& a, const glm::vec3& b) { return 0.5f * (a + b); };
-    std::array<std::array<glm::vec3, 4>, 4> kids{};
-    // A quad more than twice as long as it is wide splits into four strips across its length:
-    // quadrants of a 1:1e4 sliver are slivers again, and would need 4^k leaves to resolve it
-    // 2^k times along its length; strips resolve it 4^k times and are squarer each level.
-    const float along_u = glm::length(c[1] - c[0]) + glm::length(c[2] - c[3]),
-                along_v = glm::length(c[3] - c[0]) + glm::length(c[2] - c[1]);
-    if (p.count == 4 && (along_u > 2.0f * along_v || along_v > 2.0f * along_u)) {
-      auto lerp = [](const glm::vec3& a, const glm::vec3& b, float t) { return a + t * (b - a); };
-      const bool u = along_u > along_v;
-      // Strip k spans [k/4, (k+1)/4] of the long direction, corners in the parent's order.
-      for (std::uint32_t k = 0; k < 4; ++k) {
-        const float t0 = float(k) / 4.0f, t1 = float(k + 1) / 4.0f;
-        if (u) {
-          kids[k] = {lerp(c[0], c[1], t0), lerp(c[0], c[1], t1), lerp(c[3], c[2], t1),
-                     lerp(c[3], c[2], t0)};
-        } else {
-          kids[k] = {lerp(c[0], c[3], t0), lerp(c[1], c[2], t0), lerp(c[1], c[2], t1),
-                     lerp(c[0], c[3], t1)};
-        }
-      }
-    } else if (p.count == 4) {
-      const glm::vec3 m01 = mid(c[0], c[1]), m12 = mid(c[1], c[2]), m23 = mid(c[2], c[3]),
-                      m30 = mid(c[3], c[0]), mc = 0.25f * (c[0] + c[1] + c[2] + c[3]);
-      kids = {{{c[0], m01, mc, m30}, {m01, c[1], m12, mc}, {mc, m12, c[2], m23}, {m30, mc, m23, c[3]}}};
-    } else {
-      const glm::vec3 m01 = mid(c[0], c[1]), m12 = mid(c[1], c[2]), m20 = mid(c[2], c[0]);
-      kids = {{{c[0], m01, m20, {}}, {m01, c[1], m12, {}}, {m20, m12, c[2], {}}, {m12, m20, m01, {}}}};
-    }
+    // A moved root's children are cut from its rest shape and placed by its transform, so that a
+    // node's corners are a function of the rest shape and the current transform alone (moving an
+    // object and moving it back restores every node to the bit).
+    const bool moving = !rest_.empty();
+    const auto kids = split_corners(moving ? rest_[i] : p.corner, p.count);
     const auto first = static_cast<std::uint32_t>(nodes_.size());
     nodes_[i].first_child = first;
     for (std::uint32_t k = 0; k < 4; ++k) {
       PatchNode n;
-      n.corner = kids[k];
+      n.corner = moving ? place(kids[k], p.count, transform_[p.root]) : kids[k];
       n.count = p.count;
       n.root = p.root;
       n.parent = i;
@@ -280,6 +318,7 @@ class PatchForest {
       n.key = (p.key & ~path_mask) | (((p.key & path_mask) << 2) | k);
       finish(n);
       nodes_.push_back(n);
+      if (moving) rest_.push_back(kids[k]);
       b_.push_back(b_[i]);
       gathered_.push_back(Color{});
       irradiance_.push_back(irradiance_[i]);
@@ -380,19 +419,64 @@ class PatchForest {
     irradiance_.shrink_to_fit();
     slope_.shrink_to_fit();
     curvature_.shrink_to_fit();
+    rest_.shrink_to_fit();
   }
 
   /// Bytes held by the forest (nodes and their colours).
   std::size_t memory_bytes() const {
     return nodes_.capacity() * sizeof(PatchNode) + roots_.capacity() * sizeof(RootPatch<Color>) +
            (b_.capacity() + gathered_.capacity() + irradiance_.capacity()) * sizeof(Color) +
-           slope_.capacity() * sizeof(Slope) + curvature_.capacity() * sizeof(Curvature);
+           slope_.capacity() * sizeof(Slope) + curvature_.capacity() * sizeof(Curvature) +
+           rest_.capacity() * sizeof(rest_[0]) + transform_.capacity() * sizeof(glm::mat4) +
+           rest_normal_.capacity() * sizeof(glm::vec3);
   }
 
   static constexpr int max_depth = 19;  // 2 bits per level in the 40-bit path of a key
 
  private:
   static constexpr std::uint64_t path_mask = (std::uint64_t(1) << 40) - 1;
+
+  // The corners of the four children of a polygon of `count` corners c (subdivide's rule).
+  static std::array<std::array<glm::vec3, 4>, 4> split_corners(const std::array<glm::vec3, 4>& c,
+                                                               std::uint32_t count) {
+    auto mid = [](const glm::vec3& a, const glm::vec3& b) { return 0.5f * (a + b); };
+    std::array<std::array<glm::vec3, 4>, 4> kids{};
+    // A quad more than twice as long as it is wide splits into four strips across its length:
+    // quadrants of a 1:1e4 sliver are slivers again, and would need 4^k leaves to resolve it
+    // 2^k times along its length; strips resolve it 4^k times and are squarer each level.
+    const float along_u = glm::length(c[1] - c[0]) + glm::length(c[2] - c[3]),
+                along_v = glm::length(c[3] - c[0]) + glm::length(c[2] - c[1]);
+    if (count == 4 && (along_u > 2.0f * along_v || along_v > 2.0f * along_u)) {
+      auto lerp = [](const glm::vec3& a, const glm::vec3& b, float t) { return a + t * (b - a); };
+      const bool u = along_u > along_v;
+      // Strip k spans [k/4, (k+1)/4] of the long direction, corners in the parent's order.
+      for (std::uint32_t k = 0; k < 4; ++k) {
+        const float t0 = float(k) / 4.0f, t1 = float(k + 1) / 4.0f;
+        if (u) {
+          kids[k] = {lerp(c[0], c[1], t0), lerp(c[0], c[1], t1), lerp(c[3], c[2], t1),
+                     lerp(c[3], c[2], t0)};
+        } else {
+          kids[k] = {lerp(c[0], c[3], t0), lerp(c[1], c[2], t0), lerp(c[1], c[2], t1),
+                     lerp(c[0], c[3], t1)};
+        }
+      }
+    } else if (count == 4) {
+      const glm::vec3 m01 = mid(c[0], c[1]), m12 = mid(c[1], c[2]), m23 = mid(c[2], c[3]),
+                      m30 = mid(c[3], c[0]), mc = 0.25f * (c[0] + c[1] + c[2] + c[3]);
+      kids = {{{c[0], m01, mc, m30}, {m01, c[1], m12, mc}, {mc, m12, c[2], m23}, {m30, mc, m23, c[3]}}};
+    } else {
+      const glm::vec3 m01 = mid(c[0], c[1]), m12 = mid(c[1], c[2]), m20 = mid(c[2], c[0]);
+      kids = {{{c[0], m01, m20, {}}, {m01, c[1], m12, {}}, {m20, m12, c[2], {}}, {m12, m20, m01, {}}}};
+    }
+    return kids;
+  }
+
+  static std::array<glm::vec3, 4> place(const std::array<glm::vec3, 4>& rest, std::uint32_t count,
+                                        const glm::mat4& m) {
+    std::array<glm::vec3, 4> out{};
+    for (std::uint32_t k = 0; k < count; ++k) out[k] = glm::vec3(m * glm::vec4(rest[k], 1.0f));
+    return out;
+  }
 
   static void finish(PatchNode& n) {
     const std::span<const glm::vec3> poly = n.polygon();
@@ -442,6 +526,9 @@ class PatchForest {
   std::vector<Curvature> curvature_;
   double total_area_ = 0.0;
   std::vector<std::uint32_t> root_index_;  ///< per face and side: its root patch
+  std::vector<std::array<glm::vec3, 4>> rest_;  ///< per node, its corners unmoved (enable_motion)
+  std::vector<glm::mat4> transform_;            ///< per root, rest shape → where it is
+  std::vector<glm::vec3> rest_normal_;          ///< per root, its normal unmoved
 };
 
 }  // namespace hrad

@@ -19,7 +19,9 @@
 
 #include <embree3/rtcore.h>
 #include <glm/geometric.hpp>
+#include <glm/mat4x4.hpp>
 #include <glm/vec3.hpp>
+#include <glm/vec4.hpp>
 
 #include "hrad/core/bounds.hpp"
 #include "hrad/core/check.hpp"
@@ -58,6 +60,11 @@ struct VisibilityOptions {
   /// Ignore, for a segment p→q, the triangles whose plane passes within the offset of p or of q
   /// (see EmbreeVisibility). Off only to measure what it prevents.
   bool ignore_endpoint_planes = true;
+  /// Every surface (InputFace::surface) its own Embree scene, instanced into the one traced, so
+  /// that EmbreeVisibility::set_transform moves one surface by its instance's transform, with no
+  /// BVH rebuilt but the top level's over the instances (dynamic radiosity,
+  /// HierarchicalSolver::set_transform). Off, one BVH over every triangle, traced faster.
+  bool movable_surfaces = false;
   /// Embree's BVH build quality: HIGH (spatial splits) builds slower and traces faster, the right
   /// trade for a BVH built once and queried millions of times.
   RTCBuildQuality build_quality = RTC_BUILD_QUALITY_HIGH;
@@ -115,11 +122,27 @@ class EmbreeVisibility {
   /// configuration; one per process is enough).
   EmbreeVisibility(std::shared_ptr<const Device> device, std::span<const InputFace> faces,
              VisibilityOptions options = {})
-      : EmbreeVisibility(std::move(device), checked_soup(faces), options) {}
+      : EmbreeVisibility(std::move(device), checked_soup(faces), options,
+                         options.movable_surfaces ? surfaces_of(faces) : Groups{}) {}
 
-  /// Builds the BVH over a triangle soup (positions, three indices per triangle).
+  /// Builds the BVH over a triangle soup (positions, three indices per triangle); one group
+  /// (movable_surfaces needs the faces' surfaces: the constructors above).
   EmbreeVisibility(std::shared_ptr<const Device> device, const TriangleSoup& soup,
              VisibilityOptions options = {})
+      : EmbreeVisibility(std::move(device), soup, options, Groups{}) {}
+
+ private:
+  // Per triangle of the soup, the surface it moves with; empty: one BVH, nothing moves.
+  using Groups = std::vector<std::uint32_t>;
+  static Groups surfaces_of(std::span<const InputFace> faces) {
+    Groups g;
+    for (const InputFace& f : faces)
+      for (std::uint32_t t = 0; t + 2 < f.vertex_count; ++t) g.push_back(f.surface);
+    return g;
+  }
+
+  EmbreeVisibility(std::shared_ptr<const Device> device, const TriangleSoup& soup,
+                   VisibilityOptions options, const Groups& groups)
       : device_(std::move(device)), data_(std::make_unique<Data>()) {
     HRAD_CHECK(device_ != nullptr);
     HRAD_CHECK_MSG(options.relative_offset >= 0.0f && options.coordinate_ulps >= 0.0f,
@@ -142,16 +165,36 @@ class EmbreeVisibility {
     data_->ignore_endpoint_planes = options.ignore_endpoint_planes;
     triangles_ = nt;
 
-    // Each triangle's plane, for the endpoint test: its first corner and unit normal (computed in
-    // double; a degenerate triangle gets a zero normal, which Embree never hits anyway).
+    // Each triangle's plane, for the endpoint test (plane_of). Movable: the triangles grouped by surface, each group one instance whose slots (local
+    // primIDs) follow its first; the planes are kept by slot.
+    std::vector<std::uint32_t> order(nt);
+    for (std::uint32_t t = 0; t < nt; ++t) order[t] = t;
+    if (!groups.empty()) {
+      HRAD_CHECK_EQ(groups.size(), nt);
+      std::stable_sort(order.begin(), order.end(),
+                       [&](std::uint32_t a, std::uint32_t b) { return groups[a] < groups[b]; });
+      std::uint32_t most = 0;
+      for (std::uint32_t g : groups) most = std::max(most, g + 1);
+      instance_of_surface_.assign(most, RTC_INVALID_GEOMETRY_ID);
+      for (std::uint32_t k = 0; k < nt; ++k) {
+        const std::uint32_t g = groups[order[k]];
+        if (instance_of_surface_[g] == RTC_INVALID_GEOMETRY_ID) {
+          instance_of_surface_[g] = std::uint32_t(data_->slot_base.size());
+          data_->slot_base.push_back(k);
+        }
+      }
+      data_->slot_base.push_back(std::uint32_t(nt));
+      data_->triangle_of_slot = order;
+      rest_.resize(nt);
+      for (std::uint32_t k = 0; k < nt; ++k)
+        for (int v = 0; v < 3; ++v) rest_[k][v] = soup.positions[soup.indices[3 * order[k] + v]];
+    }
     data_->planes.resize(nt);
-    for (std::size_t t = 0; t < nt; ++t) {
-      const glm::vec3& a = soup.positions[soup.indices[3 * t]];
-      const glm::vec3& b = soup.positions[soup.indices[3 * t + 1]];
-      const glm::vec3& c = soup.positions[soup.indices[3 * t + 2]];
-      const glm::dvec3 n = glm::cross(glm::dvec3(b) - glm::dvec3(a), glm::dvec3(c) - glm::dvec3(a));
-      const double len = glm::length(n);
-      data_->planes[t] = {a, len > 0.0 ? glm::vec3(n / len) : glm::vec3(0.0f)};
+    for (std::size_t k = 0; k < nt; ++k) {
+      const std::uint32_t t = order[k];
+      data_->planes[k] = plane_of(soup.positions[soup.indices[3 * t]],
+                                  soup.positions[soup.indices[3 * t + 1]],
+                                  soup.positions[soup.indices[3 * t + 2]]);
     }
 
     // The constructor's own cleanup: a throwing constructor gets no destructor call.
@@ -167,6 +210,7 @@ class EmbreeVisibility {
 #endif
   }
 
+ public:
   EmbreeVisibility(const EmbreeVisibility&) = delete;
   EmbreeVisibility& operator=(const EmbreeVisibility&) = delete;
   EmbreeVisibility(EmbreeVisibility&& o) noexcept
@@ -174,7 +218,10 @@ class EmbreeVisibility {
         data_(std::move(o.data_)),
         scene_(std::exchange(o.scene_, nullptr)),
         bounds_(o.bounds_),
-        triangles_(o.triangles_) {}
+        triangles_(o.triangles_),
+        instance_of_surface_(std::move(o.instance_of_surface_)),
+        rest_(std::move(o.rest_)),
+        instanced_(std::move(o.instanced_)) {}
   EmbreeVisibility& operator=(EmbreeVisibility&& o) noexcept {
     if (this != &o) {
       release();
@@ -183,6 +230,9 @@ class EmbreeVisibility {
       scene_ = std::exchange(o.scene_, nullptr);
       bounds_ = o.bounds_;
       triangles_ = o.triangles_;
+      instance_of_surface_ = std::move(o.instance_of_surface_);
+      rest_ = std::move(o.rest_);
+      instanced_ = std::move(o.instanced_);
     }
     return *this;
   }
@@ -393,7 +443,9 @@ class EmbreeVisibility {
     rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
     rtcIntersect1(scene_, &context, &rh);
     if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return std::nullopt;
-    return RayHit{rh.hit.primID, rh.ray.tfar};
+    if (data_->slot_base.empty()) return RayHit{rh.hit.primID, rh.ray.tfar};
+    return RayHit{data_->triangle_of_slot[data_->slot_base[rh.hit.instID[0]] + rh.hit.primID],
+                  rh.ray.tfar};
   }
 
   /// The distance ε by which rays are shortened at both ends, and within which of a point a plane
@@ -405,8 +457,40 @@ class EmbreeVisibility {
   const Bounds& bounds() const noexcept { return bounds_; }
   std::size_t triangle_count() const noexcept { return triangles_; }
 
+  /// Places surface `surface`'s triangles by `m` from where they were built (movable_surfaces;
+  /// `m` affine, finite and invertible: HierarchicalSolver::set_transform checks it). Only the
+  /// top-level BVH over the instances is built again. Not thread-safe: no query may run
+  /// meanwhile. The ray offset stays the one of the scene as built, so that moving a surface
+  /// and moving it back traces the same rays.
+  void set_transform(std::uint32_t surface, const glm::mat4& m) {
+    HRAD_CHECK_MSG(!instance_of_surface_.empty(),
+                   "EmbreeVisibility::set_transform needs VisibilityOptions::movable_surfaces");
+    if (surface >= instance_of_surface_.size() ||
+        instance_of_surface_[surface] == RTC_INVALID_GEOMETRY_ID)
+      return;  // a surface without triangles here
+    const std::uint32_t inst = instance_of_surface_[surface];
+    RTCGeometry g = rtcGetGeometry(scene_, inst);
+    rtcSetGeometryTransform(g, 0, RTC_FORMAT_FLOAT4X4_COLUMN_MAJOR, &m[0][0]);
+    rtcCommitGeometry(g);
+    for (std::uint32_t k = data_->slot_base[inst]; k < data_->slot_base[inst + 1]; ++k) {
+      std::array<glm::vec3, 3> p;
+      for (int v = 0; v < 3; ++v) p[v] = glm::vec3(m * glm::vec4(rest_[k][v], 1.0f));
+      data_->planes[k] = plane_of(p[0], p[1], p[2]);
+    }
+    rtcCommitScene(scene_);
+    device_->check("rtcCommitScene (surface " + std::to_string(surface) + " moved)");
+    bounds_ = Bounds{};
+    for (std::uint32_t i = 0; i + 1 < data_->slot_base.size(); ++i) {
+      const glm::mat4 t = i == inst ? m : transform_of_instance(i);
+      for (std::uint32_t k = data_->slot_base[i]; k < data_->slot_base[i + 1]; ++k)
+        for (int v = 0; v < 3; ++v) bounds_.extend(glm::vec3(t * glm::vec4(rest_[k][v], 1.0f)));
+    }
+  }
+  bool movable() const noexcept { return !instance_of_surface_.empty(); }
+
   /// The committed Embree scene, for batched queries of one's own (rtcOccluded1M, packets). A
-  /// plain RTCIntersectContext gets Embree's raw answer, without the endpoint-plane test.
+  /// plain RTCIntersectContext gets Embree's raw answer, without the endpoint-plane test. With
+  /// movable_surfaces it holds instances: a hit's primID is then local to its instance.
   RTCScene embree_scene() const noexcept { return scene_; }
   const Device& device() const noexcept { return *device_; }
 
@@ -419,7 +503,9 @@ class EmbreeVisibility {
   // What the filter needs; on the heap so that its address, given to Embree in every query's
   // context, stays valid if the EmbreeVisibility is moved.
   struct Data {
-    std::vector<Plane> planes;  ///< per triangle (primID)
+    std::vector<Plane> planes;  ///< per slot: triangle (primID), or instance's first + primID
+    std::vector<std::uint32_t> slot_base;         ///< per instance, its first slot; then the count
+    std::vector<std::uint32_t> triangle_of_slot;  ///< the soup's triangle in each slot
     float offset = 0.0f;
     bool ignore_endpoint_planes = true;
   };
@@ -473,12 +559,28 @@ class EmbreeVisibility {
     const Data& data = *ctx->data;
     for (unsigned i = 0; i < args->N; ++i) {
       if (args->valid[i] == 0) continue;
-      const unsigned prim = RTCHitN_primID(args->hit, args->N, i);
+      unsigned prim = RTCHitN_primID(args->hit, args->N, i);
+      if (!data.slot_base.empty()) prim += data.slot_base[RTCHitN_instID(args->hit, args->N, i, 0)];
       const Plane& pl = data.planes[prim];
       const float dp = glm::dot(pl.normal, ctx->p - pl.point);
       const float dq = glm::dot(pl.normal, ctx->q - pl.point);
       if (std::abs(dp) <= data.offset || std::abs(dq) <= data.offset) args->valid[i] = 0;
     }
+  }
+
+  // A triangle's plane (its normal computed in double; a degenerate triangle gets a zero normal,
+  // which Embree never hits anyway).
+  static Plane plane_of(const glm::vec3& a, const glm::vec3& b, const glm::vec3& c) {
+    const glm::dvec3 n = glm::cross(glm::dvec3(b) - glm::dvec3(a), glm::dvec3(c) - glm::dvec3(a));
+    const double len = glm::length(n);
+    return {a, len > 0.0 ? glm::vec3(n / len) : glm::vec3(0.0f)};
+  }
+
+  glm::mat4 transform_of_instance(std::uint32_t inst) const {
+    glm::mat4 t(1.0f);
+    rtcGetGeometryTransform(rtcGetGeometry(scene_, inst), 0.0f, RTC_FORMAT_FLOAT4X4_COLUMN_MAJOR,
+                            &t[0][0]);
+    return t;
   }
 
   static bool lexicographic_less(const glm::vec3& a, const glm::vec3& b) noexcept {
@@ -508,48 +610,96 @@ class EmbreeVisibility {
     const Device& dev = *device_;
     const std::size_t nt = triangles_;
     dev.check("before building the visibility scene (an earlier call on this device failed)");
-    scene_ = rtcNewScene(dev.get());
-    dev.check("rtcNewScene");
-    if (scene_ == nullptr) HRAD_THROW(Error("Embree: rtcNewScene returned no scene"));
-    rtcSetSceneFlags(scene_, RTC_SCENE_FLAG_ROBUST | RTC_SCENE_FLAG_CONTEXT_FILTER_FUNCTION);
-    rtcSetSceneBuildQuality(scene_, quality);
-    if (nt > 0) {
-      RTCGeometry geom = rtcNewGeometry(dev.get(), RTC_GEOMETRY_TYPE_TRIANGLE);
-      if (geom == nullptr) {
-        dev.check("rtcNewGeometry");
-        HRAD_THROW(Error("Embree: rtcNewGeometry returned no geometry"));
+    scene_ = new_scene(quality);
+    if (nt == 0) {
+    } else if (data_->slot_base.empty()) {
+      attach_triangles(scene_, 0, soup, 0, nt, quality);
+    } else {
+      // One scene per surface, each instanced (by the identity at first) into scene_.
+      for (std::uint32_t i = 0; i + 1 < data_->slot_base.size(); ++i) {
+        RTCScene child = new_scene(quality);
+        instanced_.push_back(child);
+        attach_triangles(child, 0, soup, data_->slot_base[i], data_->slot_base[i + 1], quality);
+        rtcCommitScene(child);
+        dev.check("rtcCommitScene (surface instance)");
+        RTCGeometry inst = rtcNewGeometry(dev.get(), RTC_GEOMETRY_TYPE_INSTANCE);
+        if (inst == nullptr) {
+          dev.check("rtcNewGeometry");
+          HRAD_THROW(Error("Embree: rtcNewGeometry returned no instance"));
+        }
+        rtcSetGeometryInstancedScene(inst, child);
+        const glm::mat4 identity(1.0f);
+        rtcSetGeometryTransform(inst, 0, RTC_FORMAT_FLOAT4X4_COLUMN_MAJOR, &identity[0][0]);
+        rtcCommitGeometry(inst);
+        rtcAttachGeometryByID(scene_, inst, i);
+        rtcReleaseGeometry(inst);  // the scene holds it
+        dev.check("rtcAttachGeometryByID (instance " + std::to_string(i) + ")");
       }
-      // Embree owns these copies (aligned and padded as it needs), so the soup may go.
-      auto* pos = static_cast<float*>(rtcSetNewGeometryBuffer(
-          geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float),
-          soup.positions.size()));
-      auto* idx = static_cast<std::uint32_t*>(rtcSetNewGeometryBuffer(
-          geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(std::uint32_t), nt));
-      if (pos == nullptr || idx == nullptr) {
-        rtcReleaseGeometry(geom);
-        dev.check("rtcSetNewGeometryBuffer (" + std::to_string(soup.positions.size()) +
-                  " vertices, " + std::to_string(nt) + " triangles)");
-        HRAD_THROW(Error("Embree: rtcSetNewGeometryBuffer returned no buffer"));
-      }
-      for (std::size_t i = 0; i < soup.positions.size(); ++i) {
-        pos[3 * i] = soup.positions[i].x;
-        pos[3 * i + 1] = soup.positions[i].y;
-        pos[3 * i + 2] = soup.positions[i].z;
-      }
-      std::copy(soup.indices.begin(), soup.indices.end(), idx);
-      rtcSetGeometryBuildQuality(geom, quality);
-      rtcCommitGeometry(geom);
-      rtcAttachGeometryByID(scene_, geom, 0);
-      rtcReleaseGeometry(geom);  // the scene holds it
-      dev.check("rtcCommitGeometry");
     }
     rtcCommitScene(scene_);
     dev.check("rtcCommitScene (" + std::to_string(nt) + " triangles)");
   }
 
+  RTCScene new_scene(RTCBuildQuality quality) {
+    RTCScene sc = rtcNewScene(device_->get());
+    device_->check("rtcNewScene");
+    if (sc == nullptr) HRAD_THROW(Error("Embree: rtcNewScene returned no scene"));
+    rtcSetSceneFlags(sc, RTC_SCENE_FLAG_ROBUST | RTC_SCENE_FLAG_CONTEXT_FILTER_FUNCTION);
+    rtcSetSceneBuildQuality(sc, quality);
+    return sc;
+  }
+
+  // The triangles in slots [first, last) as geometry `id` of `sc` (slot k is the soup's triangle
+  // triangle_of_slot[k], or k itself when nothing moves).
+  void attach_triangles(RTCScene sc, std::uint32_t id, const TriangleSoup& soup,
+                        std::size_t first, std::size_t last, RTCBuildQuality quality) {
+    const Device& dev = *device_;
+    const std::size_t n = last - first;
+    const bool all = data_->triangle_of_slot.empty();
+    const std::size_t nv = all ? soup.positions.size() : 3 * n;
+    RTCGeometry geom = rtcNewGeometry(dev.get(), RTC_GEOMETRY_TYPE_TRIANGLE);
+    if (geom == nullptr) {
+      dev.check("rtcNewGeometry");
+      HRAD_THROW(Error("Embree: rtcNewGeometry returned no geometry"));
+    }
+    // Embree owns these copies (aligned and padded as it needs), so the soup may go.
+    auto* pos = static_cast<float*>(rtcSetNewGeometryBuffer(
+        geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float), nv));
+    auto* idx = static_cast<std::uint32_t*>(rtcSetNewGeometryBuffer(
+        geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(std::uint32_t), n));
+    if (pos == nullptr || idx == nullptr) {
+      rtcReleaseGeometry(geom);
+      dev.check("rtcSetNewGeometryBuffer (" + std::to_string(nv) + " vertices, " +
+                std::to_string(n) + " triangles)");
+      HRAD_THROW(Error("Embree: rtcSetNewGeometryBuffer returned no buffer"));
+    }
+    auto put = [&](std::size_t i, const glm::vec3& p) {
+      pos[3 * i] = p.x;
+      pos[3 * i + 1] = p.y;
+      pos[3 * i + 2] = p.z;
+    };
+    if (all) {
+      for (std::size_t i = 0; i < soup.positions.size(); ++i) put(i, soup.positions[i]);
+      std::copy(soup.indices.begin(), soup.indices.end(), idx);
+    } else {
+      for (std::size_t k = 0; k < n; ++k)
+        for (std::size_t v = 0; v < 3; ++v) {
+          put(3 * k + v, rest_[first + k][v]);
+          idx[3 * k + v] = std::uint32_t(3 * k + v);
+        }
+    }
+    rtcSetGeometryBuildQuality(geom, quality);
+    rtcCommitGeometry(geom);
+    rtcAttachGeometryByID(sc, geom, id);
+    rtcReleaseGeometry(geom);  // the scene holds it
+    dev.check("rtcCommitGeometry");
+  }
+
   void release() noexcept {
     if (scene_ != nullptr) rtcReleaseScene(scene_);
     scene_ = nullptr;
+    for (RTCScene c : instanced_) rtcReleaseScene(c);
+    instanced_.clear();
   }
 
   std::shared_ptr<const Device> device_;
@@ -557,6 +707,9 @@ class EmbreeVisibility {
   RTCScene scene_ = nullptr;
   Bounds bounds_;
   std::size_t triangles_ = 0;
+  std::vector<std::uint32_t> instance_of_surface_;  ///< movable: per surface, its instance
+  std::vector<std::array<glm::vec3, 3>> rest_;      ///< movable: per slot, its corners as built
+  std::vector<RTCScene> instanced_;                 ///< movable: per instance, its scene
 };
 
 }  // namespace hrad

@@ -60,6 +60,19 @@
 // decisions are made in parallel and whose new nodes are made serially in link order; visibility is
 // seeded from the two nodes' keys, which name a node by its place in the tree. So the hierarchy,
 // the links and every B are the same for any number of threads (tests/hierarchical prove it).
+//
+// Moving surfaces (set_transform; Forsyth, Yang and Teo, "Efficient radiosity in dynamic
+// environments", EGWR 1994; Drettakis and Sillion, "Interactive update of global illumination
+// using a line-space hierarchy", SIGGRAPH 1997). The hierarchy and the radiosities are kept; what
+// the move touches is made again: (1) every link with an end on the moved surface, or on a
+// cluster holding it, is removed, and the region of the interaction space they covered is linked
+// anew from coarse pairs (the moved surface's nodes to the root cluster and back, and each
+// removed cluster link's pair less the moved roots), which refinement then refines; (2) every
+// other link whose shaft (the hull of its two ends' boxes) meets the surface's old or new box
+// has its visibility traced again, at its level; (3) the rest keep what they had, untouched. The
+// next solve() refines where the new light asks for it and iterates from the previous B. With
+// HierarchicalOptions::dynamic a wholly hidden link is kept rather than dropped, so that light
+// comes back where a shadow leaves.
 #pragma once
 
 #include <algorithm>
@@ -72,12 +85,18 @@
 #include <numbers>
 #include <span>
 #include <sstream>
+#include <string>
+#include <tuple>
 #include <utility>
 #include <vector>
 
 #include <glm/geometric.hpp>
+#include <glm/mat3x3.hpp>
+#include <glm/mat4x4.hpp>
+#include <glm/matrix.hpp>
 #include <glm/vec2.hpp>
 #include <glm/vec3.hpp>
+#include <glm/vec4.hpp>
 
 #include "hrad/core/bounds.hpp"
 #include "hrad/core/check.hpp"
@@ -231,6 +250,24 @@ struct HierarchicalOptions {
   /// returns SolveStatus::memory_limit. A first linking that cannot fit throws OutOfMemoryError
   /// before it allocates.
   std::size_t max_memory_bytes = 0;
+  /// Keeps what moving surfaces needs (set_transform; dynamic radiosity): a link whose rays were
+  /// all blocked, and whose children's were too, is kept, carrying nothing, rather than dropped,
+  /// so that when its occluder leaves, the light it would carry comes back. Costs the memory of
+  /// those links (Cornell box: +12 % links at the default ε). Must be set before the first solve.
+  bool dynamic = false;
+  /// Refinement rounds of the solve after a set_transform (max_rounds for the first solve): the
+  /// light a move changes is mostly direct, which the first round refines for; B changes little.
+  int motion_rounds = 2;
+};
+
+/// What the last HierarchicalSolver::set_transform changed.
+struct MotionUpdate {
+  std::size_t links_removed = 0;      ///< links with an end on the moved surface, or its clusters
+  std::size_t links_made = 0;         ///< links made anew in their place
+  std::size_t links_reevaluated = 0;  ///< links whose shaft meets the old or the new place
+  std::size_t links_kept = 0;         ///< links left as they were (their shafts miss both)
+  std::size_t links_merged = 0;       ///< links merged four into one (coarsened) after it
+  double seconds = 0.0;
 };
 
 /// Counts and times of the last solve (the statistics JSON of docs/design.md is made from these).
@@ -356,6 +393,16 @@ class HierarchicalSolver {
     forest_.enable_curvatures(options_.quadratic_irradiance);
   }
 
+  /// As above, with a visibility the solver may move surfaces in (set_transform: an
+  /// EmbreeVisibility built with VisibilityOptions::movable_surfaces).
+  HierarchicalSolver(std::span<const InputFace> faces, std::span<const Material> materials,
+                     Vis& visibility, Oracle oracle = {}, HierarchicalOptions options = {},
+                     Estimator estimator = {}, Exec exec = {})
+      : HierarchicalSolver(faces, materials, std::as_const(visibility), std::move(oracle),
+                           options, std::move(estimator), std::move(exec)) {
+    movable_vis_ = &visibility;
+  }
+
   /// Links, refines and solves; returns how it ended. Calling it again continues from the current
   /// hierarchy and radiosities (after set_emission, say). `progress`, when given, is called after
   /// each slice of the link phase and its end, each refinement pass, and each gather iteration;
@@ -464,10 +511,13 @@ class HierarchicalSolver {
         result.status = SolveStatus::iteration_limit;
         break;
       }
-      if (!Oracle::uses_radiosity || result.rounds >= options_.max_rounds) break;
+      const int rounds = restrict_refinement_ ? options_.motion_rounds : options_.max_rounds;
+      if (!Oracle::uses_radiosity || result.rounds >= rounds) break;
     }
     if (memory_limited_ && result.status == SolveStatus::converged)
       result.status = SolveStatus::memory_limit;
+    restrict_refinement_ = false;  // the move's refinement is done
+    moved_receivers_ = {};
     finish_counts();
     return result;
   }
@@ -478,8 +528,163 @@ class HierarchicalSolver {
   /// radiosity-weighted oracle, refinement where the new light asks for it).
   void set_emission(std::span<const Material> materials) {
     forest_.set_emission(faces_, materials);
+    restrict_refinement_ = false;  // new light: every link is judged again
     update_context();
   }
+
+  /// Takes the emission and the reflectance of every root from `materials` (indexed like the
+  /// scene's): a material change keeps the hierarchy and the links (neither a factor nor a
+  /// visibility depends on them), and the next solve() refines where the new light asks. Throws
+  /// InputError, changing nothing, when a material's double_sided differs from the one the
+  /// solver was built with (that changes the roots: build a new solver).
+  void set_materials(std::span<const Material> materials) {
+    for (std::uint32_t r = 0; r < forest_.roots().size(); ++r) {
+      const std::uint32_t f = forest_.roots()[r].face;
+      HRAD_CHECK_LT(faces_[f].material, materials.size());
+      const bool two = forest_.root_of_face(FaceIndex(f), true) !=
+                       forest_.root_of_face(FaceIndex(f), false);
+      if (materials[faces_[f].material].double_sided != two)
+        HRAD_THROW(InputError("set_materials", "material " +
+                                                   std::to_string(faces_[f].material) +
+                                                   " changes double_sided, which changes the "
+                                                   "patches: build a new solver"));
+    }
+    forest_.set_materials(faces_, materials);
+    if (!clusters_.empty()) clusters_.refit(forest_);
+    pull_clusters();
+    restrict_refinement_ = false;  // new light: every link is judged again
+    update_context();
+  }
+
+  /// Moves surface `surface` (InputFace::surface: a glTF node's mesh, a SceneBuilder mesh) to
+  /// `m`, an affine map from where it was built (not from where it is: moving it by the identity
+  /// puts it back, to the bit). The hierarchy and the radiosities are kept and only what the move
+  /// touches is made again (the solver's comment, "Moving surfaces"); the next solve() continues
+  /// from there. Needs HierarchicalOptions::dynamic, and a visibility constructed non-const that
+  /// can move surfaces (EmbreeVisibility with VisibilityOptions::movable_surfaces), or none
+  /// (Unoccluded). Throws InputError, changing nothing, for a surface the faces do not have, a
+  /// matrix with a non-finite entry or a last row other than (0, 0, 0, 1), one that is not
+  /// invertible or mirrors (determinant ≤ 0), or one that puts a corner at a non-finite place.
+  MotionUpdate set_transform(std::uint32_t surface, const glm::mat4& m) {
+    HRAD_CHECK_MSG(options_.dynamic,
+                   "set_transform needs HierarchicalOptions::dynamic, set before the first solve");
+    const auto t0 = std::chrono::steady_clock::now();
+    const std::vector<std::uint32_t>& moved = roots_of_surface(surface);
+    check_transform(surface, m, moved);
+    MotionUpdate up;
+    if (surface_transform_[surface] == m) {
+      up.links_kept = links_.size();
+      return last_motion_ = up;
+    }
+    if constexpr (requires(Vis& v) { v.set_transform(surface, m); }) {
+      HRAD_CHECK_MSG(movable_vis_ != nullptr,
+                     "set_transform: construct the solver with a non-const visibility to move "
+                     "surfaces in it");
+      movable_vis_->set_transform(surface, m);
+    }
+    surface_transform_[surface] = m;
+    Bounds old_box, new_box;
+    for (const std::uint32_t r : moved)
+      for (const glm::vec3& c : forest_.node(r).polygon()) old_box.extend(c);
+    forest_.transform_roots(moved, m);
+    for (const std::uint32_t r : moved)
+      for (const glm::vec3& c : forest_.node(r).polygon()) new_box.extend(c);
+    if (!clusters_.empty()) {
+      clusters_.refit(forest_);
+      pull_clusters();  // the members' normals may have turned
+    }
+    update_context();
+
+    // Which nodes the move touches: the moved roots and everything below them, and the clusters
+    // holding any of them (children come after their parents).
+    std::vector<std::uint8_t> moved_root(forest_.roots().size(), 0);
+    for (const std::uint32_t r : moved) moved_root[r] = 1;
+    std::vector<std::uint8_t> touched(clusters_.clusters().size(), 0);
+    for (std::size_t c = clusters_.clusters().size(); c-- > 0;)
+      for (const std::uint32_t id : clusters_.cluster(std::uint32_t(c)).child)
+        touched[c] |= is_cluster_id(id) ? touched[cluster_of_id(id)] : moved_root[id];
+    auto inside = [&](std::uint32_t id) {
+      return !is_cluster_id(id) && moved_root[forest_.node(id).root] != 0;
+    };
+    auto touches = [&](std::uint32_t id) {
+      return is_cluster_id(id) ? touched[cluster_of_id(id)] != 0 : inside(id);
+    };
+    // (1) The links the move touches go; (2) those whose shaft meets either place are traced
+    // again, in parallel, each into its own slot.
+    std::vector<Candidate> candidates;
+    std::vector<std::uint8_t> fate(links_.size(), 0);  // 0 kept, 1 traced again, 2 made again
+    exec_.for_each(links_.size(), [&](std::size_t i) {
+      const Link& l = links_[i];
+      if (touches(l.receiver) || touches(l.source)) {
+        fate[i] = 2;
+      } else {
+        // Touching counts as meeting here: a link is kept only when its shaft clearly misses.
+        const Shaft shaft(bounds_of(l.receiver), bounds_of(l.source));
+        fate[i] = !shaft.misses(old_box, 0.0) || !shaft.misses(new_box, 0.0);
+      }
+    });
+    std::size_t stay = 0;
+    std::vector<std::uint32_t> again;
+    for (std::size_t i = 0; i < links_.size(); ++i) {
+      const Link& l = links_[i];
+      if (fate[i] == 2) {
+        ++up.links_removed;
+        candidates.push_back({l.receiver, l.source, no_group});
+        continue;
+      }
+      if (fate[i] == 1) again.push_back(std::uint32_t(stay));
+      links_[stay++] = l;
+    }
+    links_.resize(stay);
+    std::vector<std::uint8_t> keep(again.size(), 1);
+    std::vector<std::uint32_t> rays(again.size(), 0);
+    exec_.for_each(again.size(), [&](std::size_t k) {
+      Link& l = links_[again[k]];
+      const bool was_settled = settled(l);
+      Link fresh;
+      std::uint8_t culled = 0;
+      keep[k] = make_link_or_nothing(l.receiver, l.source, fresh, rays[k], culled);
+      if (!keep[k]) return;
+      // A settled link still hidden stays settled; one that sees light again is judged anew.
+      if (was_settled && !(fresh.visibility > 0.0f)) settle(fresh);
+      l = fresh;
+    });
+    for (std::size_t k = 0; k < again.size(); ++k) {
+      counts_.shadow_rays += rays[k];
+      // Dynamic, every pair but a root's with itself is a link (make_link_or_nothing).
+      HRAD_CHECK(keep[k]);
+    }
+    up.links_reevaluated = again.size();
+    up.links_kept = links_.size() - again.size();
+
+    // The pairs the move touched, made again at their level (opened, should a moved cluster now
+    // be too near the other end): dynamic, a pair that carried nothing is still a link, so these
+    // cover what they covered, the move's new light included.
+    const std::size_t before = links_.size();
+    evaluate(expand(std::move(candidates)), links_);
+    up.links_made = links_.size() - before;
+    // Where the move left the links finer than the light now asks, they merge again.
+    std::vector<std::uint32_t> dirty = std::move(again);
+    for (std::size_t i = before; i < links_.size(); ++i) dirty.push_back(std::uint32_t(i));
+    up.links_merged = coarsen(dirty);
+    // The next solve judges again only the links of the receivers the move gave new links (and
+    // those refinement gives new ones then): the rest of the hierarchy stands as it was.
+    moved_receivers_.resize(forest_.nodes().size(), clusters_.clusters().size());
+    for (const std::uint32_t i : changed_links_) moved_receivers_[links_[i].receiver] = 1;
+    restrict_refinement_ = true;
+    // The links are no longer sorted by receiver: the next refinement sorts them again.
+    offsets_.clear();
+    cluster_offsets_.clear();
+    up.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return last_motion_ = up;
+  }
+
+  /// Surface `surface`'s transform from where it was built (the identity unless moved).
+  glm::mat4 transform_of(std::uint32_t surface) const {
+    return surface < surface_transform_.size() ? surface_transform_[surface] : glm::mat4(1.0f);
+  }
+  /// What the last set_transform did.
+  const MotionUpdate& last_motion() const { return last_motion_; }
 
   const PatchForest<Traits>& forest() const { return forest_; }
   /// The clusters above the root patches (empty without clustering); links name a cluster by
@@ -837,6 +1042,195 @@ class HierarchicalSolver {
     }
   }
 
+  // Undoes refinement the move made needless (the coarsening of Drettakis and Sillion 1997):
+  // four links of one node's children with one source (or of one receiver with one source's four
+  // children), all among `dirty` (indices into links_: the links a move made again), become the
+  // parent's link when all five see the whole source and the oracle keeps the parent's as it is
+  // (judged on its own, nothing taken as cancelled), or when all four are settled and the
+  // parent's is hidden too: a shadow the children see and the parent's rays miss stays. Repeated up the tree while
+  // links merge. Returns how many links went; links_ is left unsorted.
+  std::size_t coarsen(std::vector<std::uint32_t> dirty) {
+    struct Key {
+      std::uint32_t parent, other, index;
+      std::uint8_t side;  // 0: the receivers are the children, 1: the sources
+    };
+    std::size_t gone = 0;
+    std::vector<std::uint8_t> removed(links_.size(), 0);
+    std::vector<Key> keys;
+    const std::vector<std::uint32_t> first_dirty = dirty;
+    const std::size_t first_merged = links_.size();
+    for (int pass = 0; pass < 2 * PatchForest<Traits>::max_depth && !dirty.empty(); ++pass) {
+      keys.clear();
+      for (const std::uint32_t i : dirty) {
+        if (removed[i]) continue;
+        const Link& l = links_[i];
+        for (std::uint8_t side = 0; side < 2; ++side) {
+          const std::uint32_t end = side == 0 ? l.receiver : l.source;
+          if (is_cluster_id(end)) continue;
+          const std::uint32_t p = forest_.node(end).parent;
+          if (p != PatchNode::none) keys.push_back({p, side == 0 ? l.source : l.receiver, i, side});
+        }
+      }
+      std::sort(keys.begin(), keys.end(), [](const Key& a, const Key& b) {
+        return std::tie(a.side, a.parent, a.other, a.index) <
+               std::tie(b.side, b.parent, b.other, b.index);
+      });
+      // A node pair has one link at most, so four keys alike are the four children's links.
+      struct Group {
+        std::uint32_t first;  // into keys
+        Link parent;
+        std::uint8_t merge = 0;
+      };
+      std::vector<Group> groups;
+      std::vector<std::uint8_t> claimed(links_.size(), 0);
+      for (std::size_t a = 0, b; a < keys.size(); a = b) {
+        for (b = a + 1; b < keys.size() && keys[b].side == keys[a].side &&
+                        keys[b].parent == keys[a].parent && keys[b].other == keys[a].other;)
+          ++b;
+        if (b - a != 4) continue;
+        bool free = true;
+        for (std::size_t k = a; k < b; ++k) free = free && !claimed[keys[k].index];
+        if (!free) continue;  // each link merges once a pass (receiver groups first)
+        for (std::size_t k = a; k < b; ++k) claimed[keys[k].index] = 1;
+        groups.push_back({std::uint32_t(a), Link{}, 0});
+      }
+      std::vector<std::uint32_t> rays(groups.size(), 0);
+      exec_.for_each(groups.size(), [&](std::size_t g) {
+        Group& x = groups[g];
+        const Key& k = keys[x.first];
+        const std::uint32_t r = k.side == 0 ? k.parent : k.other;
+        const std::uint32_t s = k.side == 0 ? k.other : k.parent;
+        std::uint8_t culled = 0;
+        if (!make_link_or_nothing(r, s, x.parent, rays[g], culled)) return;
+        bool all_settled = true, all_seen = true;
+        for (std::uint32_t j = 0; j < 4; ++j) {
+          const Link& c = links_[keys[x.first + j].index];
+          all_settled = all_settled && settled(c);
+          all_seen = all_seen && c.visibility >= 1.0f;
+        }
+        if (!(x.parent.visibility > 0.0f)) {
+          if (all_settled) {
+            settle(x.parent);
+            x.merge = 1;
+          }
+          return;
+        }
+        // A shadow the children see and the parent's rays may miss: not merged.
+        x.merge = all_seen && x.parent.visibility >= 1.0f &&
+                  oracle_(state_of(x.parent, 1.0), context_) == Refine::keep;
+      });
+      dirty.clear();
+      for (std::size_t g = 0; g < groups.size(); ++g) {
+        counts_.shadow_rays += rays[g];
+        if (!groups[g].merge) continue;
+        for (std::uint32_t j = 0; j < 4; ++j) removed[keys[groups[g].first + j].index] = 1;
+        dirty.push_back(std::uint32_t(links_.size()));
+        links_.push_back(groups[g].parent);
+        removed.push_back(0);
+        gone += 3;
+      }
+    }
+    // The links the move changed (those of `dirty` at first, and the merged), as they stand
+    // after the compaction.
+    std::vector<std::uint8_t> changed(links_.size(), 0);
+    for (const std::uint32_t i : first_dirty) changed[i] = 1;
+    for (std::size_t i = first_merged; i < links_.size(); ++i) changed[i] = 1;
+    changed_links_.clear();
+    std::size_t stay = 0;
+    for (std::size_t i = 0; i < links_.size(); ++i)
+      if (!removed[i]) {
+        if (changed[i]) changed_links_.push_back(std::uint32_t(stay));
+        links_[stay++] = links_[i];
+      }
+    links_.resize(stay);
+    return gone;
+  }
+
+  // Dynamic: a link whose rays were all blocked, and whose children's were too, is kept carrying
+  // nothing (HierarchicalOptions::dynamic), marked by its visibility's sign (−0), so that
+  // refinement leaves it be until set_transform traces it again.
+  static bool settled(const Link& l) { return std::signbit(l.visibility); }
+  static void settle(Link& l) { l.visibility = -typename Traits::Real(0); }
+
+  // The root patches of surface `surface`, or InputError when the faces have none.
+  const std::vector<std::uint32_t>& roots_of_surface(std::uint32_t surface) {
+    if (roots_of_surface_.empty()) {
+      std::uint32_t n = 0;
+      for (const InputFace& f : faces_) n = std::max(n, f.surface + 1);
+      roots_of_surface_.resize(n);
+      surface_transform_.assign(n, glm::mat4(1.0f));
+      for (std::uint32_t r = 0; r < forest_.roots().size(); ++r)
+        roots_of_surface_[faces_[forest_.roots()[r].face].surface].push_back(r);
+    }
+    if (surface >= roots_of_surface_.size() || roots_of_surface_[surface].empty())
+      HRAD_THROW(InputError("set_transform", "surface " + std::to_string(surface) +
+                                                 ": no face of the scene is on it (" +
+                                                 std::to_string(roots_of_surface_.size()) +
+                                                 " surfaces)"));
+    return roots_of_surface_[surface];
+  }
+
+  void check_transform(std::uint32_t surface, const glm::mat4& m,
+                       std::span<const std::uint32_t> roots) const {
+    const std::string what = "surface " + std::to_string(surface) + ": the transform ";
+    for (int c = 0; c < 4; ++c)
+      for (int r = 0; r < 4; ++r)
+        if (!std::isfinite(m[c][r]))
+          HRAD_THROW(InputError("set_transform", what + "has a non-finite entry"));
+    if (m[0][3] != 0.0f || m[1][3] != 0.0f || m[2][3] != 0.0f || m[3][3] != 1.0f)
+      HRAD_THROW(InputError("set_transform", what + "is not affine (its last row is not 0 0 0 1)"));
+    double scale = 0.0;
+    for (int c = 0; c < 3; ++c)
+      for (int r = 0; r < 3; ++r) scale = std::max(scale, std::abs(double(m[c][r])));
+    const double det = glm::determinant(glm::dmat3(glm::mat3(m)));
+    const double tiny = 1e-9 * scale * scale * scale;
+    if (!(std::abs(det) > tiny) || !(scale > 0.0)) {
+      std::ostringstream d;
+      d << what << "is not invertible (determinant " << det << ")";
+      HRAD_THROW(InputError("set_transform", d.str()));
+    }
+    if (det < 0.0)
+      HRAD_THROW(InputError("set_transform",
+                            what + "mirrors (negative determinant): its faces would turn inside out"));
+    for (const std::uint32_t r : roots)
+      for (const glm::vec3& c : forest_.rest_corners(r)) {
+        const glm::vec3 p(m * glm::vec4(c, 1.0f));
+        if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z))
+          HRAD_THROW(InputError("set_transform", what + "puts a corner at a non-finite place"));
+      }
+  }
+
+  Bounds bounds_of(std::uint32_t id) const {
+    if (is_cluster_id(id)) return cluster_of(id).bounds;
+    Bounds b;
+    for (const glm::vec3& c : forest_.node(id).polygon()) b.extend(c);
+    return b;
+  }
+
+  // make_link, but with HierarchicalOptions::dynamic a pair that carries nothing for now (not
+  // facing, a cluster behind a patch's plane: expand lets those through then) is still a link,
+  // of factor 0, settled, so that a move can make it carry light; only a root's pair with itself,
+  // which never can, is none.
+  bool make_link_or_nothing(std::uint32_t r, std::uint32_t s, Link& out, std::uint32_t& rays,
+                            std::uint8_t& culled) const {
+    rays = 0;
+    culled = 0;
+    if (!options_.dynamic) return make_link(r, s, out, rays, culled);
+    const bool same_root =
+        !is_cluster_id(r) && !is_cluster_id(s) && forest_.node(r).root == forest_.node(s).root;
+    if (same_root) return false;
+    if ((is_cluster_id(r) || is_cluster_id(s)) && classify(r, s) == Pair::drop) {
+      out = {r, s, typename Traits::Real(0), typename Traits::Real(0)};
+    } else if (!make_link(r, s, out, rays, culled)) {
+      out = {r, s, typename Traits::Real(0), typename Traits::Real(0)};
+    } else {
+      return true;
+    }
+    out.set_deviation(FormFactorEstimate{});
+    settle(out);
+    return true;
+  }
+
   // The link receiver ← source with its form factor and visibility, or false when it carries
   // nothing (not facing, zero factor, wholly hidden). `rays` receives the shadow rays traced,
   // `culled` 1 when its shaft was empty (shaft_clear), so that it needed none, 2 when a surface
@@ -868,7 +1262,11 @@ class HierarchicalSolver {
       culled = 1;
     } else if (blocked) {
       culled = 2;
-      return false;
+      if (!options_.dynamic) return false;
+      out = {r, s, typename Traits::Real(f.value), typename Traits::Real(0)};
+      out.set_deviation(f);
+      settle(out);
+      return true;
     } else {
       v = vis_.fraction(front_r.vertices(), front_s.vertices(), options_.visibility_samples,
                         pair_seed(nr.key, ns.key));
@@ -1373,7 +1771,7 @@ class HierarchicalSolver {
           continue;
         }
         const Pair p = classify(in[i].receiver, in[i].source);
-        if (p == Pair::evaluate) {
+        if (p == Pair::evaluate || (p == Pair::drop && options_.dynamic)) {
           next.push_back(in[i]);
           next_final.push_back(1);
         } else if (p != Pair::drop) {
@@ -1402,7 +1800,7 @@ class HierarchicalSolver {
           const Candidate x = stack.back();
           stack.pop_back();
           const Pair p = classify(x.receiver, x.source);
-          if (p == Pair::evaluate) {
+          if (p == Pair::evaluate || (p == Pair::drop && options_.dynamic)) {
             out.push_back(x);
           } else if (p != Pair::drop) {
             const Opened o = open(x, p);
@@ -1434,7 +1832,8 @@ class HierarchicalSolver {
     std::vector<std::uint32_t> rays(pairs.size());
     std::vector<std::uint8_t> ok(pairs.size()), culled(pairs.size());
     exec_.for_each(pairs.size(), [&](std::size_t i) {
-      ok[i] = make_link(pairs[i].receiver, pairs[i].source, made[i], rays[i], culled[i]);
+      ok[i] = make_link_or_nothing(pairs[i].receiver, pairs[i].source, made[i], rays[i],
+                                   culled[i]);
     });
     for (std::size_t i = 0; i < pairs.size(); ++i) {
       counts_.shadow_rays += rays[i];
@@ -1458,11 +1857,17 @@ class HierarchicalSolver {
       }
       // Links with a cluster end take their visibility from pairs across the clusters
       // (cluster_visibility), not from the two polygons: dropped as they were.
+      // Dynamic, they are kept, settled (`settle`), rather than dropped.
       for (std::size_t i = 0; i < pairs.size(); ++i)
-        if (again[i] && is_cluster_link(made[i])) again[i] = ok[i] = 0;
+        if (again[i] && is_cluster_link(made[i])) {
+          again[i] = 0;
+          if (options_.dynamic) settle(made[i]); else ok[i] = 0;
+        }
       resample_hidden(made, again, pairs.size());
       for (std::size_t i = 0; i < pairs.size(); ++i)
-        if (again[i] && !(made[i].visibility > 0.0f)) ok[i] = 0;
+        if (again[i] && !(made[i].visibility > 0.0f)) {
+          if (options_.dynamic) settle(made[i]); else ok[i] = 0;
+        }
     }
     for (std::size_t i = 0; i < pairs.size(); ++i)
       if (ok[i]) out.push_back(made[i]);
@@ -1842,8 +2247,11 @@ class HierarchicalSolver {
         judged = end;
         exec_.for_each(end - begin, [&](std::size_t offset) {
           const Link& l = pending[begin + offset];
+          const bool judged_now =
+              !settled(l) && (!restrict_refinement_ || moved_receivers_[l.receiver]);
           decision[begin + offset] =
-              oracle_(state_of(l, uncancelled(l, kept[l.receiver])), context_);
+              judged_now ? oracle_(state_of(l, uncancelled(l, kept[l.receiver])), context_)
+                         : Refine::keep;
         });
         if (end < pending.size()) stopped = cancel(0.5 * double(end) / double(pending.size()));
       }
@@ -1863,8 +2271,11 @@ class HierarchicalSolver {
       std::size_t stay = 0;
       for (std::size_t i = 0; i < pending.size(); ++i) {
         const Link l = pending[i];
-        if (decision[i] == Refine::keep && (l.visibility > 0.0f || i >= judged)) {
-          pending[stay++] = l;
+        if (decision[i] == Refine::keep &&
+            (l.visibility > 0.0f || i >= judged || options_.dynamic)) {
+          pending[stay] = l;
+          if (i < judged && !(l.visibility > 0.0f)) settle(pending[stay]);  // dynamic only
+          ++stay;
           ++kept_count[l.receiver];
           continue;
         }
@@ -1887,6 +2298,11 @@ class HierarchicalSolver {
         }
         if (!is_cluster_id(split) && forest_.node(split).is_leaf()) forest_.subdivide(split);
         const Children kids = children_of(split);
+        if (restrict_refinement_) {
+          moved_receivers_.resize(forest_.nodes().size(), nc);
+          if (decision[i] == Refine::receiver)
+            for (std::uint32_t k = 0; k < kids.count; ++k) moved_receivers_[kids.id[k]] = 1;
+        }
         for (std::uint32_t k = 0; k < kids.count; ++k) {
           if (decision[i] == Refine::receiver)
             pairs.push_back({kids.id[k], l.source, group});
@@ -2489,6 +2905,14 @@ class HierarchicalSolver {
   std::vector<Slope> gathered_slope_;  ///< per patch node, the gradient of its gathered irradiance
   std::vector<Curvature> gathered_curvature_;  ///< per patch node, its Hessian (quadratic only)
   HierarchicalCounts counts_;
+  Vis* movable_vis_ = nullptr;  ///< the visibility, when given non-const (set_transform)
+  std::vector<std::vector<std::uint32_t>> roots_of_surface_;  ///< set_transform's, made lazily
+  std::vector<glm::mat4> surface_transform_;                  ///< per surface, where it is
+  MotionUpdate last_motion_;
+  std::vector<std::uint32_t> changed_links_;  ///< set_transform: the links it made or traced
+  /// After set_transform, until a solve ends: refinement judges only these receivers' links.
+  PerNode<std::uint8_t> moved_receivers_;
+  bool restrict_refinement_ = false;
 };
 
 }  // namespace hrad

@@ -10,11 +10,16 @@
 #include <utility>
 #include <vector>
 
+#include <glm/mat3x3.hpp>
+#include <glm/mat4x4.hpp>
+#include <glm/matrix.hpp>
 #include <glm/vec2.hpp>
 #include <glm/vec3.hpp>
+#include <glm/vec4.hpp>
 
 #include "hrad/core/bounds.hpp"
 #include "hrad/core/camera.hpp"
+#include "hrad/core/error.hpp"
 #include "hrad/core/input_face.hpp"
 #include "hrad/core/material.hpp"
 #include "hrad/openmesh/mesh.hpp"
@@ -105,6 +110,58 @@ class Scene {
     double a = 0.0;
     for (const InputFace& f : faces_) a += f.area;
     return a;
+  }
+
+  /// The surface named `name`, or whose glTF node is (a node's surface is named "NODE:MESH",
+  /// io/gltf.hpp). Throws InputError naming the scene's source when no surface or more than one
+  /// answers to it.
+  std::uint32_t surface_named(const std::string& name) const {
+    std::vector<std::uint32_t> hits;
+    for (std::uint32_t i = 0; i < surfaces_.size(); ++i) {
+      const std::string& n = surfaces_[i].name;
+      if (n == name || (n.size() > name.size() && n.compare(0, name.size(), name) == 0 &&
+                        n[name.size()] == ':'))
+        hits.push_back(i);
+    }
+    if (hits.size() == 1) return hits[0];
+    std::string known;
+    for (std::size_t i = 0; i < surfaces_.size() && i < 12; ++i)
+      known += (i ? ", " : "") + surfaces_[i].name;
+    if (surfaces_.size() > 12) known += ", ...";
+    if (hits.empty())
+      throw InputError(source_, "no node or surface is named '" + name + "' (it has: " + known +
+                                    ")");
+    throw InputError(source_, "'" + name + "' names " + std::to_string(hits.size()) +
+                                  " surfaces; give the whole NODE:MESH name (" + known + ")");
+  }
+
+  /// A copy of the scene with surface `surface` placed by `m`, an affine map of positive
+  /// determinant from where it is here: its mesh points, faces (normals by m's inverse
+  /// transpose, areas again) and the bounds follow; materials, cameras and origin stay. What a
+  /// full solve of a moved scene starts from (HierarchicalSolver::set_transform moves a solved
+  /// one instead).
+  Scene with_transform(std::uint32_t surface, const glm::mat4& m) const {
+    HRAD_CHECK_LT(surface, surfaces_.size());
+    Scene out = *this;
+    auto place = [&](const glm::vec3& p) { return glm::vec3(m * glm::vec4(p, 1.0f)); };
+    Surface& s = out.surfaces_[surface];
+    for (Mesh::VertexHandle v : s.mesh.vertices()) {
+      const OpenMesh::Vec3f p = s.mesh.point(v);
+      const glm::vec3 q = place(glm::vec3(p[0], p[1], p[2]));
+      s.mesh.set_point(v, OpenMesh::Vec3f(q.x, q.y, q.z));
+    }
+    s.mesh.update_face_normals();
+    const glm::mat3 nm = glm::transpose(glm::inverse(glm::mat3(m)));
+    out.bounds_ = Bounds{};
+    for (InputFace& f : out.faces_) {
+      if (f.surface == surface) {
+        for (std::uint32_t k = 0; k < f.vertex_count; ++k) f.vertex[k] = place(f.vertex[k]);
+        f.normal = glm::normalize(nm * f.normal);
+        f.area = float(polygon_area(f.vertices()));
+      }
+      for (const glm::vec3& p : f.vertices()) out.bounds_.extend(p);
+    }
+    return out;
   }
 
  private:
