@@ -41,6 +41,9 @@ hrad_add_benchmark(bench_clusters clusters_scaling.cpp LIBS TBB::tbb)
 # independent reference beside hrad::PathReference.
 hrad_add_benchmark(bench_mitsuba_scene mitsuba_scene.cpp)
 
+# Dynamic radiosity: a moved surface's frames (set_transform) against full solves of the moved
+# scenes: time, links traced again, the picture's difference, drift over many frames.
+hrad_add_benchmark(bench_dynamic dynamic.cpp)
 # Where a solution's light goes wrong, link by link: the carried factors against area means, the
 # 2 × 2 cubature mean, ∫∫K·v by Monte Carlo with the source's mean B and with B where each source
 # point lies, and the light between pairs no link joins.

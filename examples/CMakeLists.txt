@@ -52,6 +52,16 @@ if(HRAD_WITH_IO AND HRAD_WITH_EMBREE)
     EXPECT "converged.*baked.glb: [0-9]+ triangles.*2 lightmaps listed")
 endif()
 
+if(HRAD_WITH_IO AND HRAD_WITH_EMBREE)
+  hrad_add_example(07_sliding_block LIBS hrad::hrad)
+  # Four frames of the short block sliding, small pictures: each frame converges and is written.
+  hrad_add_checked_test("example: 07_sliding_block"
+    COMMAND 07_sliding_block ${CMAKE_CURRENT_BINARY_DIR}/07_sliding_block.out 4 48
+    EXPECT "frame 3: [0-9.]+ s, [0-9]+ links traced again.*converged.*wrote 4 frames"
+    OUTPUTS ${CMAKE_CURRENT_BINARY_DIR}/07_sliding_block.out/frame_0003.png
+            ${CMAKE_CURRENT_BINARY_DIR}/07_sliding_block.out/frames.json)
+endif()
+
 # The command line, `hrad solve SCENE ...` (docs/design.md).
 if(HRAD_WITH_IO AND HRAD_WITH_EMBREE)
   find_package(CLI11 2 CONFIG REQUIRED)
@@ -96,6 +106,26 @@ if(TARGET hrad_cli)
     COMMAND sh -c "ulimit -v 300000 && exec \"$0\" solve cornell --quiet --eps 1e-8 --threads 2"
             $<TARGET_FILE:hrad_cli>
     EXPECT "cornell: hierarchical solver: out of memory while (linking|refining|solving) \\([0-9]+ links, [0-9]+ elements, [0-9]+ clusters, [0-9.e+]+ MB held\\)")
+  # Dynamic radiosity through the command line: three frames of the tall block moved 1 cm a
+  # frame, a picture each and the frames in the statistics (tests/hierarchical/test_dynamic.cpp
+  # checks the radiosities).
+  hrad_add_checked_test("hrad animate cornell"
+    COMMAND hrad_cli animate cornell --quiet --node tall_block --translate 0.01,0,0 --frames 3
+            --eps 1e-4 --width 32 --spp 1 --render ${CMAKE_CURRENT_BINARY_DIR}/animate_%04d.png
+            --stats ${CMAKE_CURRENT_BINARY_DIR}/animate.json
+    EXPECT "frames: 3; frame 0 \\(full solve\\) [0-9.]+s, later frames [0-9.]+s each"
+    OUTPUTS ${CMAKE_CURRENT_BINARY_DIR}/animate_0000.png ${CMAKE_CURRENT_BINARY_DIR}/animate_0002.png
+            ${CMAKE_CURRENT_BINARY_DIR}/animate.json)
+  hrad_add_checked_test("hrad animate names the nodes a scene has" FAILS
+    COMMAND hrad_cli animate cornell --quiet --node lamp --translate 0,0.1,0 --frames 2
+    EXPECT "cornell: no node or surface is named 'lamp' \\(it has: floor, ceiling")
+  hrad_add_checked_test("hrad animate needs a frame number in --render" FAILS
+    COMMAND hrad_cli animate cornell --quiet --node tall_block --translate 0,0.1,0 --frames 2
+            --render ${CMAKE_CURRENT_BINARY_DIR}/animate_frame.png
+    EXPECT "needs one %04d \\(or %d\\) for the frame number")
+  hrad_add_checked_test("hrad animate refuses a non-finite step" FAILS
+    COMMAND hrad_cli animate cornell --quiet --node tall_block --translate 0,nan,0 --frames 2
+    EXPECT "--translate must be three finite numbers")
   hrad_add_checked_test("hrad solve cornell --method progressive"
     COMMAND hrad_cli solve cornell --quiet --method progressive --elements 100 --hemicube 32
             --tolerance 1e-3

@@ -6,10 +6,12 @@
 #include <cstdint>
 #include <random>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <catch2/catch.hpp>
 #include <glm/geometric.hpp>
+#include <glm/gtc/matrix_transform.hpp>
 #include <tbb/parallel_for.h>
 
 #include "hrad/core/polygon.hpp"
@@ -924,4 +926,67 @@ TEST_CASE("Cornell box: the light, the back wall, the ceiling and the floor", "[
     REQUIRE(ref_blocked == 0);
     CHECK(e.fraction == 1.0f);
   }
+}
+
+TEST_CASE("movable surfaces: instanced, moved and moved back, as a BVH built anew",
+          "[visibility][embree][dynamic]") {
+  const hrad::Scene scene = hrad::cornell_box();
+  const std::vector<hrad::InputFace> faces(scene.faces().begin(), scene.faces().end());
+  hrad::VisibilityOptions mo;
+  mo.movable_surfaces = true;
+  const hrad::EmbreeVisibility fixed(faces);
+  hrad::EmbreeVisibility movable(faces, mo);
+  CHECK(movable.movable());
+  CHECK_FALSE(fixed.movable());
+  std::uint32_t tall = 0;
+  for (std::uint32_t s = 0; s < scene.surfaces().size(); ++s)
+    if (scene.surfaces()[s].name == "tall_block") tall = s;
+  // Random segments inside the box, a third of them blocked.
+  std::mt19937 rng(1);
+  std::uniform_real_distribution<float> u(0.0f, 0.55f);
+  std::vector<std::pair<glm::vec3, glm::vec3>> segments(20000);
+  for (auto& [p, q] : segments) {
+    p = {u(rng), u(rng), u(rng)};
+    q = {u(rng), u(rng), u(rng)};
+  }
+  auto differing = [&](const hrad::EmbreeVisibility& a, const hrad::EmbreeVisibility& b) {
+    std::size_t n = 0;
+    for (const auto& [p, q] : segments) n += a.visible(p, q) != b.visible(p, q);
+    return n;
+  };
+  std::size_t blocked = 0;
+  for (const auto& [p, q] : segments) blocked += !fixed.visible(p, q);
+  CHECK(blocked > segments.size() / 5);
+  CHECK(differing(fixed, movable) == 0);
+  // Moved: as a BVH built over the moved faces.
+  const glm::mat4 m = glm::rotate(glm::translate(glm::mat4(1.0f), glm::vec3(-0.1f, 0.0f, 0.05f)),
+                                  0.3f, glm::vec3(0.0f, 1.0f, 0.0f));
+  std::vector<hrad::InputFace> moved_faces = faces;
+  for (hrad::InputFace& f : moved_faces)
+    if (f.surface == tall)
+      for (glm::vec3& v : f.vertex) v = glm::vec3(m * glm::vec4(v, 1.0f));
+  const hrad::EmbreeVisibility rebuilt(moved_faces);
+  movable.set_transform(tall, m);
+  const std::size_t changed = differing(fixed, movable);
+  // Rays through the instance's inverse transform round differently from rays against moved
+  // triangles: a handful of grazing segments at most.
+  const std::size_t off = differing(rebuilt, movable);
+  WARN("the move changed " << changed << " of " << segments.size() << " segments; against a BVH "
+                           << "built anew " << off << " differ");
+  CHECK(changed > 1000);
+  CHECK(off <= 5);
+  // The nearest hit names the triangle of the soup (the moved faces'), as the rebuilt BVH does.
+  std::size_t hits = 0, same = 0;
+  for (std::size_t i = 0; i < 2000; ++i) {
+    const auto& [p, q] = segments[i];
+    const auto a = rebuilt.nearest_hit(p, q - p), b = movable.nearest_hit(p, q - p);
+    if (!a || !b) continue;
+    ++hits;
+    same += a->triangle == b->triangle;
+  }
+  CHECK(hits > 500);
+  CHECK(same >= hits - 2);
+  // Moved back: the BVH as it was built, to the ray.
+  movable.set_transform(tall, glm::mat4(1.0f));
+  CHECK(differing(fixed, movable) == 0);
 }

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <optional>
 #include <string>
@@ -10,8 +11,10 @@
 #include <vector>
 
 #include <glm/geometric.hpp>
+#include <glm/gtc/matrix_transform.hpp>
 #include <glm/vec3.hpp>
 
+#include "hrad/openmesh/cornell_box.hpp"
 #include "hrad/openmesh/scene_builder.hpp"
 
 using Catch::Contains;
@@ -439,4 +442,49 @@ TEST_CASE("build with progress: the faces in slices, then the overlaps, and a ca
     CHECK_FALSE(none.has_value());
     CHECK(calls == stop + 1);
   }
+}
+
+TEST_CASE("a surface found by name and moved: faces, mesh and bounds follow", "[scene_builder]") {
+  const hrad::Scene box = hrad::cornell_box();
+  const std::uint32_t tall = box.surface_named("tall_block");
+  CHECK(box.surfaces()[tall].name == "tall_block");
+  CHECK_THROWS_WITH(box.surface_named("lamp"),
+                    Catch::Contains("cornell: no node or surface is named 'lamp'") &&
+                        Catch::Contains("tall_block"));
+  const glm::mat4 m = glm::rotate(glm::translate(glm::mat4(1.0f), glm::vec3(0.0f, 0.1f, 0.0f)),
+                                  0.5f, glm::vec3(0.0f, 1.0f, 0.0f));
+  const hrad::Scene moved = box.with_transform(tall, m);
+  REQUIRE(moved.faces().size() == box.faces().size());
+  std::size_t faces_moved = 0;
+  for (std::size_t f = 0; f < box.faces().size(); ++f) {
+    const hrad::InputFace &a = box.faces()[f], &b = moved.faces()[f];
+    if (a.surface != tall) {
+      CHECK(std::memcmp(&a, &b, sizeof(a)) == 0);
+      continue;
+    }
+    ++faces_moved;
+    for (std::uint32_t k = 0; k < a.vertex_count; ++k) {
+      const glm::vec3 want(m * glm::vec4(a.vertex[k], 1.0f));
+      CHECK(glm::length(b.vertex[k] - want) < 1e-6f);
+    }
+    // A rigid move keeps the area; the normal turns with the face.
+    CHECK(b.area == Approx(a.area).epsilon(1e-5));
+    CHECK(glm::length(b.normal - glm::mat3(m) * a.normal) < 1e-5f);
+    const glm::vec3 n = hrad::newell_normal(b.vertices());
+    CHECK(glm::dot(glm::normalize(n), b.normal) > 0.99999f);
+  }
+  CHECK(faces_moved == 5);
+  // The mesh too, and the bounds are those of the moved faces.
+  const hrad::Surface& s = moved.surfaces()[tall];
+  for (hrad::Mesh::VertexHandle v : s.mesh.vertices()) {
+    const auto p0 = box.surfaces()[tall].mesh.point(v);
+    const glm::vec3 want(m * glm::vec4(p0[0], p0[1], p0[2], 1.0f));
+    const auto p = s.mesh.point(v);
+    CHECK(glm::length(glm::vec3(p[0], p[1], p[2]) - want) < 1e-6f);
+  }
+  hrad::Bounds b;
+  for (const hrad::InputFace& f : moved.faces())
+    for (const glm::vec3& p : f.vertices()) b.extend(p);
+  CHECK(moved.bounds().lo == b.lo);
+  CHECK(moved.bounds().hi == b.hi);
 }

@@ -8,6 +8,7 @@
 #include <limits>
 #include <map>
 #include <string>
+#include <vector>
 
 namespace hrad {
 
@@ -74,6 +75,19 @@ struct Statistics {
   } energy;
   /// Every option, with the value used (as text).
   std::map<std::string, std::string> options;
+  /// The frames of an animation (pipeline/animate.hpp; empty otherwise): frame 0 is the solve
+  /// the fields above describe, each later one an incremental update after a move.
+  struct Frame {
+    int frame = 0;
+    double time_s = 0;  ///< the move's update and the solve (not the picture)
+    std::size_t links_reevaluated = 0;  ///< traced again, their shaft meeting the move
+    std::size_t links_made = 0;         ///< made again, an end on the moved surface
+    std::size_t links_merged = 0;       ///< coarsened away after the move
+    std::size_t leaves = 0, links = 0;
+    int iterations = 0;
+    std::string status = "converged";
+  };
+  std::vector<Frame> frames;
 };
 
 namespace detail {

@@ -669,9 +669,11 @@ class HierarchicalSolver {
     up.links_merged = coarsen(dirty);
     // The next solve judges again only the links of the receivers the move gave new links (and
     // those refinement gives new ones then): the rest of the hierarchy stands as it was.
-    moved_receivers_.resize(forest_.nodes().size(), clusters_.clusters().size());
-    for (const std::uint32_t i : changed_links_) moved_receivers_[links_[i].receiver] = 1;
-    restrict_refinement_ = true;
+    if (linked_) {  // (unlinked, the next solve links and refines everything anyway)
+      moved_receivers_.resize(forest_.nodes().size(), clusters_.clusters().size());
+      for (const std::uint32_t i : changed_links_) moved_receivers_[links_[i].receiver] = 1;
+      restrict_refinement_ = true;
+    }
     // The links are no longer sorted by receiver: the next refinement sorts them again.
     offsets_.clear();
     cluster_offsets_.clear();
@@ -2261,6 +2263,7 @@ class HierarchicalSolver {
         std::vector<std::uint8_t> again(judged, 0);
         for (std::size_t i = 0; i < judged; ++i)
           again[i] = decision[i] == Refine::keep && !(pending[i].visibility > 0.0f) &&
+                     !settled(pending[i]) &&
                      !is_cluster_link(pending[i]);
         resample_hidden(pending, again, judged);
       }

@@ -67,6 +67,19 @@ inline nlohmann::json to_json(const Statistics& s) {
                  {"escape_rays", s.energy.escape_rays}};
   j["options"] = nlohmann::json::object();
   for (const auto& [k, v] : s.options) j["options"][k] = v;
+  if (!s.frames.empty()) {
+    j["frames"] = nlohmann::json::array();
+    for (const Statistics::Frame& f : s.frames)
+      j["frames"].push_back({{"frame", f.frame},
+                             {"time_s", f.time_s},
+                             {"links_reevaluated", f.links_reevaluated},
+                             {"links_made", f.links_made},
+                             {"links_merged", f.links_merged},
+                             {"leaves", f.leaves},
+                             {"links", f.links},
+                             {"iterations", f.iterations},
+                             {"status", f.status}});
+  }
   return j;
 }
 

@@ -560,27 +560,15 @@ inline void record_options(const BakeOptions& o, double eps, Statistics& st) {
   m["threads"] = std::to_string(o.threads);
 }
 
-inline BakeResult bake_in_arena(const Scene& input, const BakeOptions& options) {
-  const auto t0 = bake_clock::now();
-  BakeResult out;
-  // The last solve progress, so that output phases report the same counts.
-  SolveProgress last;
-  auto report = [&](const char* phase, double done) {
-    if (!options.progress) return true;
-    SolveProgress p = last;
-    p.phase = phase;
-    p.done = done;
-    return options.progress(p);
-  };
-  auto forward = [&](const SolveProgress& p) {
-    last = p;
-    return options.progress ? options.progress(p) : true;
-  };
-  // Discontinuity meshing makes the scene that is solved and written: its faces cut along the
-  // segments the light asks for.
-  std::optional<DiscontinuityMesh> cut;
-  Statistics::Discontinuities dstat;
-  std::vector<OverlayLine> cut_lines;  // the segments heavy enough to cut along, for the images
+// Cuts the faces along the discontinuities BakeOptions::discontinuity_meshing asks for
+// (hierarchical only): `cut` the cut scene (none when nothing was cut), `dstat` what was done,
+// `cut_lines` the segments cut along when the images draw them. False when cancelled.
+template <class Report>
+bool cut_along_discontinuities(const Scene& input, const BakeOptions& options,
+                               bake_clock::time_point t0, Report& report,
+                               std::optional<DiscontinuityMesh>& cut,
+                               Statistics::Discontinuities& dstat,
+                               std::vector<OverlayLine>& cut_lines) {
   if (options.discontinuity_meshing != DiscontinuityMeshing::off &&
       options.method == Method::hierarchical) {
     DiscontinuityOptions d = options.discontinuities;
@@ -614,11 +602,36 @@ inline BakeResult bake_in_arena(const Scene& input, const BakeOptions& options) 
     dstat.pieces = r.pieces;
     dstat.seconds = seconds_since(t0);
     if (cut && r.faces_cut == 0) cut.reset();  // nothing cut: the scene as it was
-    if (!report("discontinuities", -1.0)) {
-      out.solve.status = SolveStatus::cancelled;
-      out.statistics.status = to_string(SolveStatus::cancelled);
-      return out;
-    }
+    if (!report("discontinuities", -1.0)) return false;
+  }
+  return true;
+}
+
+inline BakeResult bake_in_arena(const Scene& input, const BakeOptions& options) {
+  const auto t0 = bake_clock::now();
+  BakeResult out;
+  // The last solve progress, so that output phases report the same counts.
+  SolveProgress last;
+  auto report = [&](const char* phase, double done) {
+    if (!options.progress) return true;
+    SolveProgress p = last;
+    p.phase = phase;
+    p.done = done;
+    return options.progress(p);
+  };
+  auto forward = [&](const SolveProgress& p) {
+    last = p;
+    return options.progress ? options.progress(p) : true;
+  };
+  // Discontinuity meshing makes the scene that is solved and written: its faces cut along the
+  // segments the light asks for.
+  std::optional<DiscontinuityMesh> cut;
+  Statistics::Discontinuities dstat;
+  std::vector<OverlayLine> cut_lines;  // the segments heavy enough to cut along, for the images
+  if (!cut_along_discontinuities(input, options, t0, report, cut, dstat, cut_lines)) {
+    out.solve.status = SolveStatus::cancelled;
+    out.statistics.status = to_string(SolveStatus::cancelled);
+    return out;
   }
   const Scene& scene = cut ? cut->scene : input;
 
