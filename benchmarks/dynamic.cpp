@@ -13,6 +13,9 @@
 //   door          two rooms, the lamp in one, the camera in the other: the door between them
 //                 opening 5 degrees a frame, from 20.
 // Usage: bench_dynamic [SCENE...] [--frames N] [--drift N] [--eps E] [--width W]
+//                      [--motion-rounds R] [--judge-all]
+// (--judge-all: after each move every link is judged again, as after a lighting change, for
+// max_rounds rounds: what restricting the refinement to the touched receivers saves and costs.)
 // Writes results/dynamic.csv (a row per frame) and results/dynamic.md (the summary).
 #include <algorithm>
 #include <chrono>
@@ -177,7 +180,8 @@ Full full_solve(const hrad::Scene& moved, const hrad::BFOracle& oracle,
 
 int main(int argc, char** argv) {
   std::vector<std::string> only;
-  int frames = 10, drift = 100, width = 160;
+  int frames = 10, drift = 100, width = 160, motion_rounds = hrad::HierarchicalOptions{}.motion_rounds;
+  bool judge_all = false;
   double eps = hrad::BFOracle{}.eps;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -192,6 +196,8 @@ int main(int argc, char** argv) {
     else if (a == "--drift") drift = std::stoi(value());
     else if (a == "--eps") eps = std::stod(value());
     else if (a == "--width") width = std::stoi(value());
+    else if (a == "--judge-all") judge_all = true;
+    else if (a == "--motion-rounds") motion_rounds = std::stoi(value());
     else only.push_back(a);
   }
   const fs::path dir = HRAD_BENCH_RESULTS_DIR;
@@ -201,15 +207,19 @@ int main(int argc, char** argv) {
          "blocks_rmse\n";
   std::ofstream md(dir / "dynamic.md");
   md << "# Dynamic radiosity: frames against full solves\n\n"
-     << "`bench_dynamic` (eps " << eps << ", " << frames << " frames, pictures " << width
+     << "`bench_dynamic` (eps " << eps << ", motion rounds " << motion_rounds
+     << (judge_all ? ", every link judged after a move" : "") << ", " << frames
+     << " frames, pictures " << width
      << " px wide, 2 x 2 blocks, emitters masked; drift over " << drift << " frames)\n\n"
      << "| scene | full solve | frame (mean) | share | traced again | made again | kept | "
-        "picture vs full (mean, worst) | drift: vs full, vs frame 0 | links at 0, at end |\n"
-     << "|---|---|---|---|---|---|---|---|---|---|\n";
+        "picture vs full (mean, worst) | last frame vs eps/10: frame, full | drift: vs full, "
+        "vs frame 0 | links at 0, at end |\n"
+     << "|---|---|---|---|---|---|---|---|---|---|---|\n";
   hrad::BFOracle oracle;
   oracle.eps = eps;
   hrad::HierarchicalOptions options;
   options.dynamic = true;
+  options.motion_rounds = motion_rounds;
   hrad::VisibilityOptions vo;
   vo.movable_surfaces = true;
   for (const Case& c : cases()) {
@@ -219,16 +229,20 @@ int main(int argc, char** argv) {
       hrad::EmbreeVisibility vis(c.scene.faces(), vo);
       const auto t0 = clock_type::now();
       Solver s(c.scene.faces(), c.scene.materials(), vis, oracle, options);
+      s.set_transform(surface, at(0));  // where frame 0 has it (the door ajar), before linking
       s.solve();
       const double first = seconds_since(t0);
-      const Picture frame0 = picture(s, vis, c.scene, width);
+      const hrad::Scene start = c.scene.with_transform(surface, at(0));
+      const Picture frame0 = picture(s, vis, start, width);
       const std::size_t links0 = s.links().size();
       double sum_share = 0.0, sum_err = 0.0, worst = 0.0, sum_update = 0.0, sum_full = 0.0;
+      double finer_inc = 0.0, finer_full = 0.0;
       std::size_t traced = 0, made = 0, kept = 0;
       for (int k = 1; k <= n; ++k) {
         const glm::mat4 m = at(k);
         const auto t = clock_type::now();
         const hrad::MotionUpdate up = s.set_transform(surface, m);
+        if (judge_all) s.set_materials(c.scene.materials());  // every link judged, max_rounds
         s.solve();
         const double update = seconds_since(t);
         traced += up.links_reevaluated;
@@ -238,7 +252,19 @@ int main(int argc, char** argv) {
         if (!compare_each && k < n) continue;
         const hrad::Scene moved = c.scene.with_transform(surface, m);
         const Full f = full_solve(moved, oracle, options, width);
-        const double err = block_rmse(picture(s, vis, moved, width), f.pic);
+        const Picture mine = picture(s, vis, moved, width);
+        const double err = block_rmse(mine, f.pic);
+        if (compare_each && k == n) {
+          // Both against a solve ten times finer: which of the two is nearer the light.
+          hrad::BFOracle fine = oracle;
+          fine.eps = 0.1 * oracle.eps;
+          const Full r = full_solve(moved, fine, options, width);
+          finer_inc = block_rmse(mine, r.pic);
+          finer_full = block_rmse(f.pic, r.pic);
+          std::printf("%s frame %d against a solve at eps %g: the frame %.3f %%, the full solve "
+                      "%.3f %%\n", c.name.c_str(), k, fine.eps, 100.0 * finer_inc,
+                      100.0 * finer_full);
+        }
         std::printf("%s frame %d: update %.3f s, full %.3f s (%.1f %%), %zu traced, %zu made, "
                     "%zu kept, %zu merged; %zu links (full %zu); picture %.3f %%\n",
                     c.name.c_str(), k, update, f.seconds, 100.0 * update / f.seconds,
@@ -269,15 +295,20 @@ int main(int argc, char** argv) {
       const double nf = double(n);
       char line[512];
       std::snprintf(line, sizeof line,
-                    "| %s (%s) | %.3f s | %.3f s | %.1f %% | %.0f | %.0f | %.0f | %.3f %%, %.3f %% |",
+                    "| %s (%s) | %.3f s | %.3f s | %.1f %% | %.0f | %.0f | %.0f | %.3f %%, %.3f %% "
+                    "| %.3f %%, %.3f %% |",
                     c.name.c_str(), c.surface.c_str(), first, sum_update / nf,
                     100.0 * sum_share / nf, double(traced) / nf, double(made) / nf,
-                    double(kept) / nf, 100.0 * sum_err / nf, 100.0 * worst);
+                    double(kept) / nf, 100.0 * sum_err / nf, 100.0 * worst, 100.0 * finer_inc,
+                    100.0 * finer_full);
       md << line;
-      (void)sum_full;
+      (void)sum_full;  // (the shares are per frame)
     };
     run(c.at, frames, true);
-    run(c.drift, drift, false);
+    if (drift > 0)
+      run(c.drift, drift, false);
+    else
+      md << " - | - |\n";
   }
   std::printf("wrote %s and %s\n", (dir / "dynamic.csv").c_str(), (dir / "dynamic.md").c_str());
   return 0;

@@ -258,6 +258,9 @@ struct HierarchicalOptions {
   /// Refinement rounds of the solve after a set_transform (max_rounds for the first solve): the
   /// light a move changes is mostly direct, which the first round refines for; B changes little.
   int motion_rounds = 2;
+  /// After a set_transform, merge the links the move made needless back into their parents'
+  /// (the solver's comment, "Moving surfaces", step 4). Off only to measure what it saves.
+  bool motion_coarsening = true;
 };
 
 /// What the last HierarchicalSolver::set_transform changed.
@@ -666,7 +669,11 @@ class HierarchicalSolver {
     // Where the move left the links finer than the light now asks, they merge again.
     std::vector<std::uint32_t> dirty = std::move(again);
     for (std::size_t i = before; i < links_.size(); ++i) dirty.push_back(std::uint32_t(i));
-    up.links_merged = coarsen(dirty);
+    if (options_.motion_coarsening) {
+      up.links_merged = coarsen(dirty);
+    } else {
+      changed_links_ = std::move(dirty);
+    }
     // The next solve judges again only the links of the receivers the move gave new links (and
     // those refinement gives new ones then): the rest of the hierarchy stands as it was.
     if (linked_) {  // (unlinked, the next solve links and refines everything anyway)
