@@ -79,6 +79,7 @@ bench: bench-deps build
 	$(BUILD)/benchmarks/bench_tradeoff --quick
 	$(BUILD)/benchmarks/bench_clusters --quick
 	$(BUILD)/benchmarks/bench_link_budget --quick
+	$(BUILD)/benchmarks/bench_dynamic --frames 3 --drift 10
 	$(PYTHON) benchmarks/plot_tradeoff.py $(RESULTS) --command "make bench"
 	$(PYTHON) benchmarks/plot_clusters.py $(RESULTS)/clusters_scaling.csv \
 	    --markdown $(RESULTS)/clusters_scaling.md
@@ -92,6 +93,8 @@ bench-full: bench-deps build
 	    --markdown benchmarks/RESULTS.md --command "make bench-full"
 	$(BUILD)/benchmarks/bench_clusters
 	$(BUILD)/benchmarks/bench_link_budget
+	$(BUILD)/benchmarks/bench_dynamic
+	cp $(RESULTS)/dynamic.md benchmarks/DYNAMIC.md
 	$(PYTHON) benchmarks/plot_clusters.py $(RESULTS)/clusters_scaling.csv \
 	    --plot benchmarks/plots/clusters_scaling.png --markdown $(RESULTS)/clusters_scaling.md
 

@@ -5,6 +5,8 @@
 // their neighbours masked, relative RMS, as bench_tradeoff measures error; both pictures the
 // smooth display from the same camera rays). Then drift: the same surface moved back and forth
 // for many frames, against a full solve where it ends and against frame 0 (it ends where it began).
+// And the floor of such comparisons: two full solves of a scene whose surface is 10 µm apart,
+// which differ by the hierarchies' paths alone.
 //
 // Scenes (tests/support/scenes.hpp):
 //   cornell       the tall block, 1 cm a frame towards the back wall;
@@ -13,7 +15,7 @@
 //   door          two rooms, the lamp in one, the camera in the other: the door between them
 //                 opening 5 degrees a frame, from 20.
 // Usage: bench_dynamic [SCENE...] [--frames N] [--drift N] [--eps E] [--width W]
-//                      [--motion-rounds R] [--judge-all]
+//                      [--motion-rounds R] [--judge-all] [--no-coarsening]
 // (--judge-all: after each move every link is judged again, as after a lighting change, for
 // max_rounds rounds: what restricting the refinement to the touched receivers saves and costs.)
 // Writes results/dynamic.csv (a row per frame) and results/dynamic.md (the summary).
@@ -172,7 +174,13 @@ Full full_solve(const hrad::Scene& moved, const hrad::BFOracle& oracle,
   Full f;
   f.seconds = seconds_since(t);
   f.links = s.links().size();
-  f.pic = picture(s, vis, moved, width);
+  // Its picture through instanced surfaces, as the frames' are traced: the enclosure test's rays
+  // from points on touching faces (a wall standing on the floor) round differently through an
+  // instance, which alone moved the door's picture by 1.9 % (docs/decisions.md).
+  hrad::VisibilityOptions vo;
+  vo.movable_surfaces = true;
+  const hrad::EmbreeVisibility instanced(moved.faces(), vo);
+  f.pic = picture(s, instanced, moved, width);
   return f;
 }
 
@@ -180,8 +188,9 @@ Full full_solve(const hrad::Scene& moved, const hrad::BFOracle& oracle,
 
 int main(int argc, char** argv) {
   std::vector<std::string> only;
-  int frames = 10, drift = 100, width = 160, motion_rounds = hrad::HierarchicalOptions{}.motion_rounds;
-  bool judge_all = false;
+  int frames = 10, drift = 100, width = 160;
+  int motion_rounds = hrad::HierarchicalOptions{}.motion_rounds;
+  bool judge_all = false, coarsening = true;
   double eps = hrad::BFOracle{}.eps;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -197,6 +206,7 @@ int main(int argc, char** argv) {
     else if (a == "--eps") eps = std::stod(value());
     else if (a == "--width") width = std::stoi(value());
     else if (a == "--judge-all") judge_all = true;
+    else if (a == "--no-coarsening") coarsening = false;
     else if (a == "--motion-rounds") motion_rounds = std::stoi(value());
     else only.push_back(a);
   }
@@ -208,23 +218,26 @@ int main(int argc, char** argv) {
   std::ofstream md(dir / "dynamic.md");
   md << "# Dynamic radiosity: frames against full solves\n\n"
      << "`bench_dynamic` (eps " << eps << ", motion rounds " << motion_rounds
-     << (judge_all ? ", every link judged after a move" : "") << ", " << frames
+     << (judge_all ? ", every link judged after a move" : "")
+     << (coarsening ? "" : ", no coarsening") << ", " << frames
      << " frames, pictures " << width
      << " px wide, 2 x 2 blocks, emitters masked; drift over " << drift << " frames)\n\n"
      << "| scene | full solve | frame (mean) | share | traced again | made again | kept | "
-        "picture vs full (mean, worst) | last frame vs eps/10: frame, full | drift: vs full, "
-        "vs frame 0 | links at 0, at end |\n"
-     << "|---|---|---|---|---|---|---|---|---|---|---|\n";
+        "picture vs full (mean, worst) | last frame vs eps/10: frame, full | two full solves, "
+        "the surface 10 um apart | drift: vs full, vs frame 0 | links at 0, at end |\n"
+     << "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   hrad::BFOracle oracle;
   oracle.eps = eps;
   hrad::HierarchicalOptions options;
   options.dynamic = true;
   options.motion_rounds = motion_rounds;
+  options.motion_coarsening = coarsening;
   hrad::VisibilityOptions vo;
   vo.movable_surfaces = true;
   for (const Case& c : cases()) {
     if (!only.empty() && std::find(only.begin(), only.end(), c.name) == only.end()) continue;
     const std::uint32_t surface = c.scene.surface_named(c.surface);
+    std::string noise_cell;
     auto run = [&](const std::function<glm::mat4(int)>& at, int n, bool compare_each) {
       hrad::EmbreeVisibility vis(c.scene.faces(), vo);
       const auto t0 = clock_type::now();
@@ -235,6 +248,22 @@ int main(int argc, char** argv) {
       const hrad::Scene start = c.scene.with_transform(surface, at(0));
       const Picture frame0 = picture(s, vis, start, width);
       const std::size_t links0 = s.links().size();
+      // The floor of any comparison: two full solves of one scene but for the surface moved by
+      // 10 µm, which changes the light by nothing a picture shows but the hierarchy's path
+      // (which pairs refine, at float ties) wholly.
+      if (compare_each) {
+        const Picture a = full_solve(start, oracle, options, width).pic;
+        const Picture b = full_solve(c.scene.with_transform(surface, shift({1e-5f, 0, 0}) * at(0)),
+                                     oracle, options, width)
+                              .pic;
+        const double floor = block_rmse(a, b);
+        std::printf("%s: two full solves, the surface 10 um apart: %.3f %%; frame 0 against a "
+                    "full solve: %.3f %%\n",
+                    c.name.c_str(), 100.0 * floor, 100.0 * block_rmse(frame0, a));
+        char cell[64];
+        std::snprintf(cell, sizeof cell, " %.3f %% |", 100.0 * floor);
+        noise_cell = cell;
+      }
       double sum_share = 0.0, sum_err = 0.0, worst = 0.0, sum_update = 0.0, sum_full = 0.0;
       double finer_inc = 0.0, finer_full = 0.0;
       std::size_t traced = 0, made = 0, kept = 0;
@@ -287,8 +316,10 @@ int main(int argc, char** argv) {
           std::printf("%s drift after %d frames: picture %.3f %% from a full solve, %.3f %% from "
                       "frame 0; %zu links (%zu at frame 0)\n",
                       c.name.c_str(), n, 100.0 * err, 100.0 * back, s.links().size(), links0);
-          md << " " << 100.0 * err << " %, " << 100.0 * back << " % | " << links0 << ", "
-             << s.links().size() << " |\n";
+          char cell[128];
+          std::snprintf(cell, sizeof cell, " %.3f %%, %.3f %% | %zu, %zu |\n", 100.0 * err,
+                        100.0 * back, links0, s.links().size());
+          md << cell;
           return;
         }
       }
@@ -301,7 +332,7 @@ int main(int argc, char** argv) {
                     100.0 * sum_share / nf, double(traced) / nf, double(made) / nf,
                     double(kept) / nf, 100.0 * sum_err / nf, 100.0 * worst, 100.0 * finer_inc,
                     100.0 * finer_full);
-      md << line;
+      md << line << noise_cell;
       (void)sum_full;  // (the shares are per frame)
     };
     run(c.at, frames, true);

@@ -114,7 +114,8 @@ if(TARGET hrad_cli)
             --eps 1e-4 --width 32 --spp 1 --render ${CMAKE_CURRENT_BINARY_DIR}/animate_%04d.png
             --stats ${CMAKE_CURRENT_BINARY_DIR}/animate.json
     EXPECT "frames: 3; frame 0 \\(full solve\\) [0-9.]+s, later frames [0-9.]+s each"
-    OUTPUTS ${CMAKE_CURRENT_BINARY_DIR}/animate_0000.png ${CMAKE_CURRENT_BINARY_DIR}/animate_0002.png
+    OUTPUTS ${CMAKE_CURRENT_BINARY_DIR}/animate_0000.png
+            ${CMAKE_CURRENT_BINARY_DIR}/animate_0002.png
             ${CMAKE_CURRENT_BINARY_DIR}/animate.json)
   hrad_add_checked_test("hrad animate names the nodes a scene has" FAILS
     COMMAND hrad_cli animate cornell --quiet --node lamp --translate 0,0.1,0 --frames 2

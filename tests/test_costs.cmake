@@ -15,3 +15,5 @@ set_tests_properties("test_classic:Progressive refinement converges to the solut
 set_tests_properties("test_hierarchical:Energy: in every test scene emitted = absorbed + escaped, and every B is finite and non-negative" PROPERTIES COST 13)
 set_tests_properties("test_hierarchical:Determinism: SerialExecutor, TbbExecutor(1) and TbbExecutor(2) agree bit for bit" PROPERTIES COST 8)
 set_tests_properties("test_hierarchical:Extremes: emission from 1e-6 to 1e9 scales B linearly, with the same hierarchy" PROPERTIES COST 7)
+set_tests_properties("test_dynamic:Dynamic radiosity: twenty frames of 5 mm do not drift from a full solve" PROPERTIES COST 9)
+set_tests_properties("test_dynamic:Dynamic radiosity: a moved block against a full solve of the moved scene" PROPERTIES COST 8)

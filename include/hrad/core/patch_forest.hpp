@@ -463,10 +463,16 @@ class PatchForest {
     } else if (count == 4) {
       const glm::vec3 m01 = mid(c[0], c[1]), m12 = mid(c[1], c[2]), m23 = mid(c[2], c[3]),
                       m30 = mid(c[3], c[0]), mc = 0.25f * (c[0] + c[1] + c[2] + c[3]);
-      kids = {{{c[0], m01, mc, m30}, {m01, c[1], m12, mc}, {mc, m12, c[2], m23}, {m30, mc, m23, c[3]}}};
+      kids = {{{c[0], m01, mc, m30},
+               {m01, c[1], m12, mc},
+               {mc, m12, c[2], m23},
+               {m30, mc, m23, c[3]}}};
     } else {
       const glm::vec3 m01 = mid(c[0], c[1]), m12 = mid(c[1], c[2]), m20 = mid(c[2], c[0]);
-      kids = {{{c[0], m01, m20, {}}, {m01, c[1], m12, {}}, {m20, m12, c[2], {}}, {m12, m20, m01, {}}}};
+      kids = {{{c[0], m01, m20, {}},
+               {m01, c[1], m12, {}},
+               {m20, m12, c[2], {}},
+               {m12, m20, m01, {}}}};
     }
     return kids;
   }

@@ -165,8 +165,9 @@ class EmbreeVisibility {
     data_->ignore_endpoint_planes = options.ignore_endpoint_planes;
     triangles_ = nt;
 
-    // Each triangle's plane, for the endpoint test (plane_of). Movable: the triangles grouped by surface, each group one instance whose slots (local
-    // primIDs) follow its first; the planes are kept by slot.
+    // Each triangle's plane, for the endpoint test (plane_of). Movable: the triangles grouped
+    // by surface, each group one instance whose slots (local primIDs) follow its first; the
+    // planes are kept by slot.
     std::vector<std::uint32_t> order(nt);
     for (std::uint32_t t = 0; t < nt; ++t) order[t] = t;
     if (!groups.empty()) {

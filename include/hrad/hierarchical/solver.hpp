@@ -251,9 +251,11 @@ struct HierarchicalOptions {
   /// before it allocates.
   std::size_t max_memory_bytes = 0;
   /// Keeps what moving surfaces needs (set_transform; dynamic radiosity): a link whose rays were
-  /// all blocked, and whose children's were too, is kept, carrying nothing, rather than dropped,
-  /// so that when its occluder leaves, the light it would carry comes back. Costs the memory of
-  /// those links (Cornell box: +12 % links at the default ε). Must be set before the first solve.
+  /// all blocked, and whose children's were too, or whose ends do not face, is kept, carrying
+  /// nothing, rather than dropped, so that when its occluder leaves (or its ends turn to each
+  /// other), the light it would carry comes back. Costs the memory of
+  /// those links (+9 % links on the Cornell box at the default ε, +11 % on the furnished room;
+  /// the same leaves and time). Must be set before the first solve.
   bool dynamic = false;
   /// Refinement rounds of the solve after a set_transform (max_rounds for the first solve): the
   /// light a move changes is mostly direct, which the first round refines for; B changes little.
@@ -1056,8 +1058,9 @@ class HierarchicalSolver {
   // children), all among `dirty` (indices into links_: the links a move made again), become the
   // parent's link when all five see the whole source and the oracle keeps the parent's as it is
   // (judged on its own, nothing taken as cancelled), or when all four are settled and the
-  // parent's is hidden too: a shadow the children see and the parent's rays miss stays. Repeated up the tree while
-  // links merge. Returns how many links went; links_ is left unsorted.
+  // parent's is hidden too: a shadow the children see and the parent's rays miss stays.
+  // Repeated up the tree while links merge. Returns how many links went; links_ is left
+  // unsorted.
   std::size_t coarsen(std::vector<std::uint32_t> dirty) {
     struct Key {
       std::uint32_t parent, other, index;
@@ -1199,8 +1202,8 @@ class HierarchicalSolver {
       HRAD_THROW(InputError("set_transform", d.str()));
     }
     if (det < 0.0)
-      HRAD_THROW(InputError("set_transform",
-                            what + "mirrors (negative determinant): its faces would turn inside out"));
+      HRAD_THROW(InputError("set_transform", what + "mirrors (negative determinant): its "
+                                                    "faces would turn inside out"));
     for (const std::uint32_t r : roots)
       for (const glm::vec3& c : forest_.rest_corners(r)) {
         const glm::vec3 p(m * glm::vec4(c, 1.0f));
