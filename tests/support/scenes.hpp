@@ -34,6 +34,21 @@ inline void add_box(hrad::SceneBuilder& b, const std::string& name, glm::vec3 lo
   b.add_mesh({name, p, idx, sizes, mat, {}});
 }
 
+// A room [0, size] facing in: "walls" (the ceiling and the four sides, one mesh) and "floor"
+// (a mesh of its own, of its own material).
+inline void add_room(hrad::SceneBuilder& b, glm::vec3 size, std::uint32_t wall,
+                     std::uint32_t floor) {
+  const float x = size.x, y = size.y, z = size.z;
+  const std::vector<glm::vec3> p = {{0, 0, 0}, {x, 0, 0}, {x, 0, z}, {0, 0, z},
+                                    {0, y, 0}, {x, y, 0}, {x, y, z}, {0, y, z}};
+  const std::vector<std::uint32_t> walls = {5, 6, 7, 4, 4, 0, 1, 5, 7, 6, 2, 3,
+                                            4, 7, 3, 0, 5, 1, 2, 6};
+  const std::vector<std::uint32_t> s5(5, 4), w = {wall};
+  b.add_mesh({"walls", p, walls, s5, w, {}});
+  const std::vector<std::uint32_t> fl = {0, 3, 2, 1}, s1 = {4}, fm = {floor};
+  b.add_mesh({"floor", p, fl, s1, fm, {}});
+}
+
 inline hrad::Camera look_at(glm::vec3 eye, glm::vec3 at, float yfov, float aspect) {
   hrad::Camera c;
   c.name = "view";
@@ -53,16 +68,7 @@ inline hrad::Scene furnished_room(bool stool = false) {
   const auto fabric = b.add_material({"fabric", {0.2f, 0.3f, 0.6f}, glm::vec3(0.0f), false});
   const auto lamp = b.add_material({"lamp", glm::vec3(0.8f), glm::vec3(15.0f), false});
   // The room 5 × 2.6 × 4 m facing in; its floor a separate mesh of its own material.
-  {
-    const std::vector<glm::vec3> p = {{0, 0, 0}, {5, 0, 0}, {5, 0, 4}, {0, 0, 4},
-                                      {0, 2.6f, 0}, {5, 2.6f, 0}, {5, 2.6f, 4}, {0, 2.6f, 4}};
-    const std::vector<std::uint32_t> walls = {5, 6, 7, 4, 4, 0, 1, 5, 7, 6, 2, 3,
-                                              4, 7, 3, 0, 5, 1, 2, 6};
-    const std::vector<std::uint32_t> s5(5, 4), w = {wall};
-    b.add_mesh({"walls", p, walls, s5, w, {}});
-    const std::vector<std::uint32_t> fl = {0, 3, 2, 1}, s1 = {4}, fm = {floor};
-    b.add_mesh({"floor", p, fl, s1, fm, {}});
-  }
+  add_room(b, {5.0f, 2.6f, 4.0f}, wall, floor);
   // A 0.6 m square lamp 1 cm below the ceiling, facing down.
   {
     const std::vector<glm::vec3> p = {{2.2f, 2.59f, 1.7f}, {2.8f, 2.59f, 1.7f}, {2.8f, 2.59f, 2.3f},
@@ -145,16 +151,7 @@ inline hrad::Scene two_rooms() {
   const auto floor = b.add_material({"floor", {0.5f, 0.35f, 0.2f}, glm::vec3(0.0f), false});
   const auto wood = b.add_material({"wood", {0.6f, 0.4f, 0.25f}, glm::vec3(0.0f), false});
   const auto lamp = b.add_material({"lamp", glm::vec3(0.8f), glm::vec3(15.0f), false});
-  {
-    const std::vector<glm::vec3> p = {{0, 0, 0}, {6, 0, 0}, {6, 0, 4}, {0, 0, 4},
-                                      {0, 2.6f, 0}, {6, 2.6f, 0}, {6, 2.6f, 4}, {0, 2.6f, 4}};
-    const std::vector<std::uint32_t> walls = {5, 6, 7, 4, 4, 0, 1, 5, 7, 6, 2, 3,
-                                              4, 7, 3, 0, 5, 1, 2, 6};
-    const std::vector<std::uint32_t> s5(5, 4), w = {wall};
-    b.add_mesh({"walls", p, walls, s5, w, {}});
-    const std::vector<std::uint32_t> fl = {0, 3, 2, 1}, s1 = {4}, fm = {floor};
-    b.add_mesh({"floor", p, fl, s1, fm, {}});
-  }
+  add_room(b, {6.0f, 2.6f, 4.0f}, wall, floor);
   // The wall between, 10 cm thick at x = 3, around the doorway (z 1.5 to 2.4, up to 2.1 m).
   add_box(b, "wall_left", {2.95f, 0.0f, 0.0f}, {3.05f, 2.6f, 1.5f}, wall, false, false);
   add_box(b, "wall_right", {2.95f, 0.0f, 2.4f}, {3.05f, 2.6f, 4.0f}, wall, false, false);
