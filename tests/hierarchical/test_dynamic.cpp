@@ -11,6 +11,7 @@
 #include <limits>
 #include <map>
 #include <memory>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
@@ -406,4 +407,47 @@ TEST_CASE("Dynamic radiosity: a material change keeps the links and matches a fu
   std::vector<hrad::Material> two_sided = m;
   two_sided[0].double_sided = true;
   CHECK_THROWS_WITH(d.solver.set_materials(two_sided), Catch::Contains("double_sided"));
+}
+
+TEST_CASE("Dynamic radiosity: with the quadratic basis, the F oracle and without clusters",
+          "[hierarchical][dynamic]") {
+  const CubeScene rest = cube_scene(), moved = cube_scene(shift(0.1f));
+  const std::vector<Probe> at = probes(rest.faces, rest.cube);
+  auto frames = [&]<class Traits, class Oracle>(Oracle o, hrad::HierarchicalOptions ho,
+                                                std::type_identity<Traits>, const char* name) {
+    using S = hrad::HierarchicalSolver<Traits, Oracle, hrad::PointPolygonEstimator,
+                                       hrad::EmbreeVisibility, hrad::TbbExecutor>;
+    ho.dynamic = true;
+    hrad::EmbreeVisibility vis(rest.faces, movable());
+    S inc(rest.faces, materials(), vis, o, ho);
+    inc.solve();
+    inc.set_transform(rest.cube, shift(0.1f));
+    REQUIRE(inc.solve().status == hrad::SolveStatus::converged);
+    const hrad::EmbreeVisibility full_vis(moved.faces);
+    S full(moved.faces, materials(), full_vis, o, ho);
+    full.solve();
+    auto values = [&](const S& s) {
+      std::vector<float> b;
+      for (const Probe& p : at) {
+        const auto c =
+            s.forest().radiosity_at(s.forest().root_of_face(hrad::FaceIndex(p.face), false),
+                                    p.point);
+        b.push_back(float(c[0] + c[1] + c[2]));
+      }
+      return b;
+    };
+    const auto [mean, most] = difference(values(inc), values(full));
+    WARN(name << ": against the full solve, mean " << mean * 100 << " %, largest " << most * 100
+              << " %");
+    CHECK(mean < 0.006);
+  };
+  hrad::HierarchicalOptions quadratic = dynamic_options();
+  quadratic.quadratic_irradiance = true;
+  frames(oracle(), quadratic, std::type_identity<hrad::QuadraticTraits>{}, "quadratic basis");
+  hrad::FOracle f;
+  f.eps = 1e-4;
+  frames(f, dynamic_options(), std::type_identity<hrad::DefaultTraits>{}, "F oracle");
+  hrad::HierarchicalOptions roots = dynamic_options();
+  roots.clusters = false;
+  frames(oracle(), roots, std::type_identity<hrad::DefaultTraits>{}, "no clusters");
 }
