@@ -65,14 +65,15 @@
 // environments", EGWR 1994; Drettakis and Sillion, "Interactive update of global illumination
 // using a line-space hierarchy", SIGGRAPH 1997). The hierarchy and the radiosities are kept; what
 // the move touches is made again: (1) every link with an end on the moved surface, or on a
-// cluster holding it, is removed, and the region of the interaction space they covered is linked
-// anew from coarse pairs (the moved surface's nodes to the root cluster and back, and each
-// removed cluster link's pair less the moved roots), which refinement then refines; (2) every
-// other link whose shaft (the hull of its two ends' boxes) meets the surface's old or new box
-// has its visibility traced again, at its level; (3) the rest keep what they had, untouched. The
-// next solve() refines where the new light asks for it and iterates from the previous B. With
-// HierarchicalOptions::dynamic a wholly hidden link is kept rather than dropped, so that light
-// comes back where a shadow leaves.
+// cluster holding it, is made again at its level (opened, should a moved cluster now be too near
+// the other end); (2) every other link whose shaft (the hull of its two ends' boxes) meets the
+// surface's box at its old or new place has its visibility traced again, at its level; (3) the
+// rest keep what they had, to the bit; (4) four children's links that the move left finer than
+// the light asks merge back into their parent's (coarsen). The next solve() judges only the
+// receivers the move changed and iterates from the previous B. With
+// HierarchicalOptions::dynamic a link that carries nothing (its rays all blocked, or its ends not
+// facing) is kept, settled, rather than dropped, so the links cover every pair and light comes
+// back where a shadow leaves.
 #pragma once
 
 #include <algorithm>
