@@ -117,6 +117,14 @@ if(TARGET hrad_cli)
     OUTPUTS ${CMAKE_CURRENT_BINARY_DIR}/animate_0000.png
             ${CMAKE_CURRENT_BINARY_DIR}/animate_0002.png
             ${CMAKE_CURRENT_BINARY_DIR}/animate.json)
+  # A glTF scene's node: the box on the wall-on-floor scene's floor, 5 cm a frame.
+  hrad_add_checked_test("hrad animate a glTF node"
+    COMMAND hrad_cli animate ${PROJECT_SOURCE_DIR}/tests/data/gltf/wall_on_floor.gltf --quiet
+            --node box --translate 0.05,0,0 --frames 3 --width 32 --spp 1 --escape-rays 0
+            --render ${CMAKE_CURRENT_BINARY_DIR}/animate_gltf_%d.exr
+    EXPECT "frames: 3; frame 0 \\(full solve\\)"
+    OUTPUTS ${CMAKE_CURRENT_BINARY_DIR}/animate_gltf_0.exr
+            ${CMAKE_CURRENT_BINARY_DIR}/animate_gltf_2.exr)
   hrad_add_checked_test("hrad animate names the nodes a scene has" FAILS
     COMMAND hrad_cli animate cornell --quiet --node lamp --translate 0,0.1,0 --frames 2
     EXPECT "cornell: no node or surface is named 'lamp' \\(it has: floor, ceiling")
