@@ -975,6 +975,8 @@ TEST_CASE("movable surfaces: instanced, moved and moved back, as a BVH built ane
                            << "built anew " << off << " differ");
   CHECK(changed > 1000);
   CHECK(off <= 5);
+  CHECK(movable.bounds().lo == rebuilt.bounds().lo);
+  CHECK(movable.bounds().hi == rebuilt.bounds().hi);
   // The nearest hit names the triangle of the soup (the moved faces'), as the rebuilt BVH does.
   std::size_t hits = 0, same = 0;
   for (std::size_t i = 0; i < 2000; ++i) {
@@ -989,4 +991,6 @@ TEST_CASE("movable surfaces: instanced, moved and moved back, as a BVH built ane
   // Moved back: the BVH as it was built, to the ray.
   movable.set_transform(tall, glm::mat4(1.0f));
   CHECK(differing(fixed, movable) == 0);
+  CHECK(movable.bounds().lo == fixed.bounds().lo);
+  CHECK(movable.bounds().hi == fixed.bounds().hi);
 }

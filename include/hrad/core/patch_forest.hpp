@@ -247,7 +247,6 @@ class PatchForest {
     rest_normal_.resize(roots_.size());
     for (std::size_t r = 0; r < roots_.size(); ++r) rest_normal_[r] = roots_[r].normal;
   }
-  bool motion_enabled() const { return !rest_.empty(); }
   /// Node i's corners unmoved (its corners when nothing was ever moved).
   std::span<const glm::vec3> rest_corners(std::uint32_t i) const {
     return {rest_.empty() ? nodes_[i].corner.data() : rest_[i].data(), nodes_[i].count};
@@ -277,11 +276,6 @@ class PatchForest {
     total_area_ = 0.0;
     for (std::uint32_t r = 0; r < roots_.size(); ++r) total_area_ += nodes_[r].area;
   }
-  /// Root r's transform from its rest shape (the identity unless moved).
-  glm::mat4 transform_of(std::uint32_t r) const {
-    return transform_.empty() ? glm::mat4(1.0f) : transform_[r];
-  }
-
   /// Takes the emission and the reflectance of every root from `materials`, the faces being
   /// those the forest was built from (a material change; which faces are double-sided may not
   /// change: the caller checks it).

@@ -189,6 +189,10 @@ class EmbreeVisibility {
       rest_.resize(nt);
       for (std::uint32_t k = 0; k < nt; ++k)
         for (int v = 0; v < 3; ++v) rest_[k][v] = soup.positions[soup.indices[3 * order[k] + v]];
+      instance_bounds_.resize(data_->slot_base.size() - 1);
+      for (std::uint32_t i = 0; i + 1 < data_->slot_base.size(); ++i)
+        for (std::uint32_t k = data_->slot_base[i]; k < data_->slot_base[i + 1]; ++k)
+          for (const glm::vec3& p : rest_[k]) instance_bounds_[i].extend(p);
     }
     data_->planes.resize(nt);
     for (std::size_t k = 0; k < nt; ++k) {
@@ -222,6 +226,7 @@ class EmbreeVisibility {
         triangles_(o.triangles_),
         instance_of_surface_(std::move(o.instance_of_surface_)),
         rest_(std::move(o.rest_)),
+        instance_bounds_(std::move(o.instance_bounds_)),
         instanced_(std::move(o.instanced_)) {}
   EmbreeVisibility& operator=(EmbreeVisibility&& o) noexcept {
     if (this != &o) {
@@ -233,6 +238,7 @@ class EmbreeVisibility {
       triangles_ = o.triangles_;
       instance_of_surface_ = std::move(o.instance_of_surface_);
       rest_ = std::move(o.rest_);
+      instance_bounds_ = std::move(o.instance_bounds_);
       instanced_ = std::move(o.instanced_);
     }
     return *this;
@@ -473,18 +479,22 @@ class EmbreeVisibility {
     RTCGeometry g = rtcGetGeometry(scene_, inst);
     rtcSetGeometryTransform(g, 0, RTC_FORMAT_FLOAT4X4_COLUMN_MAJOR, &m[0][0]);
     rtcCommitGeometry(g);
+    Bounds& moved = instance_bounds_[inst];
+    moved = Bounds{};
     for (std::uint32_t k = data_->slot_base[inst]; k < data_->slot_base[inst + 1]; ++k) {
       std::array<glm::vec3, 3> p;
-      for (int v = 0; v < 3; ++v) p[v] = glm::vec3(m * glm::vec4(rest_[k][v], 1.0f));
+      for (int v = 0; v < 3; ++v) {
+        p[v] = glm::vec3(m * glm::vec4(rest_[k][v], 1.0f));
+        moved.extend(p[v]);
+      }
       data_->planes[k] = plane_of(p[0], p[1], p[2]);
     }
     rtcCommitScene(scene_);
     device_->check("rtcCommitScene (surface " + std::to_string(surface) + " moved)");
     bounds_ = Bounds{};
-    for (std::uint32_t i = 0; i + 1 < data_->slot_base.size(); ++i) {
-      const glm::mat4 t = i == inst ? m : transform_of_instance(i);
-      for (std::uint32_t k = data_->slot_base[i]; k < data_->slot_base[i + 1]; ++k)
-        for (int v = 0; v < 3; ++v) bounds_.extend(glm::vec3(t * glm::vec4(rest_[k][v], 1.0f)));
+    for (const Bounds& b : instance_bounds_) {
+      bounds_.extend(b.lo);
+      bounds_.extend(b.hi);
     }
   }
   bool movable() const noexcept { return !instance_of_surface_.empty(); }
@@ -575,13 +585,6 @@ class EmbreeVisibility {
     const glm::dvec3 n = glm::cross(glm::dvec3(b) - glm::dvec3(a), glm::dvec3(c) - glm::dvec3(a));
     const double len = glm::length(n);
     return {a, len > 0.0 ? glm::vec3(n / len) : glm::vec3(0.0f)};
-  }
-
-  glm::mat4 transform_of_instance(std::uint32_t inst) const {
-    glm::mat4 t(1.0f);
-    rtcGetGeometryTransform(rtcGetGeometry(scene_, inst), 0.0f, RTC_FORMAT_FLOAT4X4_COLUMN_MAJOR,
-                            &t[0][0]);
-    return t;
   }
 
   static bool lexicographic_less(const glm::vec3& a, const glm::vec3& b) noexcept {
@@ -710,6 +713,7 @@ class EmbreeVisibility {
   std::size_t triangles_ = 0;
   std::vector<std::uint32_t> instance_of_surface_;  ///< movable: per surface, its instance
   std::vector<std::array<glm::vec3, 3>> rest_;      ///< movable: per slot, its corners as built
+  std::vector<Bounds> instance_bounds_;             ///< movable: per instance, where it is now
   std::vector<RTCScene> instanced_;                 ///< movable: per instance, its scene
 };
 

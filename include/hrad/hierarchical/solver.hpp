@@ -1072,6 +1072,7 @@ class HierarchicalSolver {
     std::vector<Key> keys;
     const std::vector<std::uint32_t> first_dirty = dirty;
     const std::size_t first_merged = links_.size();
+    std::vector<std::uint8_t> claimed(links_.size(), 0);  // per link: in a group this pass
     for (int pass = 0; pass < 2 * PatchForest<Traits>::max_depth && !dirty.empty(); ++pass) {
       keys.clear();
       for (const std::uint32_t i : dirty) {
@@ -1095,7 +1096,7 @@ class HierarchicalSolver {
         std::uint8_t merge = 0;
       };
       std::vector<Group> groups;
-      std::vector<std::uint8_t> claimed(links_.size(), 0);
+      claimed.resize(links_.size(), 0);
       for (std::size_t a = 0, b; a < keys.size(); a = b) {
         for (b = a + 1; b < keys.size() && keys[b].side == keys[a].side &&
                         keys[b].parent == keys[a].parent && keys[b].other == keys[a].other;)
@@ -1133,6 +1134,7 @@ class HierarchicalSolver {
                   oracle_(state_of(x.parent, 1.0), context_) == Refine::keep;
       });
       dirty.clear();
+      for (const Key& k : keys) claimed[k.index] = 0;
       for (std::size_t g = 0; g < groups.size(); ++g) {
         counts_.shadow_rays += rays[g];
         if (!groups[g].merge) continue;

@@ -153,7 +153,7 @@ inline AnimateResult animate(const Scene& input, const AnimateOptions& o) {
         if (k > 0) {
           const MotionUpdate up = solver.set_transform(surface, m);
           f.links_reevaluated = up.links_reevaluated;
-          f.links_made = up.links_removed;
+          f.links_made = up.links_made;
           f.links_merged = up.links_merged;
         }
         try {
